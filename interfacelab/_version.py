@@ -1,0 +1,3 @@
+"""Package version, kept in one place (read by pyproject.toml)."""
+
+__version__ = "0.1.0"

@@ -1,0 +1,123 @@
+"""The ``interfacelab`` command: a thin typer layer over :mod:`interfacelab.pipeline`.
+
+Errors a user can cause end as one line on stderr and exit code 2; anything
+unexpected as one line and exit code 1 (``INTERFACELAB_DEBUG=1`` shows the
+traceback).  This module imports neither numpy, numba nor OpenCV: the command
+modules import the library inside their bodies.
+"""
+
+from __future__ import annotations
+
+import os
+import shlex
+import sys
+from typing import Annotated
+
+import typer
+from typer.core import TyperGroup
+
+try:  # recent typer releases carry their own copy of click
+    from typer._click import exceptions as click
+except ImportError:  # pragma: no cover - older typer uses click itself
+    from click import exceptions as click
+
+from interfacelab._version import __version__
+from interfacelab.cli import _common
+from interfacelab.cli import extract as _extract
+from interfacelab.cli import fit as _fit
+from interfacelab.cli import info as _info
+from interfacelab.cli import simulate as _simulate
+from interfacelab.cli import spectrum as _spectrum
+from interfacelab.errors import InterfacelabError
+
+
+def _fail(prefix: str, message: str, code: int) -> None:
+    one_line = " ".join(str(message).split())
+    sys.stderr.write(f"{prefix}: error: {one_line}\n")
+    sys.stderr.flush()
+    sys.exit(code)
+
+
+class _Group(TyperGroup):
+    """Top-level group that turns every error into one line on stderr."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        prog = prog_name or "interfacelab"
+        argv = list(sys.argv[1:] if args is None else args)
+        _common.COMMAND_LINE = shlex.join(["interfacelab", *map(str, argv)])
+        try:
+            rv = super().main(
+                args=args, prog_name=prog, complete_var=complete_var,
+                standalone_mode=False, **extra,
+            )
+        except click.NoArgsIsHelpError as e:
+            typer.echo(e.ctx.get_help() if e.ctx else str(e))
+            sys.exit(0)
+        except click.UsageError as e:
+            where = e.ctx.command_path if e.ctx is not None else prog
+            _fail(where, e.format_message(), 2)
+        except typer.Abort:
+            _fail(prog, "aborted", 130)
+        except InterfacelabError as e:
+            _fail(prog, str(e), 2)
+        except KeyboardInterrupt:
+            _fail(prog, "interrupted; no output was written", 130)
+        except click.ClickException as e:
+            _fail(prog, e.format_message(), e.exit_code)
+        except Exception as e:  # noqa: BLE001 - the last line of defence
+            if os.environ.get("INTERFACELAB_DEBUG"):
+                raise
+            _fail(
+                prog,
+                f"internal error: {type(e).__name__}: {e} "
+                "(please report it; INTERFACELAB_DEBUG=1 shows the traceback)",
+                1,
+            )
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+
+app = typer.Typer(
+    cls=_Group,
+    name="interfacelab",
+    help="Interfacial fluctuations of two-population cell sheets: "
+    "simulate, extract, spectrum, fit.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"interfacelab {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[
+        bool,
+        typer.Option("--version", callback=_version, is_eager=True, help="Print the version."),
+    ] = False,
+) -> None:
+    """Interfacial fluctuations of two-population cell sheets.
+
+    Workflow: simulate (or trace) -> extract -> spectrum -> fit.  Every command
+    that computes something takes --json.  See docs/ for the physics conventions.
+    """
+
+
+app.add_typer(_simulate.app, name="simulate")
+app.command("extract", no_args_is_help=True)(_extract.extract)
+app.command("export", no_args_is_help=True)(_extract.export)
+app.command("spectrum", no_args_is_help=True)(_spectrum.spectrum)
+app.add_typer(_fit.app, name="fit")
+app.command("info", no_args_is_help=True)(_info.info)
+
+
+def run() -> None:
+    """Console-script entry point."""
+    command = typer.main.get_command(app)
+    command.main(prog_name="interfacelab")

@@ -1,0 +1,100 @@
+"""``interfacelab simulate ...``: the models.  This version offers the Brownian bridge."""
+
+from __future__ import annotations
+
+from enum import Enum
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from interfacelab.cli._common import FORCE_HELP, JSON_HELP, command_line, emit, fmt, set_threads
+
+app = typer.Typer(
+    help="Simulate models of an interface; write an interfaces file.",
+    no_args_is_help=True,
+    rich_markup_mode=None,
+)
+
+
+class Potential(str, Enum):
+    harmonic = "harmonic"
+    cusp = "cusp"
+    combined = "combined"
+
+
+class Method(str, Enum):
+    exact = "exact"
+    langevin = "langevin"
+
+
+DEFAULT_GAMMA = 0.01
+DEFAULT_CUSP = 0.008
+
+
+@app.command("bridge")
+def bridge(
+    output: Annotated[Path, typer.Option("-o", "--output", help="Output interfaces file (.h5).")],
+    potential: Annotated[
+        Potential, typer.Option(help="Per-step surface energy eps(s): (gamma/2)s^2, c|s|, or both.")
+    ] = Potential.combined,
+    kt: Annotated[float, typer.Option("--kt", help="Temperature kT (energy units).")] = 0.01,
+    gamma: Annotated[
+        float | None,
+        typer.Option(help=f"Harmonic coefficient gamma (harmonic, combined; default {DEFAULT_GAMMA})."),
+    ] = None,
+    cusp: Annotated[
+        float | None,
+        typer.Option(help=f"Cusp coefficient c (cusp, combined; default {DEFAULT_CUSP})."),
+    ] = None,
+    length: Annotated[int, typer.Option(help="Bridge length L: number of unit steps in y.")] = 100,
+    samples: Annotated[int, typer.Option(help="Number of independent bridges.")] = 10000,
+    method: Annotated[
+        Method, typer.Option(help="exact: iid equilibrium slopes; langevin: Landau relaxation.")
+    ] = Method.exact,
+    seed: Annotated[int, typer.Option(help="Random seed; the same seed gives the same file.")] = 0,
+    relax: Annotated[
+        float, typer.Option(help="langevin: slope relaxation times per unit step.")
+    ] = 8.0,
+    inner_dt: Annotated[
+        float, typer.Option(help="langevin: inner time step, in slope relaxation times.")
+    ] = 0.05,
+    threads: Annotated[int | None, typer.Option(help="Numba threads (default: all cores).")] = None,
+    progress: Annotated[
+        bool | None, typer.Option("--progress/--no-progress", help="Progress bar on stderr.")
+    ] = None,
+    force: Annotated[bool, typer.Option(help=FORCE_HELP)] = False,
+    as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
+) -> None:
+    """Brownian bridges h(y), h(0) = h(L) = 0, with harmonic, cusp or combined surface energy.
+
+    Each sample is written as one frame holding one periodic interface of period L,
+    so `spectrum` and `fit cwt` read the file too; `fit bridge` gives gamma_eff.
+    """
+    from interfacelab.errors import InputError
+    from interfacelab.pipeline import simulate_bridge_file
+
+    pot = potential.value
+    uses_gamma = pot in ("harmonic", "combined")
+    uses_cusp = pot in ("cusp", "combined")
+    if gamma is not None and not uses_gamma:
+        raise InputError(f"--gamma is not used by the {pot} potential", option="gamma")
+    if cusp is not None and not uses_cusp:
+        raise InputError(f"--cusp is not used by the {pot} potential", option="cusp")
+    g = (DEFAULT_GAMMA if gamma is None else gamma) if uses_gamma else 0.0
+    c = (DEFAULT_CUSP if cusp is None else cusp) if uses_cusp else 0.0
+    set_threads(threads)
+    res = simulate_bridge_file(
+        output, potential=pot, kt=kt, gamma=g, cusp=c, length=length, samples=samples,
+        method=method.value, seed=seed, relax=relax, inner_dt=inner_dt, force=force,
+        progress=progress, command_line=command_line(),
+    )
+    emit(
+        res,
+        as_json,
+        [
+            f"wrote {res['output']}: {res['samples']} {pot} bridges of length {length} "
+            f"({method.value}), {fmt(res['wall_seconds'], 3)} s, "
+            f"{fmt(res['steps_per_second'], 3)} steps/s"
+        ],
+    )

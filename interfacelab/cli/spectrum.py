@@ -1,0 +1,49 @@
+"""``interfacelab spectrum``: PCHIP interpolation + FFT of every interface."""
+
+from __future__ import annotations
+
+from enum import Enum
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from interfacelab.cli._common import FORCE_HELP, JSON_HELP, command_line, emit, fmt
+
+
+class Detrend(str, Enum):
+    none = "none"
+    linear = "linear"
+
+
+def spectrum(
+    input: Annotated[Path, typer.Argument(metavar="IN.h5", help="Interfaces file.")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Output spectrum file (.h5).")],
+    points: Annotated[
+        int | None, typer.Option("--points", help="Samples per interface n (default round(L)).")
+    ] = None,
+    t_min: Annotated[float | None, typer.Option(help="Drop frames with time < T.")] = None,
+    detrend: Annotated[
+        Detrend | None,
+        typer.Option(help="Detrending before the FFT (default: linear for open, none for periodic)."),
+    ] = None,
+    plot: Annotated[Path | None, typer.Option(help="Write the log-log spectrum as PNG.")] = None,
+    force: Annotated[bool, typer.Option(help=FORCE_HELP)] = False,
+    as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
+) -> None:
+    """|h_k|^2 versus q = 2 pi k / L for k = 1..n/2, averaged over frames and interfaces."""
+    from interfacelab.pipeline import spectrum_file
+
+    res = spectrum_file(
+        input, output, n_points=points, t_min=t_min,
+        detrend=None if detrend is None else detrend.value, plot=plot, force=force,
+        command_line=command_line(),
+    )
+    lines = [
+        f"wrote {res['output']}: {res['n_interfaces']} interfaces, n = {res['n_points']}, "
+        f"L = {fmt(res['length'])} {res['units']}, detrend {res['detrend']}",
+        f"w^2 = {fmt(res['w2'])} +- {fmt(res['w2_err'], 2)}",
+    ]
+    if plot is not None:
+        lines.append(f"wrote {plot}")
+    emit(res, as_json, lines)

@@ -1,0 +1,472 @@
+"""Read, write and validate interfacelab HDF5 files (format version 1).
+
+Every reader checks the file before it returns anything and raises
+:class:`~interfacelab.errors.InputError` with a message that names the file, the
+dataset and what is wrong.  Every writer writes to a temporary file and renames
+it into place (:mod:`interfacelab.io.atomic`), so no half-written file is left.
+
+Layout (see ``docs/format.md``)::
+
+    /                 attrs format="interfacelab", format_version=1, created, software_version
+    /provenance       attrs command_line, package_version, created, seed, inputs, ...
+    /parameters       attrs: model and analysis parameters (kt, gamma0, potential, ...)
+    /interfaces       ragged polylines (points, offsets, frame, interface, period, time, frame_label)
+    /spectrum         per-polyline |h_k|^2 and w^2, means and errors
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from interfacelab._version import __version__
+from interfacelab.data import ORIENTATIONS, InterfaceData
+from interfacelab.errors import InputError
+from interfacelab.io import schema
+from interfacelab.io.atomic import atomic_path
+
+# --------------------------------------------------------------------------- helpers
+
+
+def now_iso() -> str:
+    """Current UTC time, ISO 8601 with seconds."""
+    return _dt.datetime.now(_dt.UTC).replace(microsecond=0).isoformat()
+
+
+def make_provenance(
+    command_line: str | None = None, *, seed: int | None = None, inputs=()
+) -> dict:
+    """Provenance attributes for a new file."""
+    import platform
+    import sys
+
+    prov = {
+        "command_line": command_line if command_line is not None else " ".join(sys.argv),
+        "package_version": __version__,
+        "created": now_iso(),
+        "python_version": platform.python_version(),
+        "numpy_version": np.__version__,
+        "inputs": json.dumps([str(p) for p in inputs]),
+    }
+    if seed is not None:
+        prov["seed"] = int(seed)
+    return prov
+
+
+def _to_attr(value: Any) -> Any:
+    if isinstance(value, (bool, np.bool_)):
+        return np.bool_(value)
+    if isinstance(value, (int, np.integer)):
+        return np.int64(value)
+    if isinstance(value, (float, np.floating)):
+        return np.float64(value)
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (list, tuple)):
+        return json.dumps(list(value))
+    raise TypeError(f"cannot store attribute of type {type(value).__name__}")
+
+
+def _from_attr(value: Any) -> Any:
+    if isinstance(value, bytes):
+        return value.decode("utf-8")
+    if isinstance(value, np.bool_):
+        return bool(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.floating):
+        return float(value)
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    return value
+
+
+def _write_attrs(obj, attrs: dict) -> None:
+    for key, value in attrs.items():
+        if value is None:
+            continue
+        obj.attrs[key] = _to_attr(value)
+
+
+def _read_attrs(obj) -> dict:
+    return {k: _from_attr(v) for k, v in obj.attrs.items()}
+
+
+# --------------------------------------------------------------------------- opening
+
+
+def open_checked(path: str | os.PathLike):
+    """Open an interfacelab file read-only after checking it is one we can read.
+
+    Raises
+    ------
+    InputError
+        Not a file, not HDF5, another format, or a newer ``format_version``.
+    """
+    import h5py
+
+    p = Path(path)
+    if not p.exists():
+        raise InputError(f"{p}: no such file")
+    if not p.is_file():
+        raise InputError(f"{p}: not a file")
+    try:
+        f = h5py.File(p, "r")
+    except OSError:
+        raise InputError(f"{p}: not an HDF5 file (or it is damaged)") from None
+    fmt = _from_attr(f.attrs.get("format"))
+    if fmt != schema.FORMAT_NAME:
+        f.close()
+        what = "has no root attribute `format`" if fmt is None else f"has format {fmt!r}"
+        raise InputError(f"{p}: not an interfacelab file ({what})")
+    version = _from_attr(f.attrs.get("format_version"))
+    if not isinstance(version, int):
+        f.close()
+        raise InputError(f"{p}: root attribute `format_version` is missing or not an integer")
+    if version > schema.FORMAT_VERSION:
+        f.close()
+        raise InputError(
+            f"{p}: format_version {version} is newer than this interfacelab reads "
+            f"({schema.FORMAT_VERSION}); upgrade interfacelab"
+        )
+    if version < 1:
+        f.close()
+        raise InputError(f"{p}: format_version {version} is not valid")
+    return f
+
+
+def _check_group(f, path: Path, group: str, datasets: dict, attrs: tuple) -> dict[str, int]:
+    """Check required datasets, dtypes and consistent shapes; return symbol sizes."""
+    if group not in f:
+        raise InputError(f"{path}: group /{group} is missing")
+    g = f[group]
+    sizes: dict[str, int] = {}
+    for name, (kind, shape) in datasets.items():
+        full = f"/{group}/{name}"
+        if name not in g:
+            raise InputError(f"{path}: dataset {full} is missing")
+        ds = g[name]
+        if not hasattr(ds, "shape"):
+            raise InputError(f"{path}: {full} is not a dataset")
+        if ds.dtype.kind not in (kind, "u" if kind == "i" else kind):
+            want = "floating-point" if kind == "f" else "integer"
+            raise InputError(f"{path}: dataset {full} must be {want}; got dtype {ds.dtype}")
+        if len(ds.shape) != len(shape):
+            raise InputError(
+                f"{path}: dataset {full} must have {len(shape)} dimension(s); got shape {ds.shape}"
+            )
+        for sym, n in zip(shape, ds.shape, strict=True):
+            if isinstance(sym, int):
+                if n != sym:
+                    raise InputError(f"{path}: dataset {full} has shape {ds.shape}; expected {shape}")
+                continue
+            base, plus = (sym[:-2], 1) if sym.endswith("+1") else (sym, 0)
+            want = sizes.get(base)
+            if want is None:
+                sizes[base] = n - plus
+            elif n != want + plus:
+                raise InputError(
+                    f"{path}: dataset {full} has shape {ds.shape}, inconsistent with "
+                    f"{base} = {want} from the other datasets of /{group}"
+                )
+    for a in attrs:
+        if a not in g.attrs:
+            raise InputError(f"{path}: attribute `{a}` of /{group} is missing")
+    return sizes
+
+
+# --------------------------------------------------------------------------- metadata
+
+
+@dataclass(frozen=True)
+class FileMeta:
+    """Root attributes, provenance and parameters of a file."""
+
+    path: Path
+    format_version: int
+    groups: tuple[str, ...]
+    root: dict = field(default_factory=dict)
+    provenance: dict = field(default_factory=dict)
+    parameters: dict = field(default_factory=dict)
+
+
+def _meta(f, path: Path) -> FileMeta:
+    return FileMeta(
+        path=path,
+        format_version=int(_from_attr(f.attrs["format_version"])),
+        groups=tuple(sorted(k for k in f.keys())),
+        root=_read_attrs(f),
+        provenance=_read_attrs(f["provenance"]) if "provenance" in f else {},
+        parameters=_read_attrs(f["parameters"]) if "parameters" in f else {},
+    )
+
+
+def read_meta(path: str | os.PathLike) -> FileMeta:
+    """Validate the root of ``path`` and return its metadata."""
+    p = Path(path)
+    with open_checked(p) as f:
+        return _meta(f, p)
+
+
+def _write_root(f, provenance: dict | None, parameters: dict | None) -> None:
+    f.attrs["format"] = schema.FORMAT_NAME
+    f.attrs["format_version"] = np.int64(schema.FORMAT_VERSION)
+    f.attrs["created"] = now_iso()
+    f.attrs["software_version"] = f"interfacelab {__version__}"
+    _write_attrs(f.create_group("provenance"), provenance or make_provenance())
+    _write_attrs(f.create_group("parameters"), parameters or {})
+
+
+# --------------------------------------------------------------------------- interfaces
+
+
+def _write_interfaces_group(f, data: InterfaceData) -> None:
+    g = f.create_group("interfaces")
+    n = max(1, data.n_points)
+    g.create_dataset(
+        "points",
+        data=np.asarray(data.points, dtype=np.float64).reshape(-1, 2),
+        chunks=(min(n, 65536), 2),
+        maxshape=(None, 2),
+        compression="gzip",
+        compression_opts=4,
+        shuffle=True,
+    )
+    for name, arr, dtype in (
+        ("offsets", data.offsets, np.int64),
+        ("frame", data.frame, np.int64),
+        ("interface", data.interface, np.int64),
+        ("period", data.period, np.float64),
+        ("time", data.time, np.float64),
+        ("frame_label", data.frame_label, np.int64),
+    ):
+        a = np.asarray(arr, dtype=dtype)
+        g.create_dataset(name, data=a, chunks=(max(1, min(a.size, 65536)),), maxshape=(None,))
+    _write_attrs(
+        g,
+        {
+            "orientation": data.orientation,
+            "units": data.units,
+            "time_units": data.time_units,
+            "source": data.source,
+            "n_frames": data.n_frames,
+            "n_polylines": data.n_polylines,
+            **data.extra,
+        },
+    )
+
+
+def write_interfaces(
+    path: str | os.PathLike,
+    data: InterfaceData,
+    *,
+    provenance: dict | None = None,
+    parameters: dict | None = None,
+    force: bool = False,
+) -> Path:
+    """Write an interfaces file atomically; refuse to overwrite unless ``force``."""
+    import h5py
+
+    validate_interface_arrays(data, where="interfaces to write")
+    with atomic_path(path, force=force) as tmp:
+        with h5py.File(tmp, "w") as f:
+            _write_root(f, provenance, parameters)
+            _write_interfaces_group(f, data)
+    return Path(path)
+
+
+def validate_interface_arrays(data: InterfaceData, *, where: str) -> None:
+    """Check the internal consistency of ragged interface arrays.
+
+    Raises
+    ------
+    InputError
+        Naming ``where`` (a file and dataset, usually) and the problem.
+    """
+    pts, off = data.points, data.offsets
+    m, nf = data.n_polylines, data.n_frames
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise InputError(f"{where}: points must have shape (P, 2); got {pts.shape}")
+    if off.size < 1 or off[0] != 0 or off[-1] != pts.shape[0] or np.any(np.diff(off) < 0):
+        raise InputError(
+            f"{where}: offsets must rise from 0 to the number of points ({pts.shape[0]})"
+        )
+    bad = ~np.isfinite(pts)
+    if bad.any():
+        first = int(np.argmax(bad.any(axis=1)))
+        poly = int(np.searchsorted(off, first, side="right") - 1)
+        raise InputError(
+            f"{where}: points contain NaN or infinite coordinates "
+            f"(point {first}, in polyline {poly})"
+        )
+    if m and (data.frame.min() < 0 or data.frame.max() >= nf):
+        raise InputError(f"{where}: frame indices must lie in 0..{nf - 1}")
+    counts = np.diff(off)
+    if m and counts.min() < 4:
+        i = int(np.argmin(counts))
+        raise InputError(
+            f"{where}: polyline {i} (frame {int(data.frame_label[data.frame[i]])}, "
+            f"interface {int(data.interface[i])}) has {int(counts[i])} points; "
+            "at least 4 are needed"
+        )
+    per = data.period
+    if np.any(np.isfinite(per) & (per <= 0)) or np.any(np.isinf(per)):
+        raise InputError(f"{where}: periods must be > 0 (or NaN for open interfaces)")
+    if data.orientation not in ORIENTATIONS:
+        raise InputError(f"{where}: orientation must be one of {ORIENTATIONS}")
+
+
+def read_interfaces(path: str | os.PathLike) -> tuple[InterfaceData, FileMeta]:
+    """Read and validate the ``/interfaces`` group of ``path``."""
+    p = Path(path)
+    with open_checked(p) as f:
+        _check_group(f, p, "interfaces", schema.INTERFACES_DATASETS, schema.INTERFACES_ATTRS)
+        g = f["interfaces"]
+        attrs = _read_attrs(g)
+        extra = {
+            k: v
+            for k, v in attrs.items()
+            if k not in schema.INTERFACES_ATTRS and k not in ("n_frames", "n_polylines")
+        }
+        data = InterfaceData(
+            points=g["points"][...].astype(np.float64),
+            offsets=g["offsets"][...].astype(np.int64),
+            frame=g["frame"][...].astype(np.int64),
+            interface=g["interface"][...].astype(np.int64),
+            period=g["period"][...].astype(np.float64),
+            time=g["time"][...].astype(np.float64),
+            frame_label=g["frame_label"][...].astype(np.int64),
+            orientation=str(attrs["orientation"]),
+            units=str(attrs["units"]),
+            time_units=str(attrs["time_units"]),
+            source=str(attrs["source"]),
+            extra=extra,
+        )
+        meta = _meta(f, p)
+    validate_interface_arrays(data, where=f"{p}: /interfaces")
+    return data, meta
+
+
+# --------------------------------------------------------------------------- spectrum
+
+
+@dataclass(frozen=True)
+class SpectrumData:
+    """Contents of a ``/spectrum`` group.
+
+    ``hk2`` holds one row per polyline used, ``|h_k|^2`` for k = 1..n//2 (paper
+    eq. equ:width normalisation, not doubled); ``hk2_mean`` and ``hk2_err`` are the
+    mean over rows and its standard error.
+    """
+
+    q: np.ndarray
+    hk2: np.ndarray
+    w2: np.ndarray
+    frame: np.ndarray
+    interface: np.ndarray
+    time: np.ndarray
+    hk2_mean: np.ndarray
+    hk2_err: np.ndarray
+    attrs: dict
+    meta: FileMeta | None = None
+
+    @property
+    def length(self) -> float:
+        return float(self.attrs["length"])
+
+
+def write_spectrum(
+    path: str | os.PathLike,
+    spec: SpectrumData,
+    *,
+    provenance: dict | None = None,
+    parameters: dict | None = None,
+    force: bool = False,
+) -> Path:
+    """Write a spectrum file atomically; refuse to overwrite unless ``force``."""
+    import h5py
+
+    with atomic_path(path, force=force) as tmp:
+        with h5py.File(tmp, "w") as f:
+            _write_root(f, provenance, parameters)
+            g = f.create_group("spectrum")
+            for name in schema.SPECTRUM_DATASETS:
+                arr = np.asarray(getattr(spec, name))
+                kw = {"compression": "gzip", "shuffle": True} if arr.size > 4096 else {}
+                g.create_dataset(name, data=arr, **kw)
+            _write_attrs(g, spec.attrs)
+    return Path(path)
+
+
+def read_spectrum(path: str | os.PathLike) -> SpectrumData:
+    """Read and validate the ``/spectrum`` group of ``path``."""
+    p = Path(path)
+    with open_checked(p) as f:
+        _check_group(f, p, "spectrum", schema.SPECTRUM_DATASETS, schema.SPECTRUM_ATTRS)
+        g = f["spectrum"]
+        arrays = {name: g[name][...] for name in schema.SPECTRUM_DATASETS}
+        attrs = _read_attrs(g)
+        meta = _meta(f, p)
+    for name in ("q", "hk2_mean"):
+        if not np.all(np.isfinite(arrays[name])):
+            raise InputError(f"{p}: dataset /spectrum/{name} contains NaN or infinite values")
+    if np.any(arrays["q"] <= 0):
+        raise InputError(f"{p}: dataset /spectrum/q must be > 0")
+    return SpectrumData(**arrays, attrs=attrs, meta=meta)
+
+
+# --------------------------------------------------------------------------- summary
+
+
+def summarize(path: str | os.PathLike) -> dict:
+    """A JSON-ready summary of any interfacelab file (``interfacelab info``)."""
+    p = Path(path)
+    with open_checked(p) as f:
+        meta = _meta(f, p)
+        out: dict[str, Any] = {
+            "file": str(p),
+            "format_version": meta.format_version,
+            "groups": list(meta.groups),
+            "frames": 0,
+            "created": meta.root.get("created"),
+            "software_version": meta.root.get("software_version"),
+            "provenance": meta.provenance,
+            "parameters": meta.parameters,
+        }
+        if "interfaces" in f:
+            _check_group(f, p, "interfaces", schema.INTERFACES_DATASETS, schema.INTERFACES_ATTRS)
+            g = f["interfaces"]
+            period = g["period"][...]
+            counts = np.diff(g["offsets"][...])
+            time = g["time"][...]
+            finite = period[np.isfinite(period)]
+            out["frames"] = int(time.size)
+            out["interfaces"] = {
+                "polylines": int(counts.size),
+                "points": int(g["points"].shape[0]),
+                "points_per_polyline": [int(counts.min()), int(counts.max())]
+                if counts.size
+                else [0, 0],
+                "periodic": int(finite.size),
+                "open": int(period.size - finite.size),
+                "periods": sorted({float(x) for x in np.unique(finite)})[:8],
+                "time_range": [float(time.min()), float(time.max())] if time.size else None,
+                **{k: _from_attr(v) for k, v in g.attrs.items()},
+            }
+        if "spectrum" in f:
+            _check_group(f, p, "spectrum", schema.SPECTRUM_DATASETS, schema.SPECTRUM_ATTRS)
+            g = f["spectrum"]
+            attrs = _read_attrs(g)
+            out["frames"] = max(out["frames"], int(np.unique(g["frame"][...]).size))
+            out["spectrum"] = {
+                "modes": int(g["q"].shape[0]),
+                "rows": int(g["hk2"].shape[0]),
+                **attrs,
+            }
+    return out

@@ -1,0 +1,446 @@
+"""Use cases: one function per command, joining files to the library.
+
+The CLI (``interfacelab.cli``) parses options and calls these; notebooks can call
+them too.  Each returns the JSON-ready dictionary the command prints with
+``--json``.  Outputs are checked before any work starts, so a refused output
+costs nothing, and written atomically, so a failure leaves none.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+from interfacelab.data import InterfaceData, interfaces_from_profiles
+from interfacelab.errors import InputError
+from interfacelab.io.atomic import check_output
+
+# --------------------------------------------------------------------------- simulate
+
+
+def simulate_bridge_file(
+    output,
+    *,
+    potential: str,
+    kt: float,
+    gamma: float = 0.0,
+    cusp: float = 0.0,
+    length: int,
+    samples: int,
+    method: str = "exact",
+    seed: int = 0,
+    relax: float = 8.0,
+    inner_dt: float = 0.05,
+    force: bool = False,
+    progress: bool | None = None,
+    command_line: str | None = None,
+) -> dict:
+    """Simulate Brownian bridges (``interfacelab simulate bridge``) and write an interfaces file.
+
+    Each sample is one frame holding one periodic interface h(y), y = 0..L-1, of
+    period L (h(0) = h(L) = 0).  See :func:`interfacelab.models.bridge.simulate_bridge`.
+    """
+    from interfacelab.io.hdf5 import make_provenance, write_interfaces
+    from interfacelab.models.bridge import simulate_bridge
+    from interfacelab.progress import Progress
+
+    check_output(output, force=force)
+    kwargs = dict(
+        kt=kt, gamma=gamma, cusp=cusp, length=length, method=method, seed=seed,
+        relax=relax, inner_dt=inner_dt,
+    )
+    # Validate every parameter before any work (a zero-sample call does no work).
+    simulate_bridge(potential, samples=1, **kwargs)
+    steps_per_chunk = 2_000_000 if method == "exact" else 100_000
+    chunk = max(1, min(int(samples), steps_per_chunk // max(int(length), 1)))
+    parts = []
+    t0 = time.perf_counter()
+    with Progress(samples, "simulate bridge", "samples", enabled=progress) as bar:
+        for first in range(0, samples, chunk):
+            n = min(chunk, samples - first)
+            parts.append(simulate_bridge(potential, samples=n, first_sample=first, **kwargs))
+            bar.advance(n)
+    wall = time.perf_counter() - t0
+    h = np.concatenate(parts, axis=0)
+    data = interfaces_from_profiles(h, period=float(length))
+    params = {
+        "model": "bridge",
+        "potential": potential,
+        "kt": float(kt),
+        "gamma": float(gamma),
+        "cusp": float(cusp),
+        "length": int(length),
+        "samples": int(samples),
+        "method": method,
+    }
+    if method == "langevin":
+        params.update(relax=float(relax), inner_dt=float(inner_dt))
+    write_interfaces(
+        output,
+        data,
+        provenance=make_provenance(command_line, seed=seed),
+        parameters=params,
+        force=force,
+    )
+    steps = int(samples) * int(length)
+    return {
+        "output": str(output),
+        "frames": int(samples),
+        "samples": int(samples),
+        "length": int(length),
+        "potential": potential,
+        "method": method,
+        "seed": int(seed),
+        "wall_seconds": wall,
+        "steps_per_second": steps / wall if wall > 0 else None,
+    }
+
+
+# --------------------------------------------------------------------------- extract
+
+
+def extract_points_files(
+    inputs,
+    output,
+    *,
+    period: float | None = None,
+    units: str = "px",
+    kt: float | None = None,
+    gamma0: float | None = None,
+    force: bool = False,
+    command_line: str | None = None,
+) -> dict:
+    """Interfaces from traced-point files (``interfacelab extract points.csv``).
+
+    Several inputs are joined frame by frame in the order given; a frame number
+    that appears in two inputs is an error.
+    """
+    from interfacelab.errors import require_positive
+    from interfacelab.extract.points import interfaces_from_points
+    from interfacelab.io.hdf5 import make_provenance, write_interfaces
+    from interfacelab.io.points import POINT_SUFFIXES, read_points
+
+    check_output(output, force=force)
+    params: dict = {"source": "points"}
+    if period is not None:
+        params["period"] = require_positive("period", period)
+    if kt is not None:
+        params["kt"] = require_positive("kt", kt)
+    if gamma0 is not None:
+        params["gamma0"] = require_positive("gamma0", gamma0)
+    parts = []
+    for path in inputs:
+        p = Path(path)
+        if p.suffix.lower() not in POINT_SUFFIXES:
+            raise InputError(
+                f"{p}: cannot extract from {p.suffix or 'a file without extension'!r} here; "
+                "this version reads traced points (.csv, .npy, .npz)"
+            )
+        cols = read_points(p)
+        parts.append(interfaces_from_points(cols, period=period, units=units, where=str(p)))
+    data = parts[0] if len(parts) == 1 else _join_frames(parts, [str(p) for p in inputs])
+    write_interfaces(
+        output,
+        data,
+        provenance=make_provenance(command_line, inputs=inputs),
+        parameters=params,
+        force=force,
+    )
+    return {
+        "output": str(output),
+        "frames": data.n_frames,
+        "interfaces": data.n_polylines,
+        "points": data.n_points,
+        "units": data.units,
+        "periodic": period is not None,
+        "period": period,
+    }
+
+
+def _join_frames(parts: list[InterfaceData], names: list[str]) -> InterfaceData:
+    from dataclasses import replace
+
+    labels = np.concatenate([d.frame_label for d in parts])
+    uniq, counts = np.unique(labels, return_counts=True)
+    if np.any(counts > 1):
+        dup = int(uniq[np.argmax(counts > 1)])
+        raise InputError(f"frame {dup} appears in more than one input ({', '.join(names)})")
+    frame_base = np.cumsum([0] + [d.n_frames for d in parts[:-1]])
+    point_base = np.cumsum([0] + [d.n_points for d in parts[:-1]])
+    offsets = [parts[0].offsets] + [d.offsets[1:] + b for d, b in zip(parts[1:], point_base[1:])]
+    joined = replace(
+        parts[0],
+        points=np.concatenate([d.points for d in parts]),
+        offsets=np.concatenate(offsets),
+        frame=np.concatenate([d.frame + b for d, b in zip(parts, frame_base)]),
+        interface=np.concatenate([d.interface for d in parts]),
+        period=np.concatenate([d.period for d in parts]),
+        time=np.concatenate([d.time for d in parts]),
+        frame_label=labels,
+    )
+    units = {d.units for d in parts}
+    if len(units) > 1:
+        raise InputError(f"inputs have different units ({', '.join(sorted(units))})")
+    return joined
+
+
+# --------------------------------------------------------------------------- spectrum
+
+
+def _spectrum_of(data: InterfaceData, *, n_points=None, detrend=None):
+    from interfacelab.analysis.spectrum import average_spectrum, compute_spectrum
+
+    spec = compute_spectrum(
+        data.points, data.offsets, data.period, n_points=n_points, detrend=detrend
+    )
+    mean, err = average_spectrum(spec.hk2)
+    return spec, mean, err
+
+
+def _select_t_min(data: InterfaceData, t_min: float | None, where: str) -> InterfaceData:
+    if t_min is None:
+        return data
+    keep = data.time >= t_min
+    if not keep.any():
+        raise InputError(
+            f"--t-min {t_min:g} leaves no frames of {where} "
+            f"(times run from {data.time.min():g} to {data.time.max():g})",
+            option="t_min",
+        )
+    return data.select_frames(keep)
+
+
+def _mean_err(values: np.ndarray) -> tuple[float, float]:
+    v = np.asarray(values, dtype=np.float64)
+    m = float(v.mean())
+    e = float(v.std(ddof=1) / math.sqrt(v.size)) if v.size > 1 else float("nan")
+    return m, e
+
+
+def spectrum_file(
+    input,
+    output,
+    *,
+    n_points: int | None = None,
+    t_min: float | None = None,
+    detrend: str | None = None,
+    plot: str | os.PathLike | None = None,
+    force: bool = False,
+    command_line: str | None = None,
+) -> dict:
+    """Spectra of every interface of an interfaces file (``interfacelab spectrum``)."""
+    from interfacelab.io.hdf5 import SpectrumData, make_provenance, read_interfaces, write_spectrum
+
+    check_output(output, force=force)
+    if plot is not None:
+        check_output(plot, force=force, option="plot")
+    if n_points is not None and int(n_points) < 4:
+        raise InputError(f"--points must be >= 4; got {n_points}", option="points")
+    data, meta = read_interfaces(input)
+    data = _select_t_min(data, t_min, str(input))
+    spec, mean, err = _spectrum_of(data, n_points=n_points, detrend=detrend)
+    w2_mean, w2_err = _mean_err(spec.w2)
+    attrs = {
+        "n_points": spec.n_points,
+        "length": spec.length,
+        "periodic": spec.periodic,
+        "detrend": spec.detrend,
+        "units": data.units,
+        "time_units": data.time_units,
+        "method": "pchip+fft",
+        "normalisation": "|FFT(h)_k / n|^2, k = 1..n//2, not doubled; w2 = mean(h^2)",
+        "n_interfaces": int(spec.hk2.shape[0]),
+        "n_frames": data.n_frames,
+        "t_min": float("nan") if t_min is None else float(t_min),
+        "w2_mean": w2_mean,
+        "w2_err": w2_err,
+        "n_reordered": int(spec.n_reordered),
+        "source": data.source,
+        "input": str(input),
+    }
+    if spec.span is not None:
+        attrs["span"] = [float(spec.span[0]), float(spec.span[1])]
+    out = SpectrumData(
+        q=spec.q,
+        hk2=spec.hk2,
+        w2=spec.w2,
+        frame=data.frame_label[data.frame],
+        interface=data.interface,
+        time=data.time[data.frame],
+        hk2_mean=mean,
+        hk2_err=err,
+        attrs=attrs,
+    )
+    write_spectrum(
+        output,
+        out,
+        provenance=make_provenance(command_line, inputs=[input]),
+        parameters=meta.parameters,
+        force=force,
+    )
+    if plot is not None:
+        _plot(plot, spec.q, mean, err, spec.length, meta.parameters, None, data.units)
+    return {
+        "output": str(output),
+        "q": spec.q.tolist(),
+        "hk2": mean.tolist(),
+        "hk2_err": [None if not np.isfinite(e) else float(e) for e in err],
+        "w2": w2_mean,
+        "w2_err": w2_err if np.isfinite(w2_err) else None,
+        "n_interfaces": int(spec.hk2.shape[0]),
+        "n_frames": data.n_frames,
+        "n_points": spec.n_points,
+        "length": spec.length,
+        "detrend": spec.detrend,
+        "periodic": spec.periodic,
+        "units": data.units,
+        "plot": None if plot is None else str(plot),
+    }
+
+
+def _plot(path, q, mean, err, length, params, fit, units) -> None:
+    from interfacelab.plot import plot_spectrum
+
+    kt = params.get("kt")
+    gamma0 = params.get("gamma0")
+    plot_spectrum(
+        path, q, mean, err, length, fit=fit, kt=kt, gamma0=gamma0,
+        title=f"interfacial spectrum, L = {length:g} {units}",
+    )
+
+
+# --------------------------------------------------------------------------- fits
+
+
+def load_spectrum_for_fit(input, *, t_min: float | None = None):
+    """The mean spectrum of a spectrum file, or of an interfaces file computed on the fly.
+
+    Returns ``(q, hk2_mean, hk2_err, length, n_interfaces, parameters, units, computed)``.
+    """
+    from interfacelab.io.hdf5 import read_interfaces, read_meta, read_spectrum
+
+    meta = read_meta(input)
+    if "spectrum" in meta.groups:
+        s = read_spectrum(input)
+        rows = np.ones(s.hk2.shape[0], dtype=bool) if t_min is None else s.time >= t_min
+        if t_min is not None:
+            if not rows.any():
+                raise InputError(f"--t-min {t_min:g} leaves no spectrum rows of {input}")
+            from interfacelab.analysis.spectrum import average_spectrum
+
+            mean, err = average_spectrum(s.hk2[rows])
+        else:
+            mean, err = s.hk2_mean, s.hk2_err
+        return (s.q, mean, err, s.length, int(rows.sum()), meta.parameters,
+                s.attrs.get("units", ""), False)
+    if "interfaces" in meta.groups:
+        data, _ = read_interfaces(input)
+        data = _select_t_min(data, t_min, str(input))
+        spec, mean, err = _spectrum_of(data)
+        return (spec.q, mean, err, spec.length, spec.hk2.shape[0], meta.parameters,
+                data.units, True)
+    raise InputError(f"{input}: has neither /spectrum nor /interfaces; nothing to fit")
+
+
+def fit_cwt_file(
+    input,
+    *,
+    q2_max: float = 5.0,
+    weighted: bool = True,
+    kt: float | None = None,
+    gamma0: float | None = None,
+    t_min: float | None = None,
+    plot=None,
+    force: bool = False,
+) -> dict:
+    """Capillary-wave fit of a spectrum (``interfacelab fit cwt``), paper eq. equ:CWTspectrum."""
+    from interfacelab.analysis.fit_cwt import fit_cwt
+    from interfacelab.errors import require_positive
+
+    if plot is not None:
+        check_output(plot, force=force, option="plot")
+    q2_max = require_positive("q2_max", q2_max)
+    q, mean, err, length, n_if, params, units, computed = load_spectrum_for_fit(
+        input, t_min=t_min
+    )
+    kt = require_positive("kt", kt) if kt is not None else params.get("kt")
+    gamma0 = require_positive("gamma0", gamma0) if gamma0 is not None else params.get("gamma0")
+    fit = fit_cwt(q, mean, err, length, q2_max=q2_max, weighted=weighted, kt=kt, gamma0=gamma0)
+    if not fit.success:
+        raise InputError(f"{input}: CWT fit failed: {fit.message}")
+    if plot is not None:
+        _plot(plot, q, mean, err, length, {"kt": kt, "gamma0": gamma0}, fit, units)
+    out = fit.to_dict()
+    out.update(
+        input=str(input),
+        length=float(length),
+        n_interfaces=int(n_if),
+        kt=kt,
+        gamma0=gamma0,
+        spectrum_computed=computed,
+        plot=None if plot is None else str(plot),
+    )
+    return out
+
+
+def bridge_profiles(data: InterfaceData, params: dict, where: str) -> np.ndarray:
+    """(S, L) profiles of a ``simulate bridge`` file."""
+    if data.source != "bridge" or params.get("model") != "bridge":
+        raise InputError(
+            f"{where}: not a Brownian-bridge simulation (source {data.source!r}); "
+            "fit bridge reads the output of `interfacelab simulate bridge`"
+        )
+    length = int(params["length"])
+    if np.any(data.counts != length):
+        raise InputError(f"{where}: every bridge must have {length} points")
+    return data.points[:, 1].reshape(-1, length)
+
+
+def fit_bridge_file(input) -> dict:
+    """gamma_eff of Brownian-bridge samples (``interfacelab fit bridge``), paper appendix."""
+    from interfacelab.analysis.fit_bridge import fit_bridge
+    from interfacelab.io.hdf5 import read_interfaces
+
+    data, meta = read_interfaces(input)
+    p = meta.parameters
+    h = bridge_profiles(data, p, str(input))
+    fit = fit_bridge(
+        h, kt=p["kt"], potential=p["potential"], gamma=p.get("gamma", 0.0),
+        cusp=p.get("cusp", 0.0),
+    )
+    out = fit.to_dict()
+    out.update(input=str(input), potential=p["potential"], method=p.get("method"))
+    return out
+
+
+# --------------------------------------------------------------------------- export / info
+
+
+def export_file(input, output, *, force: bool = False) -> dict:
+    """Interfaces, or the mean spectrum, of a file as CSV (``interfacelab export``)."""
+    from interfacelab.extract.points import points_from_interfaces
+    from interfacelab.io.hdf5 import read_interfaces, read_meta, read_spectrum
+    from interfacelab.io.points import write_points_csv, write_spectrum_csv
+
+    check_output(output, force=force)
+    meta = read_meta(input)
+    if "interfaces" in meta.groups:
+        data, _ = read_interfaces(input)
+        write_points_csv(output, points_from_interfaces(data), force=force)
+        return {"output": str(output), "kind": "interfaces", "rows": data.n_points}
+    if "spectrum" in meta.groups:
+        s = read_spectrum(input)
+        write_spectrum_csv(output, s.q, s.hk2_mean, s.hk2_err, force=force)
+        return {"output": str(output), "kind": "spectrum", "rows": int(s.q.size)}
+    raise InputError(f"{input}: has neither /interfaces nor /spectrum; nothing to export")
+
+
+def info_file(input) -> dict:
+    """Summary of any interfacelab file (``interfacelab info``)."""
+    from interfacelab.io.hdf5 import summarize
+
+    return summarize(input)
