@@ -61,9 +61,12 @@ def _read_csv(p: Path) -> dict[str, np.ndarray]:
     except OSError as e:
         raise InputError(f"{p}: cannot read ({e.strerror})") from None
     with fh:
-        reader = csv.reader(line for line in fh if not line.lstrip().startswith("#"))
+        # Comment lines become empty rows, so that line numbers stay those of the file.
+        reader = csv.reader("\n" if ln.lstrip().startswith("#") else ln for ln in fh)
         try:
             header = next(reader)
+            while not header:
+                header = next(reader)
         except StopIteration:
             raise InputError(f"{p}: empty file (expected a header frame,interface,y,x)") from None
         except (csv.Error, UnicodeDecodeError):
@@ -82,7 +85,7 @@ def _read_csv(p: Path) -> dict[str, np.ndarray]:
             for row in reader:
                 if not row or all(not cell.strip() for cell in row):
                     continue
-                line = reader.line_num + 1
+                line = reader.line_num
                 for c in wanted:
                     j = idx[c]
                     if j >= len(row):

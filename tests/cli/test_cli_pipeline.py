@@ -1,0 +1,135 @@
+"""End to end through the commands: simulate/extract -> spectrum -> fit, and the JSON
+keys that scripts rely on (DESIGN.md, "Stable command-line surface")."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from interfacelab.io.hdf5 import read_interfaces
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def synthetic_cwt_csv(path, *, kt, gamma, length, frames, seed, interfaces=2):
+    """Traced points of periodic CWT interfaces: <|h_k|^2> = kT/(gamma L q^2)."""
+    rng = np.random.default_rng(seed)
+    n = int(length)
+    k = np.arange(1, n // 2 + 1)
+    q = 2 * np.pi * k / length
+    var = kt / (gamma * length * q**2)
+    y = np.arange(n) * length / n
+    rows = ["frame,interface,y,x"]
+    for f in range(frames):
+        for i in range(interfaces):
+            hk = np.sqrt(var / 2) * (rng.standard_normal(k.size) + 1j * rng.standard_normal(k.size))
+            if n % 2 == 0:  # the Nyquist mode is real: |h|^2 has the same mean
+                hk[-1] = np.sqrt(var[-1]) * rng.standard_normal()
+            full = np.zeros(n // 2 + 1, complex)
+            full[1:] = hk * n
+            x = np.fft.irfft(full, n) + (0.25 + 0.5 * i) * length
+            rows += [f"{f},{i},{yy!r},{xx!r}" for yy, xx in zip(y.tolist(), x.tolist(), strict=True)]
+    path.write_text("\n".join(rows) + "\n")
+    return path
+
+
+@pytest.mark.parametrize(("gamma", "length"), [(0.02, 40.0), (0.5, 64.0), (5.0, 100.0)])
+def test_synthetic_cwt_through_the_commands(cli, tmp_path, gamma, length):
+    kt = 0.01
+    src = synthetic_cwt_csv(tmp_path / "p.csv", kt=kt, gamma=gamma, length=length, frames=30,
+                            seed=int(gamma * 100 + length))
+    ex = cli.json("extract", src, "--period", str(length), "--units", "cell", "--kt", str(kt),
+                  "--gamma0", str(gamma), "-o", tmp_path / "i.h5")
+    assert ex["frames"] == 30 and ex["interfaces"] == 60
+    sp = cli.json("spectrum", tmp_path / "i.h5", "-o", tmp_path / "s.h5")
+    for key in ("q", "hk2", "hk2_err", "w2", "n_interfaces"):
+        assert key in sp
+    n = int(length)
+    np.testing.assert_allclose(sp["q"], 2 * np.pi * np.arange(1, n // 2 + 1) / length)
+    assert sp["n_interfaces"] == 60 and sp["n_points"] == n
+    fit = cli.json("fit", "cwt", tmp_path / "s.h5")
+    for key in ("kt_over_gamma_eff", "kt_over_gamma_eff_ci", "A", "A_ci", "q2_max", "n_modes"):
+        assert key in fit
+    lo, hi = fit["kt_over_gamma_eff_ci"]
+    assert lo < kt / gamma < hi
+    assert fit["A_ci"][0] < 1.0 < fit["A_ci"][1]
+    assert fit["q2_max"] == 5.0
+    assert fit["n_modes"] == int(np.sum((2 * np.pi * np.arange(1, n // 2 + 1) / length) ** 2 < 5))
+
+
+def test_bridge_simulate_fit_and_spectrum(cli, tmp_path):
+    out = tmp_path / "b.h5"
+    sim = cli.json("simulate", "bridge", "--potential", "harmonic", "--kt", "0.01", "--gamma",
+                   "0.02", "--length", "64", "--samples", "4000", "--seed", "3", "-o", out)
+    for key in ("output", "frames", "wall_seconds"):
+        assert key in sim
+    assert sim["frames"] == 4000
+    data, meta = read_interfaces(out)
+    assert data.source == "bridge" and meta.parameters["potential"] == "harmonic"
+    assert meta.provenance["seed"] == 3
+    np.testing.assert_array_equal(data.period, 64.0)
+    np.testing.assert_array_equal(data.polyline(0)[:, 0], np.arange(64.0))
+    assert np.all(data.points[data.offsets[:-1], 1] == 0.0)  # h(0) = 0
+
+    fb = cli.json("fit", "bridge", out)
+    for key in ("gamma_eff", "gamma_eff_ci", "variance_mean", "prediction", "prediction_paper"):
+        assert key in fb
+    assert fb["gamma_eff_ci"][0] < fb["gamma_eff"] < fb["gamma_eff_ci"][1]
+    assert fb["prediction_paper"] == pytest.approx(0.04)
+    assert fb["gamma_eff"] == pytest.approx(0.04, rel=0.05)
+
+    # The same file through spectrum and fit cwt: kT/gamma_eff(CWT) = Var(s) = kT/gamma.
+    cli("spectrum", out, "-o", tmp_path / "bs.h5")
+    fc = cli.json("fit", "cwt", tmp_path / "bs.h5")
+    assert fc["A"] is None  # no gamma0 in a bridge file
+    assert fc["kt_over_gamma_eff"] == pytest.approx(0.5, rel=0.05)
+
+
+def test_same_seed_same_file_contents(cli, tmp_path):
+    args = ("simulate", "bridge", "--potential", "cusp", "--length", "32", "--samples", "300")
+    cli(*args, "--seed", "9", "-o", tmp_path / "a.h5")
+    cli(*args, "--seed", "9", "-o", tmp_path / "b.h5")
+    cli(*args, "--seed", "10", "-o", tmp_path / "c.h5")
+    a, b, c = (read_interfaces(tmp_path / f"{x}.h5")[0].points for x in "abc")
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_plots_and_spectrum_export(cli, tmp_path):
+    src = synthetic_cwt_csv(tmp_path / "p.csv", kt=0.01, gamma=0.05, length=32.0, frames=10,
+                            seed=1)
+    cli("extract", src, "--period", "32", "-o", tmp_path / "i.h5")
+    sp = cli.json("spectrum", tmp_path / "i.h5", "-o", tmp_path / "s.h5", "--plot",
+                  tmp_path / "s.png")
+    assert (tmp_path / "s.png").read_bytes()[:8] == PNG
+    fit = cli.json("fit", "cwt", tmp_path / "s.h5", "--plot", tmp_path / "f.png", "--unweighted")
+    assert (tmp_path / "f.png").read_bytes()[:8] == PNG
+    assert fit["weighted"] is False
+    cli("export", tmp_path / "s.h5", "-o", tmp_path / "s.csv")
+    lines = (tmp_path / "s.csv").read_text().splitlines()
+    assert lines[0] == "q,hk2,hk2_err"
+    table = np.array([[float(v) for v in ln.split(",")] for ln in lines[1:]])
+    np.testing.assert_array_equal(table[:, 0], sp["q"])
+    np.testing.assert_array_equal(table[:, 1], sp["hk2"])
+
+
+def test_fit_cwt_reads_an_interfaces_file_directly(cli, tmp_path):
+    src = synthetic_cwt_csv(tmp_path / "p.csv", kt=0.01, gamma=0.05, length=32.0, frames=10,
+                            seed=2)
+    cli("extract", src, "--period", "32", "-o", tmp_path / "i.h5")
+    fit = cli.json("fit", "cwt", tmp_path / "i.h5", "--kt", "0.01", "--gamma0", "0.05")
+    assert fit["spectrum_computed"] is True and fit["A"] is not None
+
+
+def test_open_interfaces_are_detrended(cli, tmp_path):
+    rows = ["frame,interface,y,x"]
+    rng = np.random.default_rng(0)
+    for f in range(4):
+        y = np.sort(rng.uniform(0, 50, 60))
+        x = 3.0 + 0.2 * y + 0.3 * np.sin(y / 3.0)  # tilted, so a linear trend to remove
+        rows += [f"{f},0,{a!r},{b!r}" for a, b in zip(y.tolist(), x.tolist(), strict=True)]
+    (tmp_path / "o.csv").write_text("\n".join(rows) + "\n")
+    cli("extract", tmp_path / "o.csv", "-o", tmp_path / "o.h5")
+    sp = cli.json("spectrum", tmp_path / "o.h5", "-o", tmp_path / "s.h5")
+    assert sp["detrend"] == "linear" and sp["periodic"] is False
+    assert sp["w2"] < 0.2  # the tilt (variance ~ 8) is gone
