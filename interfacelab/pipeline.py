@@ -50,8 +50,14 @@ def simulate_bridge_file(
 
     check_output(output, force=force)
     kwargs = dict(
-        kt=kt, gamma=gamma, cusp=cusp, length=length, method=method, seed=seed,
-        relax=relax, inner_dt=inner_dt,
+        kt=kt,
+        gamma=gamma,
+        cusp=cusp,
+        length=length,
+        method=method,
+        seed=seed,
+        relax=relax,
+        inner_dt=inner_dt,
     )
     # Validate every parameter before any work (a zero-sample call does no work).
     simulate_bridge(potential, samples=1, **kwargs)
@@ -171,12 +177,13 @@ def _join_frames(parts: list[InterfaceData], names: list[str]) -> InterfaceData:
         raise InputError(f"frame {dup} appears in more than one input ({', '.join(names)})")
     frame_base = np.cumsum([0] + [d.n_frames for d in parts[:-1]])
     point_base = np.cumsum([0] + [d.n_points for d in parts[:-1]])
-    offsets = [parts[0].offsets] + [d.offsets[1:] + b for d, b in zip(parts[1:], point_base[1:])]
+    tails = zip(parts[1:], point_base[1:], strict=True)
+    offsets = [parts[0].offsets] + [d.offsets[1:] + b for d, b in tails]
     joined = replace(
         parts[0],
         points=np.concatenate([d.points for d in parts]),
         offsets=np.concatenate(offsets),
-        frame=np.concatenate([d.frame + b for d, b in zip(parts, frame_base)]),
+        frame=np.concatenate([d.frame + b for d, b in zip(parts, frame_base, strict=True)]),
         interface=np.concatenate([d.interface for d in parts]),
         period=np.concatenate([d.period for d in parts]),
         time=np.concatenate([d.time for d in parts]),
@@ -308,7 +315,14 @@ def _plot(path, q, mean, err, length, params, fit, units) -> None:
     kt = params.get("kt")
     gamma0 = params.get("gamma0")
     plot_spectrum(
-        path, q, mean, err, length, fit=fit, kt=kt, gamma0=gamma0,
+        path,
+        q,
+        mean,
+        err,
+        length,
+        fit=fit,
+        kt=kt,
+        gamma0=gamma0,
         title=f"interfacial spectrum, L = {length:g} {units}",
     )
 
@@ -335,14 +349,30 @@ def load_spectrum_for_fit(input, *, t_min: float | None = None):
             mean, err = average_spectrum(s.hk2[rows])
         else:
             mean, err = s.hk2_mean, s.hk2_err
-        return (s.q, mean, err, s.length, int(rows.sum()), meta.parameters,
-                s.attrs.get("units", ""), False)
+        return (
+            s.q,
+            mean,
+            err,
+            s.length,
+            int(rows.sum()),
+            meta.parameters,
+            s.attrs.get("units", ""),
+            False,
+        )
     if "interfaces" in meta.groups:
         data, _ = read_interfaces(input)
         data = _select_t_min(data, t_min, str(input))
         spec, mean, err = _spectrum_of(data)
-        return (spec.q, mean, err, spec.length, spec.hk2.shape[0], meta.parameters,
-                data.units, True)
+        return (
+            spec.q,
+            mean,
+            err,
+            spec.length,
+            spec.hk2.shape[0],
+            meta.parameters,
+            data.units,
+            True,
+        )
     raise InputError(f"{input}: has neither /spectrum nor /interfaces; nothing to fit")
 
 
@@ -364,9 +394,7 @@ def fit_cwt_file(
     if plot is not None:
         check_output(plot, force=force, option="plot")
     q2_max = require_positive("q2_max", q2_max)
-    q, mean, err, length, n_if, params, units, computed = load_spectrum_for_fit(
-        input, t_min=t_min
-    )
+    q, mean, err, length, n_if, params, units, computed = load_spectrum_for_fit(input, t_min=t_min)
     kt = require_positive("kt", kt) if kt is not None else params.get("kt")
     gamma0 = require_positive("gamma0", gamma0) if gamma0 is not None else params.get("gamma0")
     fit = fit_cwt(q, mean, err, length, q2_max=q2_max, weighted=weighted, kt=kt, gamma0=gamma0)
@@ -409,7 +437,10 @@ def fit_bridge_file(input) -> dict:
     p = meta.parameters
     h = bridge_profiles(data, p, str(input))
     fit = fit_bridge(
-        h, kt=p["kt"], potential=p["potential"], gamma=p.get("gamma", 0.0),
+        h,
+        kt=p["kt"],
+        potential=p["potential"],
+        gamma=p.get("gamma", 0.0),
         cusp=p.get("cusp", 0.0),
     )
     out = fit.to_dict()

@@ -13,7 +13,6 @@ from typing import Any
 
 import typer
 
-
 #: The command line being run, set by the top-level group before dispatch.
 COMMAND_LINE: str | None = None
 

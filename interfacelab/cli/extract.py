@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
 
@@ -11,7 +11,7 @@ import typer
 from interfacelab.cli._common import FORCE_HELP, JSON_HELP, command_line, emit
 
 
-class Units(str, Enum):
+class Units(StrEnum):
     cell = "cell"
     px = "px"
     um = "um"
@@ -42,7 +42,13 @@ def extract(
     from interfacelab.pipeline import extract_points_files
 
     res = extract_points_files(
-        inputs, output, period=period, units=units.value, kt=kt, gamma0=gamma0, force=force,
+        inputs,
+        output,
+        period=period,
+        units=units.value,
+        kt=kt,
+        gamma0=gamma0,
+        force=force,
         command_line=command_line(),
     )
     kind = f"periodic, L = {period:g}" if period is not None else "open"

@@ -9,8 +9,9 @@ import typer
 
 from interfacelab.cli._common import FORCE_HELP, JSON_HELP, emit, fmt, fmt_ci
 
-app = typer.Typer(help="Fit models to spectra or bridges.", no_args_is_help=True,
-                  rich_markup_mode=None)
+app = typer.Typer(
+    help="Fit models to spectra or bridges.", no_args_is_help=True, rich_markup_mode=None
+)
 
 
 @app.command("cwt", no_args_is_help=True)
@@ -35,8 +36,14 @@ def cwt(
     from interfacelab.pipeline import fit_cwt_file
 
     res = fit_cwt_file(
-        input, q2_max=q2_max, weighted=not unweighted, kt=kt, gamma0=gamma0, t_min=t_min,
-        plot=plot, force=force,
+        input,
+        q2_max=q2_max,
+        weighted=not unweighted,
+        kt=kt,
+        gamma0=gamma0,
+        t_min=t_min,
+        plot=plot,
+        force=force,
     )
     how = "weighted" if res["weighted"] else "unweighted"
     lines = [

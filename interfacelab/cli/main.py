@@ -47,8 +47,11 @@ class _Group(TyperGroup):
         _common.COMMAND_LINE = shlex.join(["interfacelab", *map(str, argv)])
         try:
             rv = super().main(
-                args=args, prog_name=prog, complete_var=complete_var,
-                standalone_mode=False, **extra,
+                args=args,
+                prog_name=prog,
+                complete_var=complete_var,
+                standalone_mode=False,
+                **extra,
             )
         except click.NoArgsIsHelpError as e:
             typer.echo(e.ctx.get_help() if e.ctx else str(e))

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
 
@@ -17,13 +17,13 @@ app = typer.Typer(
 )
 
 
-class Potential(str, Enum):
+class Potential(StrEnum):
     harmonic = "harmonic"
     cusp = "cusp"
     combined = "combined"
 
 
-class Method(str, Enum):
+class Method(StrEnum):
     exact = "exact"
     langevin = "langevin"
 
@@ -41,7 +41,9 @@ def bridge(
     kt: Annotated[float, typer.Option("--kt", help="Temperature kT (energy units).")] = 0.01,
     gamma: Annotated[
         float | None,
-        typer.Option(help=f"Harmonic coefficient gamma (harmonic, combined; default {DEFAULT_GAMMA})."),
+        typer.Option(
+            help=f"Harmonic coefficient gamma (harmonic, combined; default {DEFAULT_GAMMA})."
+        ),
     ] = None,
     cusp: Annotated[
         float | None,
@@ -85,9 +87,20 @@ def bridge(
     c = (DEFAULT_CUSP if cusp is None else cusp) if uses_cusp else 0.0
     set_threads(threads)
     res = simulate_bridge_file(
-        output, potential=pot, kt=kt, gamma=g, cusp=c, length=length, samples=samples,
-        method=method.value, seed=seed, relax=relax, inner_dt=inner_dt, force=force,
-        progress=progress, command_line=command_line(),
+        output,
+        potential=pot,
+        kt=kt,
+        gamma=g,
+        cusp=c,
+        length=length,
+        samples=samples,
+        method=method.value,
+        seed=seed,
+        relax=relax,
+        inner_dt=inner_dt,
+        force=force,
+        progress=progress,
+        command_line=command_line(),
     )
     emit(
         res,

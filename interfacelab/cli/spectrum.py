@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
 
@@ -11,7 +11,7 @@ import typer
 from interfacelab.cli._common import FORCE_HELP, JSON_HELP, command_line, emit, fmt
 
 
-class Detrend(str, Enum):
+class Detrend(StrEnum):
     none = "none"
     linear = "linear"
 
@@ -25,7 +25,9 @@ def spectrum(
     t_min: Annotated[float | None, typer.Option(help="Drop frames with time < T.")] = None,
     detrend: Annotated[
         Detrend | None,
-        typer.Option(help="Detrending before the FFT (default: linear for open, none for periodic)."),
+        typer.Option(
+            help="Detrending before the FFT (default: linear for open, none for periodic)."
+        ),
     ] = None,
     plot: Annotated[Path | None, typer.Option(help="Write the log-log spectrum as PNG.")] = None,
     force: Annotated[bool, typer.Option(help=FORCE_HELP)] = False,
@@ -35,8 +37,13 @@ def spectrum(
     from interfacelab.pipeline import spectrum_file
 
     res = spectrum_file(
-        input, output, n_points=points, t_min=t_min,
-        detrend=None if detrend is None else detrend.value, plot=plot, force=force,
+        input,
+        output,
+        n_points=points,
+        t_min=t_min,
+        detrend=None if detrend is None else detrend.value,
+        plot=plot,
+        force=force,
         command_line=command_line(),
     )
     lines = [

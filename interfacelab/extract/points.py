@@ -47,7 +47,9 @@ def interfaces_from_points(
         time, a non-positive period, an unknown unit.
     """
     if units not in UNITS:
-        raise InputError(f"`units` must be one of {', '.join(UNITS)}; got {units!r}", option="units")
+        raise InputError(
+            f"`units` must be one of {', '.join(UNITS)}; got {units!r}", option="units"
+        )
     if period is not None:
         period = require_positive("period", period)
     frame = columns["frame"].astype(np.int64)

@@ -10,7 +10,7 @@ Layout (see ``docs/format.md``)::
     /                 attrs format="interfacelab", format_version=1, created, software_version
     /provenance       attrs command_line, package_version, created, seed, inputs, ...
     /parameters       attrs: model and analysis parameters (kt, gamma0, potential, ...)
-    /interfaces       ragged polylines (points, offsets, frame, interface, period, time, frame_label)
+    /interfaces       ragged polylines: points, offsets, frame, interface, period, time, ...
     /spectrum         per-polyline |h_k|^2 and w^2, means and errors
 """
 
@@ -39,9 +39,7 @@ def now_iso() -> str:
     return _dt.datetime.now(_dt.UTC).replace(microsecond=0).isoformat()
 
 
-def make_provenance(
-    command_line: str | None = None, *, seed: int | None = None, inputs=()
-) -> dict:
+def make_provenance(command_line: str | None = None, *, seed: int | None = None, inputs=()) -> dict:
     """Provenance attributes for a new file."""
     import platform
     import sys
@@ -164,7 +162,9 @@ def _check_group(f, path: Path, group: str, datasets: dict, attrs: tuple) -> dic
         for sym, n in zip(shape, ds.shape, strict=True):
             if isinstance(sym, int):
                 if n != sym:
-                    raise InputError(f"{path}: dataset {full} has shape {ds.shape}; expected {shape}")
+                    raise InputError(
+                        f"{path}: dataset {full} has shape {ds.shape}; expected {shape}"
+                    )
                 continue
             base, plus = (sym[:-2], 1) if sym.endswith("+1") else (sym, 0)
             want = sizes.get(base)

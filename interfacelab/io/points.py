@@ -186,8 +186,10 @@ def write_spectrum_csv(path, q, hk2, hk2_err, *, force: bool = False) -> Path:
         with open(tmp, "w", encoding="utf-8") as fh:
             fh.write("q,hk2,hk2_err\n")
             for a, b, c in zip(
-                np.asarray(q, float).tolist(), np.asarray(hk2, float).tolist(),
-                np.asarray(hk2_err, float).tolist(), strict=True,
+                np.asarray(q, float).tolist(),
+                np.asarray(hk2, float).tolist(),
+                np.asarray(hk2_err, float).tolist(),
+                strict=True,
             ):
                 fh.write(f"{a!r},{b!r},{c!r}\n")
     return Path(path)

@@ -22,8 +22,13 @@ def outputs(tmp_path):
 
 
 def test_input_not_a_file(cli, tmp_path):
-    cli.fails("spectrum", tmp_path / "none.h5", "-o", tmp_path / "s.h5",
-              match=f"{tmp_path / 'none.h5'}: no such file")
+    cli.fails(
+        "spectrum",
+        tmp_path / "none.h5",
+        "-o",
+        tmp_path / "s.h5",
+        match=f"{tmp_path / 'none.h5'}: no such file",
+    )
     cli.fails("spectrum", tmp_path, "-o", tmp_path / "s.h5", match="not a file")
     cli.fails("extract", tmp_path / "none.csv", "-o", tmp_path / "o.h5", match="no such file")
     assert outputs(tmp_path) == []
@@ -39,8 +44,9 @@ def test_input_not_hdf5(cli, tmp_path):
 def test_hdf5_of_another_format(cli, tmp_path):
     with h5py.File(tmp_path / "o.h5", "w") as f:
         f["x"] = np.arange(3)
-    cli.fails("spectrum", tmp_path / "o.h5", "-o", tmp_path / "s.h5",
-              match="not an interfacelab file")
+    cli.fails(
+        "spectrum", tmp_path / "o.h5", "-o", tmp_path / "s.h5", match="not an interfacelab file"
+    )
     cli.fails("fit", "cwt", tmp_path / "o.h5", match="not an interfacelab file")
     assert not (tmp_path / "s.h5").exists()
 
@@ -56,8 +62,9 @@ def test_newer_format_version(cli, good_h5, tmp_path):
 def test_missing_dataset(cli, good_h5, tmp_path):
     with h5py.File(good_h5, "a") as f:
         del f["interfaces/time"]
-    cli.fails("spectrum", good_h5, "-o", tmp_path / "s.h5",
-              match="dataset /interfaces/time is missing")
+    cli.fails(
+        "spectrum", good_h5, "-o", tmp_path / "s.h5", match="dataset /interfaces/time is missing"
+    )
     cli.fails("export", good_h5, "-o", tmp_path / "e.csv", match="/interfaces/time is missing")
     assert not (tmp_path / "s.h5").exists() and not (tmp_path / "e.csv").exists()
 
@@ -83,20 +90,36 @@ def test_csv_non_numeric(cli, tmp_path):
     rows = sine_rows(frames=1)
     rows[4] = (0, 0, "abc", 1.0)
     src = write_points_csv(tmp_path / "b.csv", rows)
-    cli.fails("extract", src, "-o", tmp_path / "o.h5",
-              match="b.csv: line 6: column `y` is not a number ('abc')")
+    cli.fails(
+        "extract",
+        src,
+        "-o",
+        tmp_path / "o.h5",
+        match="b.csv: line 6: column `y` is not a number ('abc')",
+    )
     rows = sine_rows(frames=1)
     rows[0] = (0.5, 0, 1.0, 1.0)
     src = write_points_csv(tmp_path / "c.csv", rows)
-    cli.fails("extract", src, "-o", tmp_path / "o.h5", match="`frame` must be a non-negative integer")
+    cli.fails(
+        "extract", src, "-o", tmp_path / "o.h5", match="`frame` must be a non-negative integer"
+    )
     assert not (tmp_path / "o.h5").exists()
 
 
 def test_interface_with_fewer_than_four_points(cli, tmp_path):
-    rows = sine_rows(frames=1, interfaces=1) + [(0, 5, 1.0, 2.0), (0, 5, 2.0, 2.0), (0, 5, 3.0, 2.)]
+    rows = sine_rows(frames=1, interfaces=1) + [
+        (0, 5, 1.0, 2.0),
+        (0, 5, 2.0, 2.0),
+        (0, 5, 3.0, 2.0),
+    ]
     src = write_points_csv(tmp_path / "s.csv", rows)
-    cli.fails("extract", src, "-o", tmp_path / "o.h5",
-              match="frame 0, interface 5 has 3 point(s); at least 4 are needed")
+    cli.fails(
+        "extract",
+        src,
+        "-o",
+        tmp_path / "o.h5",
+        match="frame 0, interface 5 has 3 point(s); at least 4 are needed",
+    )
     assert not (tmp_path / "o.h5").exists()
 
 
@@ -113,8 +136,17 @@ def test_non_positive_kt_or_length(cli, tmp_path):
 
 
 def test_wrong_option_for_the_potential(cli, tmp_path):
-    cli.fails("simulate", "bridge", "--potential", "cusp", "--gamma", "0.1", "-o",
-              tmp_path / "o.h5", match="--gamma is not used by the cusp potential")
+    cli.fails(
+        "simulate",
+        "bridge",
+        "--potential",
+        "cusp",
+        "--gamma",
+        "0.1",
+        "-o",
+        tmp_path / "o.h5",
+        match="--gamma is not used by the cusp potential",
+    )
 
 
 def test_output_exists(cli, good_h5, tmp_path):
@@ -132,14 +164,28 @@ def test_output_exists(cli, good_h5, tmp_path):
 
 def test_plot_exists_is_refused_before_work(cli, good_h5, tmp_path):
     (tmp_path / "p.png").write_text("x")
-    cli.fails("spectrum", good_h5, "-o", tmp_path / "s.h5", "--plot", tmp_path / "p.png",
-              match="p.png: output exists")
+    cli.fails(
+        "spectrum",
+        good_h5,
+        "-o",
+        tmp_path / "s.h5",
+        "--plot",
+        tmp_path / "p.png",
+        match="p.png: output exists",
+    )
     assert not (tmp_path / "s.h5").exists()
 
 
 def test_t_min_that_leaves_nothing(cli, good_h5, tmp_path):
-    cli.fails("spectrum", good_h5, "-o", tmp_path / "s.h5", "--t-min", "99",
-              match="--t-min 99 leaves no frames")
+    cli.fails(
+        "spectrum",
+        good_h5,
+        "-o",
+        tmp_path / "s.h5",
+        "--t-min",
+        "99",
+        match="--t-min 99 leaves no frames",
+    )
 
 
 def test_fit_bridge_on_a_points_file(cli, good_h5):

@@ -28,7 +28,9 @@ def synthetic_cwt_csv(path, *, kt, gamma, length, frames, seed, interfaces=2):
             full = np.zeros(n // 2 + 1, complex)
             full[1:] = hk * n
             x = np.fft.irfft(full, n) + (0.25 + 0.5 * i) * length
-            rows += [f"{f},{i},{yy!r},{xx!r}" for yy, xx in zip(y.tolist(), x.tolist(), strict=True)]
+            rows += [
+                f"{f},{i},{yy!r},{xx!r}" for yy, xx in zip(y.tolist(), x.tolist(), strict=True)
+            ]
     path.write_text("\n".join(rows) + "\n")
     return path
 
@@ -36,10 +38,28 @@ def synthetic_cwt_csv(path, *, kt, gamma, length, frames, seed, interfaces=2):
 @pytest.mark.parametrize(("gamma", "length"), [(0.02, 40.0), (0.5, 64.0), (5.0, 100.0)])
 def test_synthetic_cwt_through_the_commands(cli, tmp_path, gamma, length):
     kt = 0.01
-    src = synthetic_cwt_csv(tmp_path / "p.csv", kt=kt, gamma=gamma, length=length, frames=30,
-                            seed=int(gamma * 100 + length))
-    ex = cli.json("extract", src, "--period", str(length), "--units", "cell", "--kt", str(kt),
-                  "--gamma0", str(gamma), "-o", tmp_path / "i.h5")
+    src = synthetic_cwt_csv(
+        tmp_path / "p.csv",
+        kt=kt,
+        gamma=gamma,
+        length=length,
+        frames=30,
+        seed=int(gamma * 100 + length),
+    )
+    ex = cli.json(
+        "extract",
+        src,
+        "--period",
+        str(length),
+        "--units",
+        "cell",
+        "--kt",
+        str(kt),
+        "--gamma0",
+        str(gamma),
+        "-o",
+        tmp_path / "i.h5",
+    )
     assert ex["frames"] == 30 and ex["interfaces"] == 60
     sp = cli.json("spectrum", tmp_path / "i.h5", "-o", tmp_path / "s.h5")
     for key in ("q", "hk2", "hk2_err", "w2", "n_interfaces"):
@@ -59,8 +79,24 @@ def test_synthetic_cwt_through_the_commands(cli, tmp_path, gamma, length):
 
 def test_bridge_simulate_fit_and_spectrum(cli, tmp_path):
     out = tmp_path / "b.h5"
-    sim = cli.json("simulate", "bridge", "--potential", "harmonic", "--kt", "0.01", "--gamma",
-                   "0.02", "--length", "64", "--samples", "4000", "--seed", "3", "-o", out)
+    sim = cli.json(
+        "simulate",
+        "bridge",
+        "--potential",
+        "harmonic",
+        "--kt",
+        "0.01",
+        "--gamma",
+        "0.02",
+        "--length",
+        "64",
+        "--samples",
+        "4000",
+        "--seed",
+        "3",
+        "-o",
+        out,
+    )
     for key in ("output", "frames", "wall_seconds"):
         assert key in sim
     assert sim["frames"] == 4000
@@ -78,11 +114,15 @@ def test_bridge_simulate_fit_and_spectrum(cli, tmp_path):
     assert fb["prediction_paper"] == pytest.approx(0.04)
     assert fb["gamma_eff"] == pytest.approx(0.04, rel=0.05)
 
-    # The same file through spectrum and fit cwt: kT/gamma_eff(CWT) = Var(s) = kT/gamma.
-    cli("spectrum", out, "-o", tmp_path / "bs.h5")
-    fc = cli.json("fit", "cwt", tmp_path / "bs.h5")
+    # The same file through spectrum and fit cwt: a lattice walk has
+    # L<|h_k|^2> = Var(s) / (4 sin^2(q/2)), which is Var(s)/q^2 = (kT/gamma)/q^2 at low q.
+    sp = cli.json("spectrum", out, "-o", tmp_path / "bs.h5")
+    q, hk2 = np.array(sp["q"]), np.array(sp["hk2"])
+    lattice = 64 * hk2 * 4 * np.sin(q / 2) ** 2  # = Var(s) for every mode, exactly
+    assert lattice.mean() == pytest.approx(0.5, rel=0.02)
+    fc = cli.json("fit", "cwt", tmp_path / "bs.h5", "--q2-max", "0.5")
     assert fc["A"] is None  # no gamma0 in a bridge file
-    assert fc["kt_over_gamma_eff"] == pytest.approx(0.5, rel=0.05)
+    assert fc["kt_over_gamma_eff"] == pytest.approx(0.5, rel=0.04)
 
 
 def test_same_seed_same_file_contents(cli, tmp_path):
@@ -96,11 +136,11 @@ def test_same_seed_same_file_contents(cli, tmp_path):
 
 
 def test_plots_and_spectrum_export(cli, tmp_path):
-    src = synthetic_cwt_csv(tmp_path / "p.csv", kt=0.01, gamma=0.05, length=32.0, frames=10,
-                            seed=1)
+    src = synthetic_cwt_csv(tmp_path / "p.csv", kt=0.01, gamma=0.05, length=32.0, frames=10, seed=1)
     cli("extract", src, "--period", "32", "-o", tmp_path / "i.h5")
-    sp = cli.json("spectrum", tmp_path / "i.h5", "-o", tmp_path / "s.h5", "--plot",
-                  tmp_path / "s.png")
+    sp = cli.json(
+        "spectrum", tmp_path / "i.h5", "-o", tmp_path / "s.h5", "--plot", tmp_path / "s.png"
+    )
     assert (tmp_path / "s.png").read_bytes()[:8] == PNG
     fit = cli.json("fit", "cwt", tmp_path / "s.h5", "--plot", tmp_path / "f.png", "--unweighted")
     assert (tmp_path / "f.png").read_bytes()[:8] == PNG
@@ -114,8 +154,7 @@ def test_plots_and_spectrum_export(cli, tmp_path):
 
 
 def test_fit_cwt_reads_an_interfaces_file_directly(cli, tmp_path):
-    src = synthetic_cwt_csv(tmp_path / "p.csv", kt=0.01, gamma=0.05, length=32.0, frames=10,
-                            seed=2)
+    src = synthetic_cwt_csv(tmp_path / "p.csv", kt=0.01, gamma=0.05, length=32.0, frames=10, seed=2)
     cli("extract", src, "--period", "32", "-o", tmp_path / "i.h5")
     fit = cli.json("fit", "cwt", tmp_path / "i.h5", "--kt", "0.01", "--gamma0", "0.05")
     assert fit["spectrum_computed"] is True and fit["A"] is not None

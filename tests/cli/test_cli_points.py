@@ -16,7 +16,8 @@ def test_extract_csv_round_trip_is_exact(cli, tmp_path):
             for _ in range(9):
                 rows.append((f, i, 10.0 * f + 0.25, rng.uniform(0, 20), rng.normal(5, 2)))
     src = write_points_csv(
-        tmp_path / "p.csv", [(r[0], r[1], repr(r[3]), repr(r[4]), r[2]) for r in rows],
+        tmp_path / "p.csv",
+        [(r[0], r[1], repr(r[3]), repr(r[4]), r[2]) for r in rows],
         header="frame,interface,y,x,time",
     )
     res = cli.json("extract", src, "-o", tmp_path / "i.h5", "--units", "um")
@@ -59,8 +60,9 @@ def test_several_inputs_are_joined_by_frame(cli, tmp_path):
 
 
 def test_info_summarises(cli, tmp_path):
-    src = write_points_csv(tmp_path / "p.csv", sine_rows(frames=3, time=True),
-                           header="frame,interface,y,x,time")
+    src = write_points_csv(
+        tmp_path / "p.csv", sine_rows(frames=3, time=True), header="frame,interface,y,x,time"
+    )
     cli("extract", src, "--period", "16", "-o", tmp_path / "i.h5")
     info = cli.json("info", tmp_path / "i.h5")
     assert info["format_version"] == 1

@@ -37,7 +37,8 @@ def test_help_imports_neither_numba_nor_cv2():
 def test_python_dash_m_reports_errors_in_one_line(tmp_path):
     out = subprocess.run(
         [sys.executable, "-m", "interfacelab", "info", str(tmp_path / "nope.h5")],
-        capture_output=True, text=True,
+        capture_output=True,
+        text=True,
     )
     assert out.returncode == 2
     assert out.stderr.strip() == f"interfacelab: error: {tmp_path / 'nope.h5'}: no such file"

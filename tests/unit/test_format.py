@@ -44,7 +44,10 @@ def assert_same(a: InterfaceData, b: InterfaceData) -> None:
     for name in ("points", "offsets", "frame", "interface", "period", "time", "frame_label"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
     assert (a.units, a.time_units, a.source, a.orientation) == (
-        b.units, b.time_units, b.source, b.orientation,
+        b.units,
+        b.time_units,
+        b.source,
+        b.orientation,
     )
 
 

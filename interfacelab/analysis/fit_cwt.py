@@ -1,0 +1,316 @@
+"""Capillary-wave-theory fit of the low-q fluctuation spectrum.
+
+Model (paper equ:CWTspectrum): ``L <|h_k|^2> = B / q^2`` with ``B = kT / gamma_eff``, fitted to
+the modes with ``q^2 < q2_max``.  When ``kt`` and ``gamma0`` are known the sharpening factor
+``A = gamma0 / gamma_eff = (gamma0 / kT) B`` is reported too (Fig. large_scale).
+
+Weighted fit (default)
+    Each averaged ``|h_k|^2`` is close to Gamma distributed (a mean of exponential variables), so
+    its standard error is proportional to its *expected* value.  Weights from each mode's own
+    sample error ``1 / hk2_err_k^2`` would favour modes that came out low and bias ``B`` low.
+    Instead each mode keeps its relative error ``r_k = hk2_err_k / hk2_k`` (for a scale family
+    the sample CV is independent of the sample mean) and its error bar is taken from the fitted
+    model, ``sigma_k = model_k r_k``; the weights are iterated from the fitted model until ``B``
+    converges.  The confidence interval uses the heteroscedasticity-robust (sandwich, HC1)
+    variance with Student t, ``K - 1`` degrees of freedom, because the weights are themselves
+    estimates.  See ``docs/spectrum.md`` for the derivation and the measured coverage.
+Unweighted fit (``weighted=False``)
+    Ordinary least squares of ``L hk2`` against ``1 / q^2`` with the residual-based Student-t
+    interval, as MATLAB's ``fit`` reports it.  That interval is too narrow when the low-q modes
+    dominate (they have the largest values and the largest scatter).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from interfacelab.errors import InputError, require_positive
+
+__all__ = ["CWTFit", "fit_cwt"]
+
+_MAX_ITER = 100
+_RTOL = 1e-12
+
+
+@dataclass(frozen=True)
+class CWTFit:
+    """Result of :func:`fit_cwt`.
+
+    Attributes
+    ----------
+    kt_over_gamma_eff : float
+        Fitted ``B = kT / gamma_eff`` [length]; NaN only when ``success`` is False.
+    kt_over_gamma_eff_ci : (float, float)
+        Confidence interval of ``B`` at level ``confidence``.
+    kt_over_gamma_eff_err : float
+        Standard error of ``B``.
+    A, A_ci : float or None, (float, float) or None
+        ``gamma0 / gamma_eff = (gamma0 / kT) B`` and its interval, when ``kt`` and ``gamma0``
+        were given.
+    q2_max : float
+        Modes with ``q^2 < q2_max`` were fitted.
+    n_modes : int
+        Number of modes fitted.
+    weighted : bool
+        Weighted (model-proportional errors) or ordinary least squares.
+    iterations : int
+        Weight iterations until ``B`` converged (1 for the unweighted fit).
+    chi2_reduced : float
+        ``sum(((L hk2 - model) / sigma)^2) / (n_modes - 1)`` with ``sigma = model r_k`` (the
+        relative errors of ``hk2_err``); about 1 when the scatter matches the error bars.  NaN
+        when no errors are available or ``n_modes < 2``.
+    success : bool
+    message : str
+        Why the fit failed, or notes (modes dropped, errors assumed).
+    """
+
+    kt_over_gamma_eff: float
+    kt_over_gamma_eff_ci: tuple[float, float]
+    kt_over_gamma_eff_err: float
+    A: float | None
+    A_ci: tuple[float, float] | None
+    q2_max: float
+    n_modes: int
+    weighted: bool
+    iterations: int
+    chi2_reduced: float
+    success: bool
+    message: str
+
+    def to_dict(self) -> dict:
+        """JSON-ready dictionary of plain Python types (NaN becomes None)."""
+
+        def num(v):
+            if v is None:
+                return None
+            v = float(v)
+            return v if math.isfinite(v) else None
+
+        def pair(p):
+            return None if p is None else [num(p[0]), num(p[1])]
+
+        return {
+            "kt_over_gamma_eff": num(self.kt_over_gamma_eff),
+            "kt_over_gamma_eff_ci": pair(self.kt_over_gamma_eff_ci),
+            "kt_over_gamma_eff_err": num(self.kt_over_gamma_eff_err),
+            "A": num(self.A),
+            "A_ci": pair(self.A_ci),
+            "q2_max": float(self.q2_max),
+            "n_modes": int(self.n_modes),
+            "weighted": bool(self.weighted),
+            "iterations": int(self.iterations),
+            "chi2_reduced": num(self.chi2_reduced),
+            "success": bool(self.success),
+            "message": str(self.message),
+        }
+
+
+def _as_1d(name: str, a, k: int | None) -> np.ndarray:
+    try:
+        v = np.asarray(a, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"`{name}` must be a real 1-D array; got {type(a).__name__}") from None
+    if v.ndim != 1:
+        raise InputError(f"`{name}` must be 1-D; got shape {v.shape}")
+    if k is not None and v.shape[0] != k:
+        raise InputError(f"`{name}` must have the length of `q` ({k}); got {v.shape[0]}")
+    return v
+
+
+def _failed(msg, q2_max, n_modes, weighted, scale) -> CWTFit:
+    nan = float("nan")
+    return CWTFit(
+        kt_over_gamma_eff=nan,
+        kt_over_gamma_eff_ci=(nan, nan),
+        kt_over_gamma_eff_err=nan,
+        A=None if scale is None else nan,
+        A_ci=None if scale is None else (nan, nan),
+        q2_max=q2_max,
+        n_modes=n_modes,
+        weighted=weighted,
+        iterations=0,
+        chi2_reduced=nan,
+        success=False,
+        message=msg,
+    )
+
+
+def fit_cwt(
+    q,
+    hk2,
+    hk2_err,
+    length: float,
+    *,
+    q2_max: float = 5.0,
+    weighted: bool = True,
+    kt: float | None = None,
+    gamma0: float | None = None,
+    confidence: float = 0.95,
+) -> CWTFit:
+    """Fit ``L <|h_k|^2> = B / q^2`` (``B = kT / gamma_eff``) to the modes with ``q^2 < q2_max``.
+
+    Parameters
+    ----------
+    q : (K,) array_like of float64
+        Wavevectors [1 / length].
+    hk2 : (K,) array_like of float64
+        Averaged ``|h_k|^2`` (not doubled, DESIGN normalisation) [length^2].
+    hk2_err : (K,) array_like of float64 or None
+        Standard errors of ``hk2``, e.g. from
+        :func:`~interfacelab.analysis.spectrum.average_spectrum`.  Only their ratio to
+        ``hk2`` is used.  If None or all NaN (a single sample), every mode is given the same
+        relative error.
+    length : float
+        ``L``, the length the spectrum was computed over [length].
+    q2_max : float, optional
+        Upper limit of ``q^2`` of the fitted modes (strict), default 5 (paper Fig. large_scale).
+    weighted : bool, optional
+        Weighted fit with model-proportional errors (default), or ordinary least squares.
+    kt, gamma0 : float, optional
+        Temperature and explicit line tension; with both, ``A = gamma0 / gamma_eff`` is reported.
+    confidence : float, optional
+        Confidence level of the intervals, default 0.95.
+
+    Returns
+    -------
+    CWTFit
+        ``success`` is False, with a message, when fewer than 2 usable modes lie below
+        ``q2_max`` (no interval can be formed) or the data are unusable.
+
+    Raises
+    ------
+    InputError
+        Bad shapes or parameter values (``length``, ``q2_max``, ``kt``, ``gamma0``, ``confidence``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> q = 2 * np.pi * np.arange(1, 9) / 16
+    >>> fit = fit_cwt(q, 0.1 / (16 * q**2), 0.01 / (16 * q**2), 16.0)
+    >>> round(fit.kt_over_gamma_eff, 12), fit.n_modes
+    (0.1, 5)
+    """
+    qv = _as_1d("q", q, None)
+    k = qv.shape[0]
+    hv = _as_1d("hk2", hk2, k)
+    ev = np.full(k, np.nan) if hk2_err is None else _as_1d("hk2_err", hk2_err, k)
+    length = require_positive("length", length)
+    q2_max = require_positive("q2_max", q2_max)
+    try:
+        confidence = float(confidence)
+    except (TypeError, ValueError):
+        raise InputError(f"`confidence` must be a number; got {confidence!r}") from None
+    if not 0.0 < confidence < 1.0:
+        raise InputError(f"`confidence` must be in (0, 1); got {confidence!r}", option="confidence")
+    scale = None
+    if kt is not None and gamma0 is not None:
+        scale = require_positive("gamma0", gamma0) / require_positive("kt", kt)
+    elif kt is not None:
+        require_positive("kt", kt)
+    elif gamma0 is not None:
+        require_positive("gamma0", gamma0)
+    weighted = bool(weighted)
+
+    in_range = np.isfinite(qv) & (qv > 0) & (qv * qv < q2_max)
+    n_range = int(np.count_nonzero(in_range))
+    if n_range == 0:
+        return _failed(f"no modes with q^2 < q2_max = {q2_max:g}", q2_max, 0, weighted, scale)
+    usable = in_range & np.isfinite(hv) & (hv > 0)
+    notes = []
+    if np.count_nonzero(usable) < n_range:
+        notes.append(
+            f"{n_range - int(np.count_nonzero(usable))} modes with hk2 <= 0 or NaN dropped"
+        )
+    rel = ev / hv
+    have_err = usable & np.isfinite(rel) & (rel > 0)
+    if weighted or np.any(have_err):
+        if not np.any(have_err):
+            rel = np.ones(k)
+            if weighted:
+                notes.append("hk2_err unavailable; equal relative errors assumed")
+        elif weighted:
+            dropped = int(np.count_nonzero(usable & ~have_err))
+            if dropped:
+                notes.append(f"{dropped} modes without a usable hk2_err dropped")
+            usable = have_err
+    n_modes = int(np.count_nonzero(usable))
+    if n_modes < 2:
+        msg = f"{n_modes} usable mode(s) with q^2 < q2_max = {q2_max:g}; at least 2 are needed"
+        return _failed("; ".join([msg, *notes]), q2_max, n_modes, weighted, scale)
+
+    x = 1.0 / qv[usable] ** 2
+    y = length * hv[usable]
+    r = rel[usable]
+    have_chi2 = bool(np.all(np.isfinite(r)))
+    if weighted:
+        b, var, iterations, converged = _weighted(x, y, r)
+    else:
+        b, var, iterations, converged = _ordinary(x, y)
+    chi2 = float("nan")
+    if have_chi2:
+        chi2 = float(np.sum(((y - b * x) / (b * x * r)) ** 2) / (n_modes - 1))
+
+    from scipy.stats import chi2 as chi2_dist
+    from scipy.stats import t as student_t
+
+    if math.isfinite(chi2) and chi2_dist.sf(chi2 * (n_modes - 1), n_modes - 1) < 1e-3:
+        notes.append(
+            f"chi2_reduced = {chi2:.3g}: the modes scatter more than hk2_err allows; the spectrum "
+            "may deviate from B/q^2 in the fit range, or hk2_err is too small (correlated frames)"
+        )
+    err = math.sqrt(var)
+    half = float(student_t.ppf(0.5 + confidence / 2.0, n_modes - 1)) * err
+    ci = (b - half, b + half)
+    success = bool(converged and math.isfinite(b) and math.isfinite(err) and b > 0)
+    if not converged:
+        notes.insert(0, f"weights did not converge in {_MAX_ITER} iterations")
+    elif not b > 0:
+        notes.insert(0, "fitted kT/gamma_eff is not positive")
+    return CWTFit(
+        kt_over_gamma_eff=float(b),
+        kt_over_gamma_eff_ci=(float(ci[0]), float(ci[1])),
+        kt_over_gamma_eff_err=float(err),
+        A=None if scale is None else float(scale * b),
+        A_ci=None if scale is None else (float(scale * ci[0]), float(scale * ci[1])),
+        q2_max=q2_max,
+        n_modes=n_modes,
+        weighted=weighted,
+        iterations=iterations,
+        chi2_reduced=chi2,
+        success=success,
+        message="; ".join(notes) if notes else "ok",
+    )
+
+
+def _ordinary(x: np.ndarray, y: np.ndarray) -> tuple[float, float, int, bool]:
+    """OLS of y = B x through the origin; residual-based variance (MATLAB ``fit``)."""
+    sxx = float(np.sum(x * x))
+    b = float(np.sum(x * y) / sxx)
+    s2 = float(np.sum((y - b * x) ** 2) / (x.shape[0] - 1))
+    return b, s2 / sxx, 1, True
+
+
+def _weighted(x: np.ndarray, y: np.ndarray, r: np.ndarray) -> tuple[float, float, int, bool]:
+    """WLS of y = B x with sigma_k = B x_k r_k, weights iterated from the model.
+
+    Returns B, its sandwich (HC1) variance, the number of iterations and convergence.
+    """
+    b = float(np.sum(x * y) / np.sum(x * x))  # start from OLS
+    converged = False
+    iterations = 0
+    w = np.ones_like(x)
+    while iterations < _MAX_ITER and not converged:
+        iterations += 1
+        sigma = np.abs(b) * x * r
+        w = 1.0 / sigma**2
+        b_new = float(np.sum(w * x * y) / np.sum(w * x * x))
+        converged = abs(b_new - b) <= _RTOL * abs(b_new)
+        b = b_new
+    m = x.shape[0]
+    swxx = float(np.sum(w * x * x))
+    resid = y - b * x
+    var = float(np.sum((w * x * resid) ** 2) / swxx**2) * m / (m - 1)
+    return b, var, iterations, converged
