@@ -40,7 +40,10 @@ def cwt_profile(rng: np.random.Generator, y: np.ndarray, n_modes: int) -> np.nda
 
 def main(path: Path = Path(__file__).with_name("points.csv")) -> None:
     rng = np.random.default_rng(SEED)
-    n_modes = int(L // 2) - 1  # below the Nyquist mode of the n = L sampling grid
+    # Modes up to the Nyquist mode k = L/2 of the n = L sampling grid.  On that grid the
+    # +k and -k waves of the Nyquist mode fall on one bin, so its power reads twice
+    # kT/(gamma L q^2): aliasing, as in any real, sampled interface.
+    n_modes = int(L // 2)
     rows = []
     for frame in range(FRAMES):
         for interface, x0 in enumerate((12.0, 36.0)):
