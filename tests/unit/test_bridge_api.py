@@ -2,8 +2,6 @@
 
 import json
 import math
-import sys
-from pathlib import Path
 
 import numba
 import numpy as np
@@ -18,9 +16,7 @@ from interfacelab.models.bridge import (
     simulate_bridge,
     slope_relaxation_time,
 )
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-import naive_bridge as nb  # noqa: E402
+from tests import naive_bridge as nb
 
 KT = 0.01
 PARAMS = {

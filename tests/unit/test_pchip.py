@@ -1,6 +1,5 @@
 """PCHIP: agreement with Octave interp1(..., 'pchip'), scipy, and the naive reference."""
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +9,7 @@ from scipy.interpolate import PchipInterpolator
 from interfacelab.analysis import _pchip_kernels as kern
 from interfacelab.analysis.spectrum import pchip_interpolate, resample_interfaces
 from interfacelab.errors import InputError
+from tests import naive_spectrum as naive
 
 OCTAVE = Path(__file__).resolve().parents[1] / "data" / "octave"
 PCHIP_CASES = [
@@ -22,17 +22,6 @@ PCHIP_CASES = [
     "two_points",
     "unsorted",
 ]
-
-
-def _naive():
-    path = Path(__file__).resolve().parents[1] / "naive_spectrum.py"
-    spec = importlib.util.spec_from_file_location("naive_spectrum", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-naive = _naive()
 
 
 def _load(case):

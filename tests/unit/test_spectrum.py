@@ -1,7 +1,6 @@
 """compute_spectrum, resample_interfaces, average_spectrum, parseval_w2."""
 
 import dataclasses
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -18,19 +17,9 @@ from interfacelab.analysis.spectrum import (
     resample_interfaces,
 )
 from interfacelab.errors import InputError
+from tests import naive_spectrum as naive
 
 OCTAVE = Path(__file__).resolve().parents[1] / "data" / "octave"
-
-
-def _naive():
-    path = Path(__file__).resolve().parents[1] / "naive_spectrum.py"
-    spec = importlib.util.spec_from_file_location("naive_spectrum", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-naive = _naive()
 
 
 def _pack(lines):
