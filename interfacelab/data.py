@@ -45,7 +45,12 @@ class InterfaceData:
     time_units : str
         Unit of ``time`` (``"tau"``, ``"s"``, ``"frame"``, ``"sample"``...).
     source : str
-        What made the polylines: ``"points"``, ``"bridge"``, ...
+        What made the polylines: ``"points"``, ``"bridge"``, ``"snapshot"``...
+    extra : dict
+        Further attributes of ``/interfaces`` (scalars).
+    frame_data : dict of ndarray
+        Optional per-frame diagnostics, arrays whose first axis is the frame
+        (``short_edge_fraction``, ``width``, ... for interfaces from simulations).
     """
 
     points: np.ndarray
@@ -60,6 +65,7 @@ class InterfaceData:
     time_units: str = "frame"
     source: str = "points"
     extra: dict = field(default_factory=dict)
+    frame_data: dict = field(default_factory=dict)
 
     @property
     def n_polylines(self) -> int:
@@ -100,6 +106,7 @@ class InterfaceData:
             period=self.period[sel],
             time=self.time[keep],
             frame_label=self.frame_label[keep],
+            frame_data={k: np.asarray(v)[keep] for k, v in self.frame_data.items()},
         )
 
 

@@ -475,3 +475,402 @@ def info_file(input) -> dict:
     from interfacelab.io.hdf5 import summarize
 
     return summarize(input)
+
+
+# --------------------------------------------------------------------------- voronoi
+
+
+#: Parameters that must agree between a run and its ``--resume``.
+_RESUME_KEYS = (
+    "length",
+    "n_cells",
+    "kt",
+    "gamma0",
+    "dt",
+    "ka",
+    "a0",
+    "p0",
+    "dynamics",
+    "tension_convention",
+    "thermostat",
+    "thermostat_tau",
+    "seed",
+    "save_every",
+)
+
+
+def _voronoi_parameters(
+    *,
+    length,
+    kt,
+    gamma0,
+    dt,
+    steps,
+    save_every,
+    seed,
+    dynamics,
+    p0,
+    ka,
+    a0,
+    tension_convention,
+    thermostat,
+    thermostat_tau,
+    relax_steps,
+) -> dict:
+    from interfacelab.errors import require_positive
+    from interfacelab.models.voronoi import TENSION_CONVENTIONS
+    from interfacelab.models.voronoi_dynamics import DYNAMICS, THERMOSTATS
+
+    length = require_positive("length", length)
+    n_cells = int(round(length * length))
+    if n_cells < 16:
+        raise InputError(
+            f"--length must be >= 4 (N = round(L^2) >= 16 cells); got {length:g}", option="length"
+        )
+    for name, value in (("kt", kt), ("gamma0", gamma0)):
+        require_positive(name, value, strict=False)
+    for name, value in (("dt", dt), ("p0", p0), ("ka", ka), ("a0", a0)):
+        require_positive(name, value)
+    if int(steps) < 0:
+        raise InputError(f"--steps must be >= 0; got {steps}", option="steps")
+    if int(save_every) < 1:
+        raise InputError(f"--save-every must be >= 1; got {save_every}", option="save_every")
+    if int(relax_steps) < 0:
+        raise InputError(f"--relax-steps must be >= 0; got {relax_steps}", option="relax_steps")
+    for name, value, allowed in (
+        ("dynamics", dynamics, DYNAMICS),
+        ("tension_convention", tension_convention, TENSION_CONVENTIONS),
+        ("thermostat", thermostat, THERMOSTATS),
+    ):
+        if value not in allowed:
+            raise InputError(
+                f"--{name.replace('_', '-')} must be one of {', '.join(allowed)}; got {value!r}",
+                option=name,
+            )
+    if dynamics == "md" and thermostat == "nose-hoover":
+        require_positive("thermostat_tau", thermostat_tau)
+    return {
+        "model": "voronoi",
+        "length": float(length),
+        "n_cells": n_cells,
+        "box": float(np.sqrt(n_cells)),
+        "kt": float(kt),
+        "gamma0": float(gamma0),
+        "dt": float(dt),
+        "steps": int(steps),
+        "save_every": int(save_every),
+        "seed": int(seed),
+        "dynamics": dynamics,
+        "p0": float(p0),
+        "ka": float(ka),
+        "a0": float(a0),
+        "tension_convention": tension_convention,
+        "thermostat": thermostat if dynamics == "md" else "none",
+        "thermostat_tau": float(thermostat_tau),
+        "relax_steps": int(relax_steps),
+    }
+
+
+def simulate_voronoi_file(
+    output,
+    *,
+    length: float,
+    kt: float,
+    gamma0: float,
+    dt: float = 0.01,
+    steps: int,
+    save_every: int,
+    seed: int = 0,
+    dynamics: str = "brownian",
+    p0: float = 4.0,
+    ka: float = 1.0,
+    a0: float = 1.0,
+    tension_convention: str = "single",
+    thermostat: str = "nose-hoover",
+    thermostat_tau: float = 1.0,
+    relax_steps: int = 0,
+    resume: bool = False,
+    force: bool = False,
+    progress: bool | None = None,
+    command_line: str | None = None,
+) -> dict:
+    """Run the periodic Voronoi model (``interfacelab simulate voronoi``), streaming frames.
+
+    N = round(L^2) cells of unit preferred area in a periodic box of side sqrt(N), two
+    types in strips of width L/2 (type 0 for x < L/2), seeded uniform random initial
+    positions, optional zero-temperature relaxation (``relax_steps``).  A frame (and a
+    checkpoint) is written at step 0 and every ``save_every`` steps; ``steps`` is the
+    total number of steps of the run, so ``resume`` continues an interrupted run (or
+    extends a finished one) up to ``steps``.
+    """
+    import signal
+
+    from interfacelab.io.hdf5 import make_provenance
+    from interfacelab.io.trajectory import Checkpoint, TrajectoryWriter
+    from interfacelab.models.voronoi_dynamics import (
+        SimulationError,
+        VoronoiSimulation,
+        random_positions,
+        strip_types,
+    )
+    from interfacelab.progress import Progress
+
+    params = _voronoi_parameters(
+        length=length,
+        kt=kt,
+        gamma0=gamma0,
+        dt=dt,
+        steps=steps,
+        save_every=save_every,
+        seed=seed,
+        dynamics=dynamics,
+        p0=p0,
+        ka=ka,
+        a0=a0,
+        tension_convention=tension_convention,
+        thermostat=thermostat,
+        thermostat_tau=thermostat_tau,
+        relax_steps=relax_steps,
+    )
+    box = params["box"]
+    sim_kw = dict(
+        dt=params["dt"],
+        kt=params["kt"],
+        ka=params["ka"],
+        a0=params["a0"],
+        p0=params["p0"],
+        gamma0=params["gamma0"],
+        tension_convention=tension_convention,
+        dynamics=dynamics,
+        thermostat=params["thermostat"],
+        thermostat_tau=params["thermostat_tau"],
+        seed=params["seed"],
+    )
+    resumed_from = None
+    if resume:
+        if not Path(output).exists():
+            raise InputError(f"{output}: no such file to --resume", option="resume")
+        writer, ck, old = TrajectoryWriter.resume(output)
+        try:
+            for key in _RESUME_KEYS:
+                if key in old and old[key] != params[key]:
+                    raise InputError(
+                        f"{output}: --{key.replace('_', '-')} {params[key]} differs from the run "
+                        f"being resumed ({old[key]})",
+                        option=key,
+                    )
+            types = writer.g["types"][...]
+            sim = VoronoiSimulation(
+                ck.positions,
+                types,
+                box,
+                velocities=ck.velocities,
+                step=ck.step,
+                time=ck.time,
+                xi=ck.xi,
+                eta=ck.eta,
+                triangles=ck.triangles,
+                tri_nbr=ck.tri_nbr,
+                n_flips=ck.n_flips,
+                n_rebuilds=ck.n_rebuilds,
+                **sim_kw,
+            )
+            writer.f["parameters"].attrs["steps"] = int(steps)
+        except BaseException:
+            writer.close()
+            raise
+        resumed_from = ck.step
+    else:
+        check_output(output, force=force)
+        positions = random_positions(params["n_cells"], box, params["seed"])
+        types = strip_types(positions, box)
+        sim = VoronoiSimulation(positions, types, box, **sim_kw)
+        if relax_steps:
+            sim.relax(relax_steps)
+        attrs = {
+            "model": "voronoi",
+            "units": "cell",
+            "time_units": "tau",
+            "dynamics": dynamics,
+            "tension_convention": tension_convention,
+        }
+        writer = TrajectoryWriter.create(
+            output,
+            types=types,
+            box=box,
+            n_triangles=sim.delaunay.triangles.shape[0],
+            attrs=attrs,
+            parameters=params,
+            provenance=make_provenance(command_line, seed=params["seed"]),
+            force=force,
+        )
+
+    def save() -> None:
+        writer.append_frame(
+            sim.positions,
+            {
+                "time": sim.time,
+                "step": sim.step,
+                "energy": sim.energy,
+                "energy_double": sim.energy_double,
+                "energy_quad": sim.e_quad,
+                "line_length": sim.l_het,
+                "kinetic": sim.kinetic_energy,
+                "n_flips": sim.n_flips,
+                "n_rebuilds": sim.n_rebuilds,
+            },
+        )
+        writer.write_checkpoint(
+            Checkpoint(
+                positions=sim.positions,
+                velocities=sim.velocities,
+                triangles=sim.delaunay.triangles,
+                tri_nbr=sim.delaunay.tri_nbr,
+                time=sim.time,
+                xi=sim.xi,
+                eta=sim.eta,
+                step=sim.step,
+                n_flips=sim.n_flips,
+                n_rebuilds=sim.n_rebuilds,
+                n_frames=writer.n_frames,
+            )
+        )
+
+    def on_term(signum, frame):  # SIGTERM stops like Ctrl-C
+        raise KeyboardInterrupt
+
+    old_handler = signal.signal(signal.SIGTERM, on_term)
+    start_step = sim.step
+    t0 = time.perf_counter()
+    status = "done"
+    message = None
+    try:
+        if resumed_from is None:
+            save()
+        total = max(int(steps) - sim.step, 0)
+        with Progress(total, "simulate voronoi", "steps", enabled=progress) as bar:
+            while sim.step < int(steps):
+                n = min(save_every - sim.step % save_every, int(steps) - sim.step)
+                sim.run(n)
+                bar.advance(n)
+                if sim.step % save_every == 0 or sim.step == int(steps):
+                    save()
+    except KeyboardInterrupt:
+        status = "interrupted"
+    except SimulationError as e:
+        status = "failed"
+        message = str(e)
+    finally:
+        signal.signal(signal.SIGTERM, old_handler)
+        frames = writer.n_frames
+        writer.close()
+    wall = time.perf_counter() - t0
+    done = sim.step - start_step
+    if status == "interrupted" and frames == 0 and resumed_from is None:
+        Path(output).unlink(missing_ok=True)
+        raise InputError("interrupted before the first frame; no output was written")
+    if status == "interrupted":
+        raise InputError(
+            f"interrupted at step {sim.step}; {frames} frames kept in {output}; "
+            "continue with the same command and --resume"
+        )
+    if status == "failed":
+        raise InputError(f"{message}; {frames} frames up to the last good one kept in {output}")
+    return {
+        "output": str(output),
+        "frames": int(frames),
+        "steps": int(sim.step),
+        "steps_run": int(done),
+        "resumed_from": resumed_from,
+        "n_cells": sim.n_cells,
+        "box": box,
+        "wall_seconds": wall,
+        "cell_steps_per_second": done * sim.n_cells / wall if wall > 0 and done else None,
+        "flips": sim.n_flips,
+        "rebuilds": sim.n_rebuilds,
+        "energy": sim.energy,
+        "tension_convention": tension_convention,
+        "dynamics": dynamics,
+    }
+
+
+def extract_snapshot_file(
+    input,
+    output,
+    *,
+    frames: str | None = None,
+    force: bool = False,
+    command_line: str | None = None,
+    progress: bool | None = None,
+) -> dict:
+    """Interfaces from the frames of a Voronoi simulation (``interfacelab extract sim.h5``)."""
+    from dataclasses import replace
+
+    from interfacelab.extract.snapshots import extract_voronoi_frames
+    from interfacelab.io.hdf5 import make_provenance, write_interfaces
+    from interfacelab.io.trajectory import read_snapshots
+
+    check_output(output, force=force)
+    snaps = read_snapshots(input, frames=parse_frames(frames))
+    if snaps.positions.shape[0] == 0:
+        raise InputError(f"{input}: no frames selected")
+    model = snaps.attrs.get("model", snaps.parameters.get("model"))
+    if model != "voronoi":
+        raise InputError(f"{input}: snapshots of model {model!r}; this version extracts voronoi")
+    time_ = snaps.series["time"]
+    labels = np.arange(time_.size) if frames is None else np.arange(snaps.series["step"].size)
+    data, diag = extract_voronoi_frames(
+        snaps.positions,
+        snaps.types,
+        snaps.box,
+        time_,
+        frame_label=labels,
+        progress=progress,
+    )
+    per_frame = {
+        k: np.asarray(v)
+        for k, v in diag.items()
+        if np.ndim(v) >= 1 and np.shape(v)[0] == data.n_frames
+    }
+    data = replace(data, frame_data=per_frame, time_units="tau")
+    params = dict(snaps.parameters)
+    params["source"] = "snapshot"
+    write_interfaces(
+        output,
+        data,
+        provenance=make_provenance(command_line, inputs=[input]),
+        parameters=params,
+        force=force,
+    )
+    sef = np.asarray(diag.get("short_edge_fraction", np.nan))
+    return {
+        "output": str(output),
+        "frames": data.n_frames,
+        "interfaces": data.n_polylines,
+        "points": data.n_points,
+        "units": data.units,
+        "periodic": True,
+        "period": float(snaps.box),
+        "short_edge_fraction_mean": float(np.nanmean(sef)) if sef.size else None,
+        "missing_frames": [int(x) for x in np.atleast_1d(diag.get("failed_frames", []))],
+    }
+
+
+def parse_frames(spec: str | None) -> slice | None:
+    """``START:STOP:STEP`` (Python slice syntax, any part optional) as a slice."""
+    if spec is None:
+        return None
+    parts = spec.split(":")
+    if len(parts) > 3:
+        raise InputError(f"--frames must be START:STOP:STEP; got {spec!r}", option="frames")
+    try:
+        vals = [int(p) if p.strip() else None for p in parts]
+    except ValueError:
+        raise InputError(
+            f"--frames must be START:STOP:STEP of integers; got {spec!r}", option="frames"
+        ) from None
+    if len(vals) == 1:
+        return slice(vals[0], vals[0] + 1 if vals[0] is not None else None)
+    if len(vals) == 3 and vals[2] is not None and vals[2] <= 0:
+        raise InputError(f"--frames STEP must be > 0; got {spec!r}", option="frames")
+    return slice(*vals)

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from interfacelab.cli._common import FORCE_HELP, JSON_HELP, command_line, emit
+from interfacelab.cli._common import FORCE_HELP, JSON_HELP, command_line, emit, fmt
 
 
 class Units(StrEnum):
@@ -22,7 +22,8 @@ def extract(
         list[Path],
         typer.Argument(
             metavar="INPUT...",
-            help="Traced points: CSV with header frame,interface,y,x[,time], or .npy/.npz.",
+            help="A simulation file (.h5) or traced points: CSV with header "
+            "frame,interface,y,x[,time], or .npy/.npz.",
         ),
     ],
     output: Annotated[Path, typer.Option("-o", "--output", help="Output interfaces file (.h5).")],
@@ -35,12 +36,50 @@ def extract(
     gamma0: Annotated[
         float | None, typer.Option(help="Record the microscopic tension gamma0 (for A).")
     ] = None,
+    frames: Annotated[
+        str | None, typer.Option(help="Simulation frames START:STOP:STEP (default all).")
+    ] = None,
+    progress: Annotated[
+        bool | None, typer.Option("--progress/--no-progress", help="Progress bar on stderr.")
+    ] = None,
     force: Annotated[bool, typer.Option(help=FORCE_HELP)] = False,
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
 ) -> None:
-    """Interface polylines from traced points; one polyline per (frame, interface)."""
-    from interfacelab.pipeline import extract_points_files
+    """Interface polylines from simulation snapshots or traced points.
 
+    From a Voronoi simulation: the heterotypic Voronoi edges joined into the two periodic
+    interfaces of each frame, with the short-edge fraction and the erf width per frame.
+    From traced points: one polyline per (frame, interface).
+    """
+    from interfacelab.errors import InputError
+    from interfacelab.pipeline import extract_points_files, extract_snapshot_file
+
+    h5 = [p for p in inputs if p.suffix.lower() in (".h5", ".hdf5")]
+    if h5:
+        if len(inputs) != 1:
+            raise InputError("extract takes one simulation file at a time")
+        if period is not None:
+            raise InputError(
+                "--period is for traced points; a simulation file knows its box", option="period"
+            )
+        res = extract_snapshot_file(
+            inputs[0],
+            output,
+            frames=frames,
+            force=force,
+            command_line=command_line(),
+            progress=progress,
+        )
+        emit(
+            res,
+            as_json,
+            [
+                f"wrote {res['output']}: {res['frames']} frames, {res['interfaces']} interfaces "
+                f"(periodic, L = {res['period']:g}), {res['points']} points in cell; "
+                f"short-edge fraction {fmt(res['short_edge_fraction_mean'], 3)}"
+            ],
+        )
+        return
     res = extract_points_files(
         inputs,
         output,

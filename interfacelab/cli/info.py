@@ -30,6 +30,12 @@ def info(
             f"({i['periodic']} periodic, {i['open']} open), units {i.get('units')}, "
             f"source {i.get('source')}"
         )
+    if "snapshots" in res:
+        s = res["snapshots"]
+        lines.append(
+            f"  snapshots: {s['frames']} frames of {s['n_cells']} cells ({s.get('model')}, "
+            f"{s.get('dynamics')}, tension {s.get('tension_convention')}), steps {s['steps']}"
+        )
     if "spectrum" in res:
         s = res["spectrum"]
         lines.append(

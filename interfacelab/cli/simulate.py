@@ -1,4 +1,4 @@
-"""``interfacelab simulate ...``: the models.  This version offers the Brownian bridge."""
+"""``interfacelab simulate ...``: the models (Brownian bridge, Voronoi)."""
 
 from __future__ import annotations
 
@@ -109,5 +109,97 @@ def bridge(
             f"wrote {res['output']}: {res['samples']} {pot} bridges of length {length} "
             f"({method.value}), {fmt(res['wall_seconds'], 3)} s, "
             f"{fmt(res['steps_per_second'], 3)} steps/s"
+        ],
+    )
+
+
+class Dynamics(StrEnum):
+    brownian = "brownian"
+    md = "md"
+
+
+class Convention(StrEnum):
+    single = "single"
+    cellgpu = "cellgpu"
+
+
+class Thermostat(StrEnum):
+    nose_hoover = "nose-hoover"
+    none = "none"
+
+
+@app.command("voronoi")
+def voronoi(
+    output: Annotated[Path, typer.Option("-o", "--output", help="Output simulation file (.h5).")],
+    length: Annotated[float, typer.Option(help="Box side L; N = round(L^2) cells.")] = 20.0,
+    kt: Annotated[float, typer.Option("--kt", help="Temperature kT.")] = 0.005,
+    gamma0: Annotated[float, typer.Option(help="Heterotypic line tension gamma0.")] = 0.02,
+    dt: Annotated[float, typer.Option(help="Time step.")] = 0.01,
+    steps: Annotated[int, typer.Option(help="Total number of time steps of the run.")] = 10000,
+    save_every: Annotated[int, typer.Option(help="Write a frame every K steps.")] = 100,
+    seed: Annotated[int, typer.Option(help="Random seed; the same seed gives the same file.")] = 0,
+    dynamics: Annotated[
+        Dynamics, typer.Option(help="brownian (overdamped) or md (velocity Verlet).")
+    ] = Dynamics.brownian,
+    p0: Annotated[float, typer.Option(help="Preferred perimeter p0.")] = 4.0,
+    ka: Annotated[float, typer.Option(help="Area stiffness kA.")] = 1.0,
+    tension_convention: Annotated[
+        Convention,
+        typer.Option(help="single: forces -grad E; cellgpu: forces with 2 gamma0, as cellGPU."),
+    ] = Convention.single,
+    thermostat: Annotated[
+        Thermostat, typer.Option(help="md: Nose-Hoover at kT, or none (NVE).")
+    ] = Thermostat.nose_hoover,
+    thermostat_tau: Annotated[float, typer.Option(help="md: thermostat time constant.")] = 1.0,
+    relax_steps: Annotated[
+        int, typer.Option(help="Zero-temperature relaxation steps before the run.")
+    ] = 0,
+    resume: Annotated[
+        bool, typer.Option(help="Continue an interrupted run in OUT up to --steps.")
+    ] = False,
+    threads: Annotated[int | None, typer.Option(help="Numba threads (default: all cores).")] = None,
+    progress: Annotated[
+        bool | None, typer.Option("--progress/--no-progress", help="Progress bar on stderr.")
+    ] = None,
+    force: Annotated[bool, typer.Option(help=FORCE_HELP)] = False,
+    as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
+) -> None:
+    """The periodic Voronoi model of a two-population sheet (paper eq. 1), frames streamed to OUT.
+
+    Cells are the Voronoi cells of their centres; two types in strips of width L/2.
+    Ctrl-C or SIGTERM stop cleanly: every frame written is kept; --resume continues.
+    """
+    from interfacelab.pipeline import simulate_voronoi_file
+
+    set_threads(threads)
+    res = simulate_voronoi_file(
+        output,
+        length=length,
+        kt=kt,
+        gamma0=gamma0,
+        dt=dt,
+        steps=steps,
+        save_every=save_every,
+        seed=seed,
+        dynamics=dynamics.value,
+        p0=p0,
+        ka=ka,
+        tension_convention=tension_convention.value,
+        thermostat=thermostat.value,
+        thermostat_tau=thermostat_tau,
+        relax_steps=relax_steps,
+        resume=resume,
+        force=force,
+        progress=progress,
+        command_line=command_line(),
+    )
+    emit(
+        res,
+        as_json,
+        [
+            f"wrote {res['output']}: {res['frames']} frames, {res['n_cells']} cells, "
+            f"step {res['steps']} ({dynamics.value}, tension {tension_convention.value})",
+            f"{fmt(res['cell_steps_per_second'], 3)} cell-steps/s, {res['flips']} flips, "
+            f"{res['rebuilds']} rebuilds, {fmt(res['wall_seconds'], 3)} s",
         ],
     )

@@ -260,6 +260,10 @@ def _write_interfaces_group(f, data: InterfaceData) -> None:
             **data.extra,
         },
     )
+    if data.frame_data:
+        fd = g.create_group("frame_data")
+        for name, arr in data.frame_data.items():
+            fd.create_dataset(name, data=np.asarray(arr))
 
 
 def write_interfaces(
@@ -318,6 +322,12 @@ def validate_interface_arrays(data: InterfaceData, *, where: str) -> None:
     per = data.period
     if np.any(np.isfinite(per) & (per <= 0)) or np.any(np.isinf(per)):
         raise InputError(f"{where}: periods must be > 0 (or NaN for open interfaces)")
+    for name, arr in data.frame_data.items():
+        if np.shape(arr)[:1] != (nf,):
+            raise InputError(
+                f"{where}: frame_data/{name} must have one row per frame ({nf}); "
+                f"got shape {np.shape(arr)}"
+            )
     if data.orientation not in ORIENTATIONS:
         raise InputError(f"{where}: orientation must be one of {ORIENTATIONS}")
 
@@ -347,6 +357,7 @@ def read_interfaces(path: str | os.PathLike) -> tuple[InterfaceData, FileMeta]:
             time_units=str(attrs["time_units"]),
             source=str(attrs["source"]),
             extra=extra,
+            frame_data={k: v[...] for k, v in g["frame_data"].items()} if "frame_data" in g else {},
         )
         meta = _meta(f, p)
     validate_interface_arrays(data, where=f"{p}: /interfaces")
@@ -458,6 +469,18 @@ def summarize(path: str | os.PathLike) -> dict:
                 "periods": sorted({float(x) for x in np.unique(finite)})[:8],
                 "time_range": [float(time.min()), float(time.max())] if time.size else None,
                 **{k: _from_attr(v) for k, v in g.attrs.items()},
+            }
+        if "snapshots" in f and "positions" in f["snapshots"]:
+            g = f["snapshots"]
+            pos = g["positions"]
+            step = g["step"][...] if "step" in g else np.zeros(0)
+            out["frames"] = max(out["frames"], int(pos.shape[0]))
+            out["snapshots"] = {
+                "frames": int(pos.shape[0]),
+                "n_cells": int(pos.shape[1]),
+                "steps": [int(step.min()), int(step.max())] if step.size else None,
+                "resumable": "checkpoint" in f,
+                **_read_attrs(g),
             }
         if "spectrum" in f:
             _check_group(f, p, "spectrum", schema.SPECTRUM_DATASETS, schema.SPECTRUM_ATTRS)

@@ -85,9 +85,9 @@ def build_periodic_delaunay(positions: np.ndarray, box: float) -> tuple[np.ndarr
     simp = simplices[keep]
     tri = orig[simp].astype(np.int64)
     p = pts[simp]
-    cross = (p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1]) - (
-        p[:, 1, 1] - p[:, 0, 1]
-    ) * (p[:, 2, 0] - p[:, 0, 0])
+    cross = (p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1]) - (p[:, 1, 1] - p[:, 0, 1]) * (
+        p[:, 2, 0] - p[:, 0, 0]
+    )
     flip = cross < 0
     tri[flip] = tri[flip][:, [0, 2, 1]]
     if tri.shape[0] != 2 * n:

@@ -1,0 +1,293 @@
+"""Time evolution of the periodic Voronoi model: state, Brownian and molecular dynamics.
+
+A :class:`VoronoiSimulation` owns the cell centres, their types, the maintained
+periodic Delaunay triangulation (:class:`~interfacelab.models.delaunay.DelaunayState`)
+and preallocated force arrays (:class:`~interfacelab.models.voronoi.VoronoiForces`).
+It does no I/O; :mod:`interfacelab.pipeline` streams its frames to disk.
+
+Dynamics (DESIGN.md):
+
+* ``brownian`` -- overdamped, r <- r + mu F dt + sqrt(2 mu kT dt) xi with mu = 1 (what
+  cellGPU's Brownian integrator does; the paper writes the noise as 2 sqrt(kT/dt) eta).
+* ``md`` -- momentum-conserving molecular dynamics of unit masses: velocity Verlet,
+  with a Nose-Hoover thermostat at kT (``thermostat="nose-hoover"``, time constant
+  ``thermostat_tau``, Q = g kT tau^2 with g = 2N) or none (NVE).  The thermostat is
+  applied as a symmetric Trotter splitting around the Verlet step (Martyna, Tuckerman
+  & Klein, Mol. Phys. 87, 1117 (1996)), which conserves
+  H' = U + K + Q xi^2 / 2 + g kT eta.
+
+Each step is O(N): move, repair the triangulation by flips, recompute forces.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from interfacelab.errors import InterfacelabError
+
+DYNAMICS = ("brownian", "md")
+THERMOSTATS = ("nose-hoover", "none")
+
+
+class SimulationError(InterfacelabError):
+    """The integration blew up (NaN coordinates or energy); the last good state is kept."""
+
+
+def strip_types(positions: np.ndarray, box: float) -> np.ndarray:
+    """Two populations in strips of width L/2: type 0 for x < L/2, type 1 otherwise."""
+    return (np.asarray(positions)[:, 0] >= 0.5 * box).astype(np.int64)
+
+
+def random_positions(n_cells: int, box: float, seed: int) -> np.ndarray:
+    """Uniform random cell centres in [0, box)^2 from ``numpy.random.default_rng(seed)``."""
+    rng = np.random.default_rng(seed)
+    return rng.uniform(0.0, box, size=(n_cells, 2))
+
+
+class VoronoiSimulation:
+    """The periodic Voronoi model of paper eq. 1 with its time integrator.
+
+    Parameters
+    ----------
+    positions : (N, 2) float64 ndarray
+        Cell centres in [0, box); copied.
+    types : (N,) int ndarray
+        Cell types (0 or 1).
+    box : float
+        Side L of the periodic square box.
+    dt, kt : float
+        Time step and temperature.
+    ka, a0, p0, gamma0 : float
+        Energy parameters (paper eq. 1).
+    tension_convention : {"single", "cellgpu"}
+        Forces from gamma0 L_het (single) or 2 gamma0 L_het (cellGPU's Voronoi forces).
+    dynamics : {"brownian", "md"}
+    thermostat : {"nose-hoover", "none"}
+        MD only.
+    thermostat_tau : float
+        Nose-Hoover time constant (MD only).
+    seed : int
+        Seed of the noise (Brownian) and initial velocities (MD).
+    velocities, step, time, xi, eta, triangles, tri_nbr, n_flips, n_rebuilds
+        State to continue from (``--resume``); None/0 for a fresh start.
+    """
+
+    def __init__(
+        self,
+        positions,
+        types,
+        box: float,
+        *,
+        dt: float,
+        kt: float,
+        ka: float = 1.0,
+        a0: float = 1.0,
+        p0: float = 4.0,
+        gamma0: float = 0.0,
+        tension_convention: str = "single",
+        dynamics: str = "brownian",
+        thermostat: str = "nose-hoover",
+        thermostat_tau: float = 1.0,
+        seed: int = 0,
+        velocities=None,
+        step: int = 0,
+        time: float = 0.0,
+        xi: float = 0.0,
+        eta: float = 0.0,
+        triangles=None,
+        tri_nbr=None,
+        n_flips: int = 0,
+        n_rebuilds: int = 0,
+    ):
+        from interfacelab.models._rng import ZIG_NORMAL
+        from interfacelab.models.delaunay import DelaunayState
+        from interfacelab.models.voronoi import VoronoiForces
+
+        self.box = float(box)
+        self.positions = np.array(positions, dtype=np.float64) % self.box
+        self.types = np.asarray(types, dtype=np.int64).copy()
+        self.n_cells = self.positions.shape[0]
+        self.dt = float(dt)
+        self.kt = float(kt)
+        self.gamma0 = float(gamma0)
+        self.tension_convention = tension_convention
+        self.dynamics = dynamics
+        self.thermostat = thermostat if dynamics == "md" else "none"
+        self.thermostat_tau = float(thermostat_tau)
+        self.seed = int(seed)
+        self.step = int(step)
+        self.time = float(time)
+        self.xi = float(xi)
+        self.eta = float(eta)
+        self._zig = ZIG_NORMAL
+        self._states = np.zeros((self.n_cells, 4), dtype=np.uint64)
+        self.delaunay = DelaunayState(self.positions, self.box, triangles, tri_nbr)
+        self.delaunay.n_flips = int(n_flips)
+        self.delaunay.n_rebuilds = int(n_rebuilds)
+        self.model = VoronoiForces(
+            self.n_cells,
+            self.types,
+            self.box,
+            ka=ka,
+            a0=a0,
+            p0=p0,
+            gamma0=gamma0,
+            tension_convention=tension_convention,
+        )
+        self.velocities = np.zeros_like(self.positions)
+        if dynamics == "md":
+            if velocities is not None:
+                self.velocities[...] = velocities
+            elif self.kt > 0:
+                from interfacelab.models._integrators import _maxwell_velocities
+
+                # Stream 2**62 is never reached by the Brownian noise streams (step * N + i).
+                _maxwell_velocities(
+                    self.velocities, self.kt, self.seed, 2**62, self._states, *self._zig
+                )
+        self._compute_forces()
+
+    # ------------------------------------------------------------------ observables
+
+    @property
+    def forces(self) -> np.ndarray:
+        return self.model.forces
+
+    @property
+    def n_flips(self) -> int:
+        return int(self.delaunay.n_flips)
+
+    @property
+    def n_rebuilds(self) -> int:
+        return int(self.delaunay.n_rebuilds)
+
+    @property
+    def energy(self) -> float:
+        """E of paper eq. 1: E_quad + gamma0 L_het, each heterotypic edge once."""
+        return self.e_quad + self.gamma0 * self.l_het
+
+    @property
+    def energy_double(self) -> float:
+        """E_quad + 2 gamma0 L_het: the energy whose gradient cellGPU's Voronoi forces are."""
+        return self.e_quad + 2.0 * self.gamma0 * self.l_het
+
+    @property
+    def potential_energy(self) -> float:
+        """The energy consistent with the forces of this run's convention."""
+        return self.energy_double if self.tension_convention == "cellgpu" else self.energy
+
+    @property
+    def kinetic_energy(self) -> float:
+        return 0.5 * float(np.sum(self.velocities * self.velocities))
+
+    @property
+    def extended_energy(self) -> float:
+        """Conserved quantity of MD: U + K (+ Q xi^2/2 + g kT eta with Nose-Hoover)."""
+        h = self.potential_energy + self.kinetic_energy
+        if self.thermostat == "nose-hoover":
+            g = 2 * self.n_cells
+            q = g * self.kt * self.thermostat_tau**2
+            h += 0.5 * q * self.xi**2 + g * self.kt * self.eta
+        return h
+
+    # ------------------------------------------------------------------ stepping
+
+    def _compute_forces(self) -> None:
+        self.e_quad, self.l_het = self.model.compute(
+            self.positions, self.delaunay.triangles, self.delaunay.tri_nbr
+        )
+        if not (math.isfinite(self.e_quad) and math.isfinite(self.l_het)):
+            raise SimulationError(
+                f"energy is not finite at step {self.step} (time {self.time:g}); "
+                "the integration blew up: use a smaller --dt"
+            )
+
+    def run(self, n_steps: int) -> None:
+        """Advance ``n_steps`` time steps.
+
+        Raises
+        ------
+        SimulationError
+            If coordinates or the energy become non-finite.  The state is then that of
+            the last completed step for positions already moved, so callers keep the
+            frames they saved before and stop.
+        """
+        step_fn = self._brownian_step if self.dynamics == "brownian" else self._md_step
+        for _ in range(int(n_steps)):
+            step_fn()
+            self.step += 1
+            self.time += self.dt
+
+    def _brownian_step(self) -> None:
+        from interfacelab.models._integrators import _brownian_move
+
+        noise = math.sqrt(2.0 * self.kt * self.dt) if self.kt > 0 else 0.0
+        ok = _brownian_move(
+            self.positions,
+            self.model.forces,
+            self.box,
+            self.dt,
+            noise,
+            self.seed,
+            self.step,
+            self._states,
+            *self._zig,
+        )
+        if not ok:
+            raise SimulationError(
+                f"non-finite cell position at step {self.step}; use a smaller --dt"
+            )
+        self.delaunay.repair(self.positions)
+        self._compute_forces()
+
+    def _thermostat_half(self, half_dt: float) -> None:
+        g = 2 * self.n_cells
+        q = g * self.kt * self.thermostat_tau**2
+        two_k = 2.0 * self.kinetic_energy
+        self.xi += 0.5 * half_dt * (two_k - g * self.kt) / q
+        self.velocities *= math.exp(-self.xi * half_dt)
+        self.eta += half_dt * self.xi
+        two_k = 2.0 * self.kinetic_energy
+        self.xi += 0.5 * half_dt * (two_k - g * self.kt) / q
+
+    def _md_step(self) -> None:
+        from interfacelab.models._integrators import _drift
+
+        half = 0.5 * self.dt
+        nh = self.thermostat == "nose-hoover" and self.kt > 0
+        if nh:
+            self._thermostat_half(half)
+        self.velocities += half * self.model.forces
+        if not _drift(self.positions, self.velocities, self.box, self.dt):
+            raise SimulationError(
+                f"non-finite cell position at step {self.step}; use a smaller --dt"
+            )
+        self.delaunay.repair(self.positions)
+        self._compute_forces()
+        self.velocities += half * self.model.forces
+        if nh:
+            self._thermostat_half(half)
+
+    def relax(self, n_steps: int, dt: float | None = None) -> None:
+        """Zero-temperature steepest descent (Brownian at kT = 0) without advancing time."""
+        from interfacelab.models._integrators import _brownian_move
+
+        h = self.dt if dt is None else float(dt)
+        for _ in range(int(n_steps)):
+            ok = _brownian_move(
+                self.positions,
+                self.model.forces,
+                self.box,
+                h,
+                0.0,
+                self.seed,
+                0,
+                self._states,
+                *self._zig,
+            )
+            if not ok:
+                raise SimulationError("non-finite cell position during --relax-steps")
+            self.delaunay.repair(self.positions)
+            self._compute_forces()
