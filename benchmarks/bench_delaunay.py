@@ -10,9 +10,11 @@ is timed (the moves are not).  Configurations:
 
 ``poisson``
     Free points, uniformly random (the worst case: thin triangles, many flips).
-``hex-sheet``
-    Points tethered to a hexagonal lattice (a confluent-sheet stand-in; rms offset
-    ~0.07 spacing), box the nearest square (the lattice strained by a few per cent).
+``hex-stiff``, ``hex-soft``
+    Points tethered to the sites of a hexagonal lattice (a stand-in for a confluent
+    sheet, solid-like and fluid-like): each step relaxes the offset from the site by a
+    fraction 0.01 (rms offset 0.07 spacing) or 0.0005 (rms offset 0.32) before the
+    Brownian move; the box is the nearest square (the lattice strained by a few per cent).
 
 Figures: µs per cell per repair call (mean over the timed steps, Python call and the
 rare replays included), µs per cell of the check pass alone (the kernel on points that
@@ -35,7 +37,8 @@ from interfacelab.models.triangulation import build_periodic_delaunay
 KT = 0.005
 DT = 0.01
 SIGMA = math.sqrt(2.0 * KT * DT)
-TETHER = 0.01  # relaxation per step towards the lattice site (hex-sheet)
+#: Relaxation per step of the offset from the lattice site, per configuration.
+TETHERS = {"poisson": None, "hex-stiff": 0.01, "hex-soft": 0.0005}
 
 
 def hex_sites(n):
@@ -54,20 +57,22 @@ def _wrap(d, box):
 
 def run_case(kind, n, steps, warmup, seed):
     rng = np.random.default_rng(seed)
-    if kind == "poisson":
+    tether = TETHERS[kind]
+    if tether is None:
         box = math.sqrt(n)
         pos = rng.random((n, 2)) * box
         sites = None
     else:
         sites, box = hex_sites(n)
         n = sites.shape[0]
-        pos = (sites + 0.07 * rng.standard_normal(sites.shape)) % box
+        rms = SIGMA / math.sqrt(tether * (2.0 - tether))  # stationary offset
+        pos = (sites + rms * rng.standard_normal(sites.shape)) % box
     state = DelaunayState(pos, box)
 
     def move():
         nonlocal pos
         if sites is not None:
-            pos -= TETHER * _wrap(pos - sites, box)
+            pos -= tether * _wrap(pos - sites, box)
         pos += SIGMA * rng.standard_normal(pos.shape)
         pos %= box
 
@@ -133,7 +138,7 @@ def main(argv=None):
     )
     for n in args.sizes:
         steps = args.steps or max(200, 20_000_000 // n)
-        for kind in ("poisson", "hex-sheet"):
+        for kind in TETHERS:
             run_case(kind, n, steps, args.warmup, args.seed)
 
 

@@ -62,22 +62,24 @@ def time_interfacelab(n: int, threads: int, seconds: float) -> float:
 
 
 def time_naive(n: int, seconds: float) -> float:
-    from interfacelab.models.triangulation import build_periodic_delaunay
-    from tests import naive_voronoi
+    from benchmarks.naive_voronoi_numpy import naive_step
 
     sim = make_sim(n)
     pos = sim.positions.copy()
-    box = sim.box
     rng = np.random.default_rng(0)
-    noise = np.sqrt(2 * SETTINGS["kt"] * SETTINGS["dt"])
     steps = 0
     t0 = time.perf_counter()
     while time.perf_counter() - t0 < seconds or steps < 2:
-        tri, nbr = build_periodic_delaunay(pos, box)
-        forces = naive_voronoi.numpy_forces(
-            pos, sim.types, box, tri, nbr, gamma0=SETTINGS["gamma0"], p0=SETTINGS["p0"]
+        pos = naive_step(
+            pos,
+            sim.types,
+            sim.box,
+            dt=SETTINGS["dt"],
+            kt=SETTINGS["kt"],
+            gamma0=SETTINGS["gamma0"],
+            p0=SETTINGS["p0"],
+            rng=rng,
         )
-        pos = (pos + SETTINGS["dt"] * forces + noise * rng.standard_normal(pos.shape)) % box
         steps += 1
     return steps / (time.perf_counter() - t0)
 

@@ -64,19 +64,21 @@ def voronoi_energy(positions, types, box, *, ka=1.0, a0=1.0, p0=4.0, gamma0=0.0)
 
 
 def fd_forces(energy, positions, step=1e-6):
-    """-grad energy(positions) by central differences, (N, 2)."""
+    """-grad energy(positions) by central differences: (N, 2), or (N, 2, k) when energy
+    returns k values."""
     pos = np.array(positions, dtype=float)
-    out = np.empty_like(pos)
+    out = []
     for i in range(pos.shape[0]):
         for d in range(2):
             x = pos[i, d]
             pos[i, d] = x + step
-            ep = energy(pos)
+            ep = np.asarray(energy(pos), dtype=float)
             pos[i, d] = x - step
-            em = energy(pos)
+            em = np.asarray(energy(pos), dtype=float)
             pos[i, d] = x
-            out[i, d] = -(ep - em) / (2 * step)
-    return out
+            out.append(-(ep - em) / (2 * step))
+    out = np.array(out)
+    return out.reshape(pos.shape + out.shape[1:])
 
 
 def circumcentre_jacobians(r0, r1, r2):
@@ -176,6 +178,20 @@ def jittered_lattice(side, jitter, seed):
     g = np.arange(side) + 0.5
     pos = np.stack(np.meshgrid(g, g, indexing="ij"), axis=-1).reshape(-1, 2)
     return (pos + rng.uniform(-jitter, jitter, pos.shape)) % side
+
+
+def square_lattice_triangulation(side):
+    """CCW triangles of the exact square lattice of :func:`jittered_lattice` (cell i * side
+    + j at (i + 1/2, j + 1/2)), every square cut along the same diagonal."""
+    tri = []
+    for i in range(side):
+        for j in range(side):
+            c00 = i * side + j
+            c10 = ((i + 1) % side) * side + j
+            c11 = ((i + 1) % side) * side + (j + 1) % side
+            c01 = i * side + (j + 1) % side
+            tri += [(c00, c10, c11), (c00, c11, c01)]
+    return np.array(tri, dtype=np.int64)
 
 
 def strip_types(positions, box):

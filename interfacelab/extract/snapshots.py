@@ -5,8 +5,8 @@ between cells of different type.  The Voronoi edge dual to the Delaunay edge ``(
 joins the circumcentres of the two Delaunay triangles that share ``(a, b)``, so the edges are
 walked on the triangles: triangle index = Voronoi vertex.
 
-Rules (fixed; ``docs/format.md`` and the tests rely on them)
-------------------------------------------------------------
+Rules (fixed; the tests rely on them)
+-------------------------------------
 Orientation
     Every heterotypic edge is directed so that the type-0 cell lies on its left.  With two
     cell types a Delaunay triangle has either no heterotypic edge or exactly two, one in and
@@ -17,8 +17,9 @@ Four-fold vertices
     split by the triangulation into two triangles whose circumcentres coincide; the
     heterotypic edge between them has length ~0 and is kept as an edge of the loop (these are
     the "short edges" of paper Fig. 5 inset).  When the types alternate around the vertex
-    (A B A B) the diagonal that the triangulation chose decides which type is connected
-    through the vertex, and the loops touch there without sharing a node.  Either way the
+    (A B A B) the diagonal that the triangulation chose (a zero-length homotypic edge)
+    decides which type is connected through the vertex; the heterotypic loops then pass the
+    vertex twice, through two different triangles, and never share a node.  Either way the
     walk is determined by the triangulation alone; no angle rule is needed.
 Classification
     Each loop is unwrapped step by step (minimum image) and its winding numbers
@@ -537,7 +538,8 @@ def extract_voronoi_frames(
         ``"frame_label"`` (F,), ``"short_edge_fraction"`` (F, 2), ``"n_folds"`` (F, 2) int,
         ``"max_fold_depth"`` (F, 2), ``"n_dropped"`` (F, 2) int, ``"n_islands"`` (F,) int,
         ``"mean_x"`` (F, 2), ``"width"``, ``"width_err"`` and ``"width_center"`` (F, 2)
-        (NaN where ``width`` is False or the fit failed); and for the frames left out
+        (NaN where ``width`` is False or the fit failed; ``"width_err"`` also NaN where
+        the width is below the bin resolution); and for the frames left out
         ``"failed_frames"`` (k,) int labels with ``"failure_reasons"`` (list of str).
 
     Raises
@@ -601,6 +603,7 @@ def extract_voronoi_frames(
             if width:
                 fit = erf_width(p[:, 0], types_f, box, center=res.mean_x, bins=bins)
                 w[:] = fit.width, fit.width_err, fit.center
+                w[1, [bool(m) for m in fit.message]] = np.nan  # unresolved / no covariance
             kept.append(f)
             results.append((res, w))
         if progress is not None:

@@ -271,12 +271,16 @@ def _process(positions, box, triangles, tri_nbr, stack, in_stack, top, max_flips
         det, tol = _incircle_rel(qx, qy, rx, ry, sx, sy)
         if det <= tol:
             continue
-        # Convex quad p, q, s, r: both new triangles (p, q, s) and (p, s, r) positive.
+        # Convex quad p, q, s, r: the new triangles (p, q, s), (p, s, r) and the old ones
+        # (p, q, r), (s, r, q) all positive (the old ones are, unless called out of turn).
         lq = qx * qx + qy * qy
         lr = rx * rx + ry * ry
         ls = sx * sx + sy * sy
-        if qx * sy - qy * sx <= ORIENT_TOL * (lq + ls) or sx * ry - sy * rx <= ORIENT_TOL * (
-            ls + lr
+        if (
+            qx * sy - qy * sx <= ORIENT_TOL * (lq + ls)
+            or sx * ry - sy * rx <= ORIENT_TOL * (ls + lr)
+            or qx * ry - qy * rx <= ORIENT_TOL * (lq + lr)
+            or (sx - qx) * (ry - qy) - (sy - qy) * (rx - qx) <= 0.0
         ):
             n_skipped += 1
             continue
@@ -418,6 +422,14 @@ def _push_star(triangles, tri_nbr, vert_tri, v, stack, in_stack, top):
 
 
 @njit(cache=True, inline="always")
+def _copy_rows(src, dst):
+    """dst[:, :] = src for (N, 2) arrays, without the aliasing copy of slice assignment."""
+    for i in range(src.shape[0]):
+        dst[i, 0] = src[i, 0]
+        dst[i, 1] = src[i, 1]
+
+
+@njit(cache=True, inline="always")
 def _clear_moved(moved, moved_flag, n_moved):
     for i in range(n_moved):
         moved_flag[moved[i]] = 0
@@ -491,7 +503,7 @@ def _repair_path(
             positions, box, triangles, tri_nbr, stack, in_stack, top, max_flips, stack[:0]
         )
         if status == STATUS_OK:
-            previous[:, :] = positions
+            _copy_rows(positions, previous)
         return n_flips, status, 0
     if max_halvings <= 0:
         _drain(stack, in_stack, top)
@@ -502,7 +514,7 @@ def _repair_path(
     for t in range(triangles.shape[0]):
         for c in range(3):
             vert_tri[triangles[t, c]] = t
-    work[:, :] = positions
+    _copy_rows(positions, work)
     for i in range(n_moved):
         v = moved[i]
         work[v, 0] = previous[v, 0]
@@ -588,7 +600,7 @@ def _repair_path(
         done = 1.0 if last else target
         step = min(2.0 * step, 1.0)
     _clear_moved(moved, moved_flag, n_moved)
-    previous[:, :] = positions
+    _copy_rows(positions, previous)
     return n_flips, STATUS_OK, n_steps
 
 

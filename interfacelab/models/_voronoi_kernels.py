@@ -26,24 +26,27 @@ n_j, the perimeter/tension derivative is n_j, and the area derivatives
 (1/2) R(h_next - h_prev) (R the rotation by +90 degrees) reduce with
 h_u - r_A = e_j / 2 - s_u n_j and h_u - r_B = -e_j / 2 - s_u n_j to
 
-    g_t = sum_j [kappa_j + (alpha_A + alpha_B) |e_j| / 2] n_j + (alpha_A - alpha_B) s_u ê_j,
+    g_t = sum_j [kappa_j + (alpha_A + alpha_B) |e_j| / 2] n_j + (alpha_A - alpha_B) s_u u_j,
 
 with alpha_c = kA (a_c - a0), kappa_j = 2 (p_A - p0) + 2 (p_B - p0) + gamma_f [type_A !=
-type_B] and ê_j = e_j / |e_j|.  The unit vectors come from the Delaunay edge, never from the
-difference of two nearly coincident circumcentres, so near-four-fold vertices need no
-clamping.  The circumcentre Jacobian is rank one per corner (differentiate 2 a.c = |a|^2,
-2 b.c = |b|^2):  dc/da = (b_y, -b_x)^T (a - c)^T / det and dc/db = (-a_y, a_x)^T (b - c)^T
-/ det, so the triangle's forces on its corners are
+type_B], u_j = e_j / |e_j| and n_j = R u_j.  The unit vectors come from the Delaunay
+edge, never from the difference of two nearly coincident circumcentres, so near-four-fold
+vertices need no clamping.  The circumcentre Jacobian is rank one per corner
+(differentiate 2 a.c = |a|^2 and 2 b.c = |b|^2): dc/da = (b_y, -b_x)^T (a - c)^T / det
+and dc/db = (-a_y, a_x)^T (b - c)^T / det, so the triangle's forces on its corners are
 
     f_1 = -(g x b) / det (a - c),   f_2 = -(a x g) / det (b - c),   f_0 = -g - f_1 - f_2.
 
 Work is split into a fixed number C of contiguous chunks of triangles (and of cells);
 each chunk sums its triangles' contributions per cell into its own buffer, in triangle
 order, and the buffers are then added per cell in chunk order.  Every stage is one
-function of the chunk index (``_*_chunk``), run over the chunks either in a serial loop
-(``_voronoi_compute_serial``) or in parallel (``prange`` in ``_voronoi_compute``).  C is
-fixed by the caller, not by the number of threads, so both drivers and any number of
-threads give identical results, bit for bit.
+function of the chunk index (``_*_chunk``), which the drivers (``_voronoi_compute``,
+``_voronoi_energy``) run over the chunks either in a serial loop or in parallel
+(``prange``, ``parallel=True``).  C is fixed by the caller, not by the number of threads,
+so both ways and any number of threads give identical results, bit for bit.
+
+All kernels use Numba's ``error_model="numpy"``: a division by zero (a degenerate
+triangle) gives inf / nan instead of raising, and such triangles are counted.
 
 Readable references: ``tests/naive_voronoi.py`` (scipy.spatial.Voronoi on a 3x3 tiling,
 finite differences, and a per-cell ring implementation with the circumcentre Jacobian of
@@ -64,7 +67,7 @@ G_AX, G_AY, G_BX, G_BY, G_CX, G_CY, G_DET = 0, 1, 2, 3, 4, 5, 6
 N_GEOM = 8
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _wrap(d, box, half):
     """Minimum image of a displacement with |d| < 1.5 box."""
     if d > half:
@@ -74,13 +77,13 @@ def _wrap(d, box, half):
     return d
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _chunk(i, n, n_chunks):
     """Start of chunk i of n items split into n_chunks contiguous chunks."""
     return (i * n) // n_chunks
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _neighbour_half_length(svals, tri_nbr, t, u):
     """s of the edge shared by t and u, on u's side."""
     if tri_nbr[u, 1] == t:
@@ -93,7 +96,7 @@ def _neighbour_half_length(svals, tri_nbr, t, u):
 # ------------------------------------------------------------------- stage bodies
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _geometry_chunk(ch, positions, box, triangles, types, geom, elen, svals, part_cell, part_tri):
     """Stage 1 on triangle chunk ``ch``: displacements, circumcentre, edge lengths and
     half-lengths s_tj; the per-corner area and perimeter pieces summed into the chunk's
@@ -169,7 +172,7 @@ def _geometry_chunk(ch, positions, box, triangles, types, geom, elen, svals, par
     part_tri[ch, 1] = n_bad
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _shapes_chunk(ch, part_cell, ka, a0, p0, areas, perimeters, coef, part_energy):
     """Stage 2 on cell chunk ``ch``: areas and perimeters (chunk buffers added in chunk
     order), coef[:, 0] = kA (a - a0), coef[:, 1] = 2 (p - p0), and the chunk's quadratic
@@ -193,7 +196,7 @@ def _shapes_chunk(ch, part_cell, ka, a0, p0, areas, perimeters, coef, part_energ
     part_energy[ch] = e
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _forces_chunk(ch, triangles, tri_nbr, types, geom, elen, svals, coef, gamma_f, part_force):
     """Stage 3 on triangle chunk ``ch``: g_t = dE/dh_t and the forces on the triangle's
     corners, summed into the chunk's own per-cell buffer part_force[ch] (N, 2)."""
@@ -216,7 +219,14 @@ def _forces_chunk(ch, triangles, tri_nbr, types, geom, elen, svals, coef, gamma_
         for j in range(3):
             ca = triangles[t, (j + 1) % 3]
             cb = triangles[t, (j + 2) % 3]
-            s_u = _neighbour_half_length(svals, tri_nbr, t, tri_nbr[t, j])
+            # half-length of the same edge on the neighbour's side (inlined by hand:
+            # a helper function here costs a factor 2-4)
+            u = tri_nbr[t, j]
+            s_u = svals[u, 0]
+            if tri_nbr[u, 1] == t:
+                s_u = svals[u, 1]
+            elif tri_nbr[u, 2] == t:
+                s_u = svals[u, 2]
             if j == 0:
                 ex = bx - ax
                 ey = by - ay
@@ -237,7 +247,7 @@ def _forces_chunk(ch, triangles, tri_nbr, types, geom, elen, svals, coef, gamma_
                 kappa += gamma_f
             cn = kappa + 0.5 * (alpha_a + alpha_b) * le
             ce = (alpha_a - alpha_b) * s_u
-            # n_j = R(ê_j) = (-uy, ux)
+            # n_j = R(u_j) = (-uy, ux)
             gx += ce * ux - cn * uy
             gy += ce * uy + cn * ux
         inv = 1.0 / det
@@ -258,7 +268,7 @@ def _forces_chunk(ch, triangles, tri_nbr, types, geom, elen, svals, coef, gamma_
         acc[i2, 1] += f2y
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _sum_forces_chunk(ch, part_force, forces):
     """Stage 4 on cell chunk ``ch``: F_i = sum of the chunk buffers, in chunk order."""
     n_chunks = part_force.shape[0]
@@ -273,7 +283,7 @@ def _sum_forces_chunk(ch, part_force, forces):
         forces[i, 1] = fy
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _total(part_energy, part_tri, scalars):
     """scalars = (E_quad, L_het, n_degenerate), chunk sums added in chunk order."""
     e_quad = 0.0
@@ -292,7 +302,7 @@ def _total(part_energy, part_tri, scalars):
 # One parallel function per stage: each stage needs all chunks of the previous one.
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True, error_model="numpy", parallel=True)
 def _geometry_par(positions, box, triangles, types, geom, elen, svals, part_cell, part_tri):
     for ch in numba.prange(part_cell.shape[0]):
         _geometry_chunk(
@@ -300,19 +310,19 @@ def _geometry_par(positions, box, triangles, types, geom, elen, svals, part_cell
         )
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True, error_model="numpy", parallel=True)
 def _shapes_par(part_cell, ka, a0, p0, areas, perimeters, coef, part_energy):
     for ch in numba.prange(part_cell.shape[0]):
         _shapes_chunk(ch, part_cell, ka, a0, p0, areas, perimeters, coef, part_energy)
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True, error_model="numpy", parallel=True)
 def _forces_par(triangles, tri_nbr, types, geom, elen, svals, coef, gamma_f, part_force):
     for ch in numba.prange(part_force.shape[0]):
         _forces_chunk(ch, triangles, tri_nbr, types, geom, elen, svals, coef, gamma_f, part_force)
 
 
-@numba.njit(cache=True, parallel=True)
+@numba.njit(cache=True, error_model="numpy", parallel=True)
 def _sum_forces_par(part_force, forces):
     for ch in numba.prange(part_force.shape[0]):
         _sum_forces_chunk(ch, part_force, forces)
@@ -321,7 +331,7 @@ def _sum_forces_par(part_force, forces):
 # ------------------------------------------------------------------- drivers
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _voronoi_energy(
     parallel,
     positions,
@@ -358,7 +368,7 @@ def _voronoi_energy(
     _total(part_energy, part_tri, scalars)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _voronoi_compute(
     parallel,
     positions,
@@ -422,7 +432,7 @@ def _voronoi_compute(
             _sum_forces_chunk(ch, part_force, forces)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _voronoi_edges(triangles, tri_nbr, svals, cells, tris, lengths):
     """Each Voronoi edge once (t < u): cells (A, B), triangles (t, u) and its length
     s_t + s_u = |e| (cot_t + cot_u) / 2.  Returns the number of edges written."""

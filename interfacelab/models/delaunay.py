@@ -104,9 +104,9 @@ class DelaunayState:
         Cap on the flips of one repair pass (default ``10 N``); past it the call
         rebuilds instead.
     max_halvings : int, optional
-        When a step inverts a triangle, the move is replayed in fractions down to
-        ``2 ** -max_halvings`` of the step before giving up and rebuilding (default 20;
-        0 rebuilds at once).
+        When a step inverts triangles, the move of the points concerned is replayed in
+        fractions of the step, down to ``2 ** -max_halvings`` of it, before giving up and
+        rebuilding (default 20; 0 rebuilds at once).
 
     Attributes
     ----------

@@ -24,8 +24,10 @@ import numpy as np
 
 from interfacelab.errors import InputError
 
-#: Width of the band of periodic images around the box, in mean cell spacings.
-IMAGE_BAND = 3.0
+#: Widths of the band of periodic images around the box, in mean cell spacings, tried in
+#: turn: the first almost always suffices; a large empty circle near the boundary (about one
+#: random configuration in 200 at N = 400 for a 3-spacing band) needs a wider one.
+IMAGE_BANDS = (5.0, 10.0, float("inf"))
 
 
 def build_periodic_delaunay(positions: np.ndarray, box: float) -> tuple[np.ndarray, np.ndarray]:
@@ -51,17 +53,27 @@ def build_periodic_delaunay(positions: np.ndarray, box: float) -> tuple[np.ndarr
         If the box is too small for a triangulation by minimum image, or the result is
         not a valid triangulation of the torus (e.g. coincident points).
     """
-    from scipy.spatial import Delaunay
-
     pos = np.ascontiguousarray(positions, dtype=np.float64) % box
     n = pos.shape[0]
-    spacing = box / np.sqrt(n)
-    band = min(IMAGE_BAND * spacing, box)
+    spacing = box / np.sqrt(max(n, 1))
     if box < 4.0 * spacing or n < 9:
         raise InputError(
             f"box of side {box:g} with {n} points is too small for a periodic triangulation "
             "by minimum image (need at least 4 mean spacings per side)"
         )
+    for k, width in enumerate(IMAGE_BANDS):
+        try:
+            return _build(pos, box, min(width * spacing, box))
+        except InputError:
+            if k == len(IMAGE_BANDS) - 1:
+                raise
+    raise AssertionError("unreachable")
+
+
+def _build(pos: np.ndarray, box: float, band: float) -> tuple[np.ndarray, np.ndarray]:
+    from scipy.spatial import Delaunay
+
+    n = pos.shape[0]
     shifts = np.array([(dx, dy) for dx in (-1, 0, 1) for dy in (-1, 0, 1)], dtype=np.float64)
     images = [pos]
     index = [np.arange(n)]
@@ -90,6 +102,9 @@ def build_periodic_delaunay(positions: np.ndarray, box: float) -> tuple[np.ndarr
     )
     flip = cross < 0
     tri[flip] = tri[flip][:, [0, 2, 1]]
+    # Triangles in the order of their lowest cell index: neighbouring cells then share cache
+    # lines and threads, which the force kernel's parallel speed-up depends on.
+    tri = tri[np.argsort(tri.min(axis=1), kind="stable")]
     if tri.shape[0] != 2 * n:
         raise InputError(
             f"periodic triangulation of {n} points has {tri.shape[0]} triangles, not {2 * n} "

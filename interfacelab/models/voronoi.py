@@ -19,11 +19,12 @@ Two entry points:
     Preallocated work arrays for the time stepper: ``compute(positions, triangles,
     tri_nbr)`` on a maintained triangulation, no allocation per call.
 
-The kernels (:mod:`interfacelab.models._voronoi_kernels`) work per Delaunay triangle and
-gather per cell in a fixed order, so results are identical bit for bit with any number of
-Numba threads.  Their geometry uses the edge-midpoint (cotangent) decomposition of each
-Voronoi cell, and takes Voronoi-edge directions from the Delaunay edges: at a four-fold
-vertex, where two circumcentres coincide, nothing is divided by a vanishing length.  For a
+The kernels (:mod:`interfacelab.models._voronoi_kernels`) work per Delaunay triangle, in
+:data:`N_CHUNKS` fixed chunks that gather per cell in a fixed order, so results are
+identical bit for bit with any number of Numba threads, parallel or serial.  Their
+geometry uses the edge-midpoint (cotangent) decomposition of each Voronoi cell, and takes
+Voronoi-edge directions from the Delaunay edges: at a four-fold vertex, where two
+circumcentres coincide, nothing is divided by a vanishing length.  For a
 triangulation that is not Delaunay, an edge's length is the signed s_t + s_u (negative
 where the circumcircle test fails), the smooth continuation of the Voronoi energy.
 
@@ -45,6 +46,8 @@ from interfacelab.errors import InputError, InterfacelabError, require_positive
 from interfacelab.models import _voronoi_kernels as _k
 
 __all__ = [
+    "N_CHUNKS",
+    "PARALLEL_MIN_CELLS",
     "TENSION_CONVENTIONS",
     "VoronoiEvaluation",
     "VoronoiForces",
@@ -233,7 +236,7 @@ class VoronoiForces:
             box, ka, a0, p0, gamma0, tension_convention
         )
         self.n_cells = n
-        self.types = _check_types(types, n)
+        self.types = _check_types(types, n).copy()
         self.box = box
         self.ka = ka
         self.a0 = a0
@@ -279,6 +282,11 @@ class VoronoiForces:
         line_length : float
             L_het, heterotypic Voronoi edge length, each edge once.  The energy of paper
             eq. 1 is ``energy_quad + gamma0 * line_length``.
+
+        Notes
+        -----
+        Also sets :attr:`n_degenerate`; with degenerate triangles the results are inf, nan
+        or meaningless (the caller decides: rebuild the triangulation, or stop).
         """
         s = self._scalars
         _k._voronoi_compute(
@@ -314,8 +322,8 @@ class VoronoiForces:
     def energy(self, positions: np.ndarray, triangles: np.ndarray) -> tuple[float, float]:
         """(energy_quad, line_length), areas and perimeters, without the forces (cheaper).
 
-        Same inputs as :meth:`compute` less ``tri_nbr``; :attr:`forces` are left as they
-        were, and :meth:`voronoi_edges` then still refers to the last :meth:`compute`.
+        Same inputs as :meth:`compute` less ``tri_nbr``.  :attr:`forces` are left as they
+        were; :meth:`voronoi_vertices` and :meth:`voronoi_edges` need a new :meth:`compute`.
         """
         s = self._scalars
         _k._voronoi_energy(
@@ -347,13 +355,19 @@ class VoronoiForces:
             raise InterfacelabError("call VoronoiForces.compute(...) first")
 
     def voronoi_vertices(self) -> np.ndarray:
-        """(2N, 2) Voronoi vertices (circumcentres) of the last :meth:`compute`, in [0, box)."""
+        """(2N, 2) Voronoi vertices (circumcentres) of the last :meth:`compute`, in [0, box).
+
+        Vertex t is the circumcentre of triangle t.  Uses the ``positions`` and
+        ``triangles`` arrays passed to :meth:`compute` (kept by reference, not copied):
+        call it before they are changed in place.
+        """
         self._require_computed()
         h = self._positions[self._triangles[:, 0]] + self.circumcentres
         return np.mod(h, self.box)
 
     def voronoi_edges(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Every Voronoi edge of the last :meth:`compute` once.
+        """Every Voronoi edge of the last :meth:`compute` once (the triangulation arrays
+        passed to it are kept by reference: call it before they are changed in place).
 
         Returns
         -------
@@ -432,13 +446,16 @@ def evaluate(
     Examples
     --------
     >>> import numpy as np
-    >>> g = (np.arange(6) + 0.5)
-    >>> pos = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
-    >>> ev = evaluate(pos, np.zeros(36, dtype=int), 6.0)
-    >>> bool(np.allclose(ev.areas, 1.0) and np.allclose(ev.perimeters, 4.0))
+    >>> rng = np.random.default_rng(0)
+    >>> g = np.arange(6) + 0.5
+    >>> lattice = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
+    >>> pos = lattice + rng.uniform(-0.05, 0.05, lattice.shape)
+    >>> types = (pos[:, 0] >= 3.0).astype(int)
+    >>> ev = evaluate(pos, types, 6.0, gamma0=0.1)
+    >>> ev.forces.shape, round(float(ev.areas.sum()), 10)
+    ((36, 2), 36.0)
+    >>> bool(abs(ev.energy - (ev.energy_quad + 0.1 * ev.line_length)) < 1e-12)
     True
-    >>> round(ev.energy, 12)
-    0.0
     """
     pos = _check_positions(positions)
     n = pos.shape[0]

@@ -41,9 +41,15 @@ def strip_types(positions: np.ndarray, box: float) -> np.ndarray:
 
 
 def random_positions(n_cells: int, box: float, seed: int) -> np.ndarray:
-    """Uniform random cell centres in [0, box)^2 from ``numpy.random.default_rng(seed)``."""
+    """Uniform random cell centres in [0, box)^2 from ``numpy.random.default_rng(seed)``.
+
+    Cells are numbered row by row (rows one mean spacing high, x increasing within a
+    row), so that neighbours in space are neighbours in memory.
+    """
     rng = np.random.default_rng(seed)
-    return rng.uniform(0.0, box, size=(n_cells, 2))
+    pos = rng.uniform(0.0, box, size=(n_cells, 2))
+    rows = np.floor(pos[:, 1] * np.sqrt(n_cells) / box)
+    return pos[np.lexsort((pos[:, 0], rows))]
 
 
 class VoronoiSimulation:
@@ -198,9 +204,12 @@ class VoronoiSimulation:
         self.e_quad, self.l_het = self.model.compute(
             self.positions, self.delaunay.triangles, self.delaunay.tri_nbr
         )
-        if not (math.isfinite(self.e_quad) and math.isfinite(self.l_het)):
+        if self.model.n_degenerate or not (
+            math.isfinite(self.e_quad) and math.isfinite(self.l_het)
+        ):
             raise SimulationError(
-                f"energy is not finite at step {self.step} (time {self.time:g}); "
+                f"degenerate cells or a non-finite energy at step {self.step} "
+                f"(time {self.time:g}); "
                 "the integration blew up: use a smaller --dt"
             )
 

@@ -33,17 +33,21 @@ def test_brownian_10k_steps_poisson_points():
 
 
 def test_brownian_10k_steps_tethered_hexagonal_sheet():
-    """A confluent-like sheet: points tethered to a (slightly strained) hexagonal lattice."""
+    """A fluid-like sheet: points loosely tethered to a (slightly strained) hexagonal lattice.
+
+    The offset from the site relaxes by 5e-4 per step: rms offset 0.32 spacing.
+    """
     nx, ny = 26, 30  # box 26 x 25.98, stretched to a square of side 26
     box = 26.0
     i, j = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
     sites = np.column_stack([(i + 0.5 * (j % 2)).ravel(), (j * box / ny).ravel()])
     rng = np.random.default_rng(22)
-    pos = sites.copy()
+    tether = 5e-4
+    pos = (sites + SIGMA / np.sqrt(2 * tether) * rng.standard_normal(sites.shape)) % box
     state = DelaunayState(pos, box)
     n = pos.shape[0]
     for step in range(1, 10_001):
-        pos += -0.01 * min_image(pos - sites, box) + SIGMA * rng.standard_normal(pos.shape)
+        pos += -tether * min_image(pos - sites, box) + SIGMA * rng.standard_normal(pos.shape)
         pos %= box
         state.repair(pos)
         if step % 1000 == 0:
@@ -51,7 +55,7 @@ def test_brownian_10k_steps_tethered_hexagonal_sheet():
             assert_valid_triangulation(pos, box, state.triangles, state.tri_nbr)
             assert_same_as_fresh_build(pos, box, state.triangles)
     assert state.n_rebuilds == 0
-    assert state.n_flips / 10_000 / n * 1000 < 40.0
+    assert 0.1 < state.n_flips / 10_000 / n * 1000 < 40.0
 
 
 def test_brownian_10k_steps_tethered_square_lattice():
@@ -83,6 +87,7 @@ def test_large_moves_many_steps():
         if step % 10 == 0:
             assert_valid_triangulation(pos, 20.0, state.triangles, state.tri_nbr)
             assert_same_as_fresh_build(pos, 20.0, state.triangles)
+    assert state.n_rebuilds == 0 and state.n_replays == 300
 
 
 def test_brownian_larger_sheet():

@@ -12,10 +12,10 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
+from numba import njit
 
 from interfacelab.errors import InputError
 from interfacelab.models import _delaunay_kernels as _k
-from interfacelab.models import triangulation
 from interfacelab.models.delaunay import DelaunayState
 from interfacelab.models.triangulation import (
     build_periodic_delaunay,
@@ -26,7 +26,6 @@ from interfacelab.models.triangulation import (
 # build_periodic_delaunay's default band of periodic images (3 spacings) is too narrow
 # for the largest empty circles of Poisson-like points (about 1 build in 200 at N = 400
 # fails); the reference builds use a wider band.
-REFERENCE_BAND = 5.0
 
 
 # ----------------------------------------------------------------------------- references
@@ -96,12 +95,8 @@ def ref_empty_circumcircles(positions, box, triangles, rel_tol=1e-8) -> int:
 
 
 def reference_build(positions, box):
-    saved = triangulation.IMAGE_BAND
-    triangulation.IMAGE_BAND = REFERENCE_BAND
-    try:
-        return build_periodic_delaunay(positions, box)
-    finally:
-        triangulation.IMAGE_BAND = saved
+    """A fresh build (its image band starts at 5 spacings and widens on failure)."""
+    return build_periodic_delaunay(positions, box)
 
 
 def assert_valid_triangulation(positions, box, triangles, tri_nbr):
@@ -306,7 +301,9 @@ def test_large_moves_end_delaunay():
         assert state.is_delaunay(pos)
         assert_valid_triangulation(pos, 20.0, state.triangles, state.tri_nbr)
         assert_same_as_fresh_build(pos, 20.0, state.triangles)
-    assert state.n_flips > 0
+    # Points jump across edges every step, and the replays always recover.
+    assert state.n_rebuilds == 0 and state.n_replays == 25 and state.n_flips > 0
+    assert not state._in_stack.any() and not state._scratch[5].any()  # flags cleared
 
 
 def test_large_moves_without_replay_rebuild():
@@ -429,6 +426,34 @@ def test_kernel_flip_cap():
     assert state.is_delaunay(shear)
 
 
+def test_kernel_skips_non_convex_quad():
+    """A failing edge whose quad is not convex is not flipped, and is reported."""
+    rng, pos, state = poisson_state(seed=16)
+    tri, nbr = state.triangles.copy(), state.tri_nbr.copy()
+    t, j = 7, 0
+    u = nbr[t, j]
+    k = _k._opposite(tri, nbr, t, j, u)
+    new = pos.copy()
+    p0 = pos[tri[t, 0]]
+    corners = p0 + min_image(pos[tri[t]] - p0, 20.0)
+    new[tri[u, k]] = corners.mean(axis=0) % 20.0  # s inside t: u inverted
+    assert _k._incircle(new, 20.0, *tri[t], tri[u, k])[0] > 0
+    stack, in_stack = _k._scratch(400, tri.shape[0])[:2]
+    stack[0] = 3 * t + j
+    in_stack[3 * t + j] = 1
+    no_track = np.empty(0, dtype=np.int64)
+    flips, skipped, status = _k._process(new, 20.0, tri, nbr, stack, in_stack, 1, 10, no_track)
+    assert (flips, skipped, status) == (0, 1, _k.STATUS_OK)
+    stack[0] = 3 * t + j
+    in_stack[3 * t + j] = 1
+    assert _k._lawson(new, 20.0, tri, nbr, stack, in_stack, 1, 10, no_track) == (
+        0,
+        _k.STATUS_NONCONVEX,
+    )
+    np.testing.assert_array_equal(tri, state.triangles)
+    assert not in_stack.any()
+
+
 def test_kernel_check_counts():
     rng, pos, state = poisson_state(seed=13)
     assert _k._check(pos, 20.0, state.triangles, state.tri_nbr) == (0, 0, 0)
@@ -447,6 +472,45 @@ def test_repair_path_updates_previous_positions():
     new = (pos + 0.01 * rng.standard_normal(pos.shape)) % 20.0
     state.repair(new)
     np.testing.assert_array_equal(state._previous, new)
+
+
+@njit
+def _drive(moves, previous, box, triangles, tri_nbr, scratch, n_steps):
+    stack, in_stack, work, vert_tri, moved, moved_flag = scratch
+    n_replayed = 0
+    n_failed = 0
+    for i in range(n_steps):
+        _, status, steps = _k._repair_path(
+            previous, moves[i], box, triangles, tri_nbr, stack, in_stack, work, vert_tri,
+            moved, moved_flag, 4000, 20,
+        )  # fmt: skip
+        n_failed += status != 0
+        n_replayed += steps > 0
+    return n_replayed, n_failed
+
+
+def test_repair_allocates_nothing():
+    """The Numba runtime allocates nothing per step, replays included."""
+    nrt = pytest.importorskip("numba.core.runtime._nrt_python")
+    from numba.core.runtime import rtsys
+
+    rng, pos, state = poisson_state(seed=15)
+    moves = (pos[None] + np.cumsum(0.01 * rng.standard_normal((300, 400, 2)), axis=0)) % 20.0
+    args = (20.0, state.triangles, state.tri_nbr, state._scratch)
+    _drive(moves, pos.copy(), 20.0, state.triangles.copy(), state.tri_nbr.copy(), args[3], 1)
+    was_enabled = nrt.memsys_stats_enabled()
+    nrt.memsys_enable_stats()
+    try:
+        counts = []
+        for n_steps in (1, 300):  # the second run goes on from moves[0]
+            before = rtsys.get_allocation_stats().alloc
+            n_replayed, n_failed = _drive(moves, state._previous, *args, n_steps)
+            counts.append(rtsys.get_allocation_stats().alloc - before)
+    finally:
+        if not was_enabled:
+            nrt.memsys_disable_stats()
+    assert n_replayed > 10 and n_failed == 0
+    assert counts[0] == counts[1]  # only the arguments of the call itself
 
 
 # ----------------------------------------------------------------------------- errors

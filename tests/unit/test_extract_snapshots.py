@@ -425,6 +425,8 @@ def test_extract_frames_returns_valid_interface_data(rng):
     assert np.allclose(diag["width_center"], diag["mean_x"], atol=0.5)
     # interface 0 is straight, interface 1 a sine of amplitude 1.5 (std 1.5 / sqrt 2)
     assert np.all(diag["width"][:, 0] < 0.3) and np.all(diag["width"][:, 1] > 0.4)
+    assert np.all(np.isnan(diag["width_err"][:, 0]))  # a step within one bin: unresolved
+    assert np.all(np.isfinite(diag["width_err"][:, 1]))
     sp = compute_spectrum(data.points, data.offsets, data.period)
     assert sp.hk2.shape == (8, 8) and sp.n_reordered == 0
 
