@@ -34,7 +34,7 @@ Status codes returned by the kernels are the ``STATUS_*`` constants below.
 """
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 #: Relative tolerance of the in-circle test (see the module docstring).
 INCIRCLE_TOL = 1e-11
@@ -176,23 +176,17 @@ def _drain(stack, in_stack, top):
         in_stack[stack[i]] = 0
 
 
-@njit(cache=True)
-def _scan(positions, box, triangles, tri_nbr, stack, in_stack, moved, moved_flag):
-    """Check every triangle's orientation and every edge once; push the failing edges.
+@njit(cache=True, parallel=True)
+def _scan_flags(positions, box, triangles, tri_nbr, flags):
+    """Parallel part of :func:`_scan`: test every triangle and edge, write flags only.
 
-    With an empty ``moved``, stops at the first inverted or degenerate triangle, drains
-    the stack and returns ``(0, 0, STATUS_INVERTED)``.  Otherwise the corners of every
-    inverted triangle are appended to ``moved`` (flagged in ``moved_flag``) and the scan
-    goes on, skipping the edges of inverted triangles.
-
-    Returns ``(top, n_moved, status)``.  ``tri_nbr`` must be consistent with
-    ``triangles`` (as it is after any of these kernels).
+    ``flags[3 t] = 2`` marks an inverted or degenerate triangle ``t``; otherwise
+    ``flags[3 t + j] = 1`` marks its edge ``j`` as failing the in-circle test (each edge
+    tested once, from its lower-numbered triangle).  Each triangle writes only its own
+    three entries, so the result does not depend on the number of threads.
     """
     inv_box = 1.0 / box
-    collect = moved.shape[0] > 0
-    top = 0
-    n_moved = 0
-    for t in range(triangles.shape[0]):
+    for t in prange(triangles.shape[0]):
         i0 = triangles[t, 0]
         x0 = positions[i0, 0]
         y0 = positions[i0, 1]
@@ -203,15 +197,7 @@ def _scan(positions, box, triangles, tri_nbr, stack, in_stack, moved, moved_flag
         bx = _wrap(positions[i2, 0] - x0, box, inv_box)
         by = _wrap(positions[i2, 1] - y0, box, inv_box)
         if ax * by - ay * bx <= ORIENT_TOL * (ax * ax + ay * ay + bx * bx + by * by):
-            if not collect:
-                _drain(stack, in_stack, top)
-                return 0, 0, STATUS_INVERTED
-            for c in range(3):
-                v = triangles[t, c]
-                if moved_flag[v] == 0:
-                    moved_flag[v] = 1
-                    moved[n_moved] = v
-                    n_moved += 1
+            flags[3 * t] = 2
             continue
         corner_sum = i0 + i1 + i2
         for j in range(3):
@@ -224,7 +210,47 @@ def _scan(positions, box, triangles, tri_nbr, stack, in_stack, moved, moved_flag
             cy = _wrap(positions[s, 1] - y0, box, inv_box)
             det, tol = _incircle_rel(ax, ay, bx, by, cx, cy)
             if det > tol:
-                top = _push(stack, in_stack, top, 3 * t + j)
+                flags[3 * t + j] = 1
+
+
+@njit(cache=True)
+def _scan(positions, box, triangles, tri_nbr, stack, in_stack, moved, moved_flag):
+    """Check every triangle's orientation and every edge once; push the failing edges.
+
+    With an empty ``moved``, stops at the first inverted or degenerate triangle, clears
+    ``in_stack`` and returns ``(0, 0, STATUS_INVERTED)``.  Otherwise the corners of every
+    inverted triangle are appended to ``moved`` (flagged in ``moved_flag``) and the scan
+    goes on, skipping the edges of inverted triangles.
+
+    The tests run in parallel (:func:`_scan_flags`, flags kept in ``in_stack``, which is
+    all zero on entry); the pushes then follow in triangle order, serially, so the stack
+    is the same as a serial scan's.
+
+    Returns ``(top, n_moved, status)``.  ``tri_nbr`` must be consistent with
+    ``triangles`` (as it is after any of these kernels).
+    """
+    collect = moved.shape[0] > 0
+    _scan_flags(positions, box, triangles, tri_nbr, in_stack)
+    top = 0
+    n_moved = 0
+    for t in range(triangles.shape[0]):
+        e = 3 * t
+        if in_stack[e] == 2:
+            in_stack[e] = 0
+            if not collect:
+                in_stack[:] = 0
+                return 0, 0, STATUS_INVERTED
+            for c in range(3):
+                v = triangles[t, c]
+                if moved_flag[v] == 0:
+                    moved_flag[v] = 1
+                    moved[n_moved] = v
+                    n_moved += 1
+            continue
+        for j in range(3):
+            if in_stack[e + j]:
+                stack[top] = e + j  # in_stack[e + j] stays 1: the edge is on the stack
+                top += 1
     return top, n_moved, STATUS_OK
 
 
