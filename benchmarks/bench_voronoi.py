@@ -159,13 +159,14 @@ def main() -> None:
         )
     numba.set_num_threads(threads)
     if not args.quick:
-        r = peak_rss_run(1000, 100.0)
-        print(
-            f"memory: {r['frames']} frames at N = {r['n_cells']}: "
-            f"peak RSS {r['peak_rss_mb']:.0f} MB,"
-            f" file {r['file_mb']:.0f} MB, {r['cell_steps_per_second']:.3e} cell-steps/s "
-            "including the writes"
-        )
+        for n_frames in (100, 1000):
+            r = peak_rss_run(n_frames, 100.0)
+            print(
+                f"memory: {r['frames']} frames at N = {r['n_cells']}: "
+                f"peak RSS {r['peak_rss_mb']:.0f} MB,"
+                f" file {r['file_mb']:.0f} MB, {r['cell_steps_per_second']:.3e} cell-steps/s "
+                "including a frame and a checkpoint written every step"
+            )
         t = startup_seconds()
         print(
             f"start-up of `simulate voronoi --steps 1` (L = 20): first {t[0]:.2f} s, "

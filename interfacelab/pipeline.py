@@ -817,16 +817,17 @@ def extract_snapshot_file(
     model = snaps.attrs.get("model", snaps.parameters.get("model"))
     if model != "voronoi":
         raise InputError(f"{input}: snapshots of model {model!r}; this version extracts voronoi")
-    time_ = snaps.series["time"]
-    labels = np.arange(time_.size) if frames is None else np.arange(snaps.series["step"].size)
-    data, diag = extract_voronoi_frames(
-        snaps.positions,
-        snaps.types,
-        snaps.box,
-        time_,
-        frame_label=labels,
-        progress=progress,
-    )
+    from interfacelab.progress import Progress
+
+    with Progress(snaps.positions.shape[0], "extract", "frames", enabled=progress) as bar:
+        data, diag = extract_voronoi_frames(
+            snaps.positions,
+            snaps.types,
+            snaps.box,
+            snaps.series["time"],
+            frame_label=snaps.index,
+            progress=bar,
+        )
     per_frame = {
         k: np.asarray(v)
         for k, v in diag.items()

@@ -47,9 +47,10 @@ class Progress:
         bar = "#" * int(frac * width) + "-" * (width - int(frac * width))
         el = now - self._t0
         eta = el / frac - el if frac > 0 else float("nan")
+        rate = self.done / el if el > 0 else float("nan")
         sys.stderr.write(
             f"\r{self.label} [{bar}] {100 * frac:5.1f}% {self.done}/{self.total} {self.unit}"
-            f"  {el:6.1f} s elapsed, {eta:6.1f} s left "
+            f"  {rate:.4g} {self.unit}/s, {el:6.1f} s elapsed, ETA {eta:6.1f} s "
         )
         sys.stderr.flush()
 

@@ -81,6 +81,17 @@ def test_extract_spectrum_fit_from_a_simulation(cli, tmp_path):
     assert sp["n_points"] == 10 and sp["n_interfaces"] == 10
     fit = cli.json("fit", "cwt", tmp_path / "s.h5")
     assert fit["A"] is not None  # gamma0 and kT travel with the file
+    part = cli.json("extract", out, "-o", tmp_path / "p.h5", "--frames", "1:5:2")
+    assert part["frames"] == 2 and part["missing_frames"] == []
+    from interfacelab.io.hdf5 import read_interfaces
+
+    data, _ = read_interfaces(tmp_path / "p.h5")
+    np.testing.assert_array_equal(data.frame_label, [1, 3])
+    np.testing.assert_allclose(data.time, [1.0, 3.0])
+    assert data.frame_data["short_edge_fraction"].shape == (2, 2)
+    assert np.all(data.frame_data["width"] > 0)
+    cli.fails("extract", out, "-o", tmp_path / "q.h5", "--frames", "a:b", match="--frames")
+    cli.fails("extract", out, "--period", "3", "-o", tmp_path / "q.h5", match="--period is for")
 
 
 def test_resume_after_sigkill_matches_an_uninterrupted_run(cli, tmp_path):
