@@ -607,6 +607,7 @@ def simulate_voronoi_file(
 
     from interfacelab.io.hdf5 import make_provenance
     from interfacelab.io.trajectory import Checkpoint, TrajectoryWriter
+    from interfacelab.models.delaunay import TriangulationError
     from interfacelab.models.voronoi_dynamics import (
         SimulationError,
         VoronoiSimulation,
@@ -757,9 +758,9 @@ def simulate_voronoi_file(
                     save()
     except KeyboardInterrupt:
         status = "interrupted"
-    except SimulationError as e:
+    except (SimulationError, TriangulationError, InputError) as e:  # a rebuild that failed
         status = "failed"
-        message = str(e)
+        message = str(e) if isinstance(e, SimulationError) else f"step {sim.step}: {e}"
     finally:
         signal.signal(signal.SIGTERM, old_handler)
         frames = writer.n_frames
