@@ -1,0 +1,291 @@
+"""Numba kernels of T1 transitions on the vertex-network storage.
+
+Plain functions on float64 / int64 arrays, no validation and no I/O; the public wrapper
+:func:`interfacelab.models.t1.apply_t1` checks inputs and owns the arrays.  The storage is
+that of :mod:`interfacelab.models.vertex_network`.
+
+Labels of one T1 on the edge (a, b), with ``vertex_vertices[a, ja] == b`` and
+``vertex_vertices[b, jb] == a``:
+
+* ``A = vertex_cells[a, ja]``, ``P = vertex_cells[a, ja+1]``, ``Q = vertex_cells[a, ja+2]``
+  (counter-clockwise around a), so the edge separates P and Q, and around b the cells are
+  ``B = vertex_cells[b, jb]``, then Q, then P;
+* the other neighbours are ``x_qa = vertex_vertices[a, ja+1]`` (across Q|A),
+  ``x_ap = vertex_vertices[a, ja+2]`` (across A|P), ``y_pb = vertex_vertices[b, jb+1]``
+  (across P|B) and ``y_bq = vertex_vertices[b, jb+2]`` (across B|Q).
+
+The edge is turned by +90 degrees about its midpoint, so a moves to P's side and b to Q's
+side.  Afterwards a has cells (A, P, B) and neighbours (y_pb, b, x_ap); b has cells
+(A, B, Q) and neighbours (y_bq, x_qa, a); x_qa's link to a becomes a link to b and y_pb's
+link to b a link to a.  In the loops (counter-clockwise, so P's loop reads ``b, a`` and Q's
+``a, b``): P loses b, Q loses a, A gains b right after a, B gains a right after b.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+#: Kernel status: every short edge was treated (done or refused).
+STATUS_DONE = 0
+#: Kernel status: a cell would outgrow ``cell_vertices``; widen it and call again.
+STATUS_WIDEN = 1
+
+
+@njit(cache=True)
+def _min_image(d, box):
+    return d - box * math.floor(d / box + 0.5)
+
+
+@njit(cache=True)
+def _find_short_edges(vertices, vertex_vertices, box, t1_length):
+    """Edges (a < b) shorter than ``t1_length``, shortest first (stable in (a, slot)).
+
+    Returns
+    -------
+    ea, eb : (M,) int64 ndarray
+        The edges' end vertices in processing order.
+    """
+    n_vertices = vertices.shape[0]
+    ea = np.empty(3 * n_vertices, dtype=np.int64)
+    eb = np.empty(3 * n_vertices, dtype=np.int64)
+    length = np.empty(3 * n_vertices, dtype=np.float64)
+    m = 0
+    for a in range(n_vertices):
+        for j in range(3):
+            b = vertex_vertices[a, j]
+            if b <= a:
+                continue
+            dx = _min_image(vertices[b, 0] - vertices[a, 0], box)
+            dy = _min_image(vertices[b, 1] - vertices[a, 1], box)
+            ell = math.sqrt(dx * dx + dy * dy)
+            if ell < t1_length:
+                ea[m] = a
+                eb[m] = b
+                length[m] = ell
+                m += 1
+    order = np.argsort(length[:m], kind="mergesort")
+    return ea[:m][order], eb[:m][order]
+
+
+@njit(cache=True)
+def _slot(row, value):
+    for j in range(row.shape[0]):
+        if row[j] == value:
+            return j
+    return -1
+
+
+@njit(cache=True)
+def _loop_index(cell_vertices, cell_counts, c, v):
+    for m in range(cell_counts[c]):
+        if cell_vertices[c, m] == v:
+            return m
+    return -1
+
+
+@njit(cache=True)
+def _loop_remove(cell_vertices, cell_counts, c, v):
+    n = cell_counts[c]
+    m = _loop_index(cell_vertices, cell_counts, c, v)
+    for k in range(m, n - 1):
+        cell_vertices[c, k] = cell_vertices[c, k + 1]
+    cell_vertices[c, n - 1] = -1
+    cell_counts[c] = n - 1
+
+
+@njit(cache=True)
+def _loop_insert_after(cell_vertices, cell_counts, c, after, v):
+    n = cell_counts[c]
+    m = _loop_index(cell_vertices, cell_counts, c, after)
+    for k in range(n, m + 1, -1):
+        cell_vertices[c, k] = cell_vertices[c, k - 1]
+    cell_vertices[c, m + 1] = v
+    cell_counts[c] = n + 1
+
+
+@njit(cache=True)
+def _area_after(vertices, cell_vertices, cell_counts, c, box, skip, after, ins, a, pa, b, pb):
+    """Signed area of cell ``c`` after a T1: its loop without ``skip`` (-1: none), with
+    ``ins`` right after ``after`` (-1: none), and a, b at the positions ``pa``, ``pb``."""
+    area = 0.0
+    x0 = 0.0
+    y0 = 0.0
+    px = 0.0
+    py = 0.0
+    first = True
+    n = cell_counts[c]
+    for m in range(n):
+        v = cell_vertices[c, m]
+        if v == skip:
+            continue
+        for w in (v, ins):
+            if w == ins and v != after:
+                continue
+            if w == a:
+                wx, wy = pa[0], pa[1]
+            elif w == b:
+                wx, wy = pb[0], pb[1]
+            else:
+                wx, wy = vertices[w, 0], vertices[w, 1]
+            if first:
+                x0 = wx
+                y0 = wy
+                first = False
+                continue
+            qx = _min_image(wx - x0, box)
+            qy = _min_image(wy - y0, box)
+            area += px * qy - qx * py
+            px = qx
+            py = qy
+    return 0.5 * area
+
+
+@njit(cache=True)
+def _apply_t1s(
+    vertices,
+    vertex_vertices,
+    vertex_cells,
+    cell_vertices,
+    cell_counts,
+    box,
+    t1_length,
+    new_length,
+    touched,
+):
+    """Do the T1 transitions of all edges shorter than ``t1_length``, in place.
+
+    Edges are taken shortest first (ties by (a, slot)); an edge with an end in ``touched``
+    is skipped, and both ends of each done T1 are marked, so a vertex takes part in at
+    most one T1 per (wrapper) call.  A T1 is refused when P or Q has 3 sides, when the
+    four cells A, B, P, Q are not distinct, or when one of them would get a signed area
+    <= 0 (turned inside out by the new vertex positions).
+
+    Parameters
+    ----------
+    vertices : (V, 2) float64 ndarray
+    vertex_vertices, vertex_cells : (V, 3) int64 ndarray
+    cell_vertices : (N, K) int64 ndarray
+    cell_counts : (N,) int64 ndarray
+    box, t1_length, new_length : float
+        Box side, threshold, and the length given to each rotated edge.
+    touched : (V,) bool ndarray
+        Vertices already moved in this call (read and updated).
+
+    Returns
+    -------
+    n_done : int
+        T1s done in this kernel call.
+    status : int
+        ``STATUS_DONE``, or ``STATUS_WIDEN`` when cell A or B would need more than K
+        slots (nothing of that T1 has been changed; widen and call again).
+    """
+    ea, eb = _find_short_edges(vertices, vertex_vertices, box, t1_length)
+    width = cell_vertices.shape[1]
+    n_done = 0
+    for e in range(ea.shape[0]):
+        a = ea[e]
+        b = eb[e]
+        if touched[a] or touched[b]:
+            continue
+        ja = _slot(vertex_vertices[a], b)
+        jb = _slot(vertex_vertices[b], a)
+        cell_a = vertex_cells[a, ja]
+        cell_p = vertex_cells[a, (ja + 1) % 3]
+        cell_q = vertex_cells[a, (ja + 2) % 3]
+        cell_b = vertex_cells[b, jb]
+        if (
+            cell_a == cell_b
+            or cell_a == cell_p
+            or cell_a == cell_q
+            or cell_b == cell_p
+            or cell_b == cell_q
+            or cell_p == cell_q
+        ):
+            continue
+        if cell_counts[cell_p] <= 3 or cell_counts[cell_q] <= 3:
+            continue
+        x_qa = vertex_vertices[a, (ja + 1) % 3]
+        x_ap = vertex_vertices[a, (ja + 2) % 3]
+        y_pb = vertex_vertices[b, (jb + 1) % 3]
+        y_bq = vertex_vertices[b, (jb + 2) % 3]
+
+        # Geometry: turn the edge by +90 degrees about its midpoint (a -> P's side).
+        dx = _min_image(vertices[b, 0] - vertices[a, 0], box)
+        dy = _min_image(vertices[b, 1] - vertices[a, 1], box)
+        ell = math.sqrt(dx * dx + dy * dy)
+        mx = vertices[a, 0] + 0.5 * dx
+        my = vertices[a, 1] + 0.5 * dy
+        if ell > 1e-12 * box:
+            ux = -dy / ell
+            uy = dx / ell
+        else:
+            # Coincident ends: point from P's side (x_ap, y_pb) to Q's side (x_qa, y_bq).
+            ux = 0.0
+            uy = 0.0
+            for i in range(4):
+                k = (x_qa, y_bq, x_ap, y_pb)[i]
+                sign = 1.0 if i < 2 else -1.0
+                ux += sign * _min_image(vertices[k, 0] - mx, box)
+                uy += sign * _min_image(vertices[k, 1] - my, box)
+            norm = math.sqrt(ux * ux + uy * uy)
+            if norm == 0.0:
+                continue
+            ux /= norm
+            uy /= norm
+        half = 0.5 * new_length
+        pa = np.empty(2)
+        pb = np.empty(2)
+        pa[0] = (mx - half * ux) % box
+        pa[1] = (my - half * uy) % box
+        pb[0] = (mx + half * ux) % box
+        pb[1] = (my + half * uy) % box
+        for k in range(2):  # (x % box) can round up to box itself
+            if pa[k] >= box:
+                pa[k] -= box
+            if pb[k] >= box:
+                pb[k] -= box
+        # Refuse a T1 that would turn one of the four cells inside out.
+        args = (vertices, cell_vertices, cell_counts)
+        if (
+            _area_after(*args, cell_p, box, b, -1, -1, a, pa, b, pb) <= 0.0
+            or _area_after(*args, cell_q, box, a, -1, -1, a, pa, b, pb) <= 0.0
+            or _area_after(*args, cell_a, box, -1, a, b, a, pa, b, pb) <= 0.0
+            or _area_after(*args, cell_b, box, -1, b, a, a, pa, b, pb) <= 0.0
+        ):
+            continue
+        if cell_counts[cell_a] + 1 > width or cell_counts[cell_b] + 1 > width:
+            return n_done, STATUS_WIDEN
+        vertices[a, 0] = pa[0]
+        vertices[a, 1] = pa[1]
+        vertices[b, 0] = pb[0]
+        vertices[b, 1] = pb[1]
+
+        # Links and cells of a and b.
+        vertex_cells[a, 0] = cell_a
+        vertex_cells[a, 1] = cell_p
+        vertex_cells[a, 2] = cell_b
+        vertex_vertices[a, 0] = y_pb
+        vertex_vertices[a, 1] = b
+        vertex_vertices[a, 2] = x_ap
+        vertex_cells[b, 0] = cell_a
+        vertex_cells[b, 1] = cell_b
+        vertex_cells[b, 2] = cell_q
+        vertex_vertices[b, 0] = y_bq
+        vertex_vertices[b, 1] = x_qa
+        vertex_vertices[b, 2] = a
+        vertex_vertices[x_qa, _slot(vertex_vertices[x_qa], a)] = b
+        vertex_vertices[y_pb, _slot(vertex_vertices[y_pb], b)] = a
+
+        # Cell loops.
+        _loop_remove(cell_vertices, cell_counts, cell_p, b)
+        _loop_remove(cell_vertices, cell_counts, cell_q, a)
+        _loop_insert_after(cell_vertices, cell_counts, cell_a, a, b)
+        _loop_insert_after(cell_vertices, cell_counts, cell_b, b, a)
+
+        touched[a] = True
+        touched[b] = True
+        n_done += 1
+    return n_done, STATUS_DONE
