@@ -1,0 +1,244 @@
+"""Time evolution of the periodic vertex model: Brownian and molecular dynamics of vertices.
+
+A :class:`VertexSimulation` owns the vertex network
+(:class:`~interfacelab.models.vertex_network.VertexNetwork`), the cell types and
+preallocated forces (:class:`~interfacelab.models.vertex.VertexForces`).  Each step moves
+the vertices (the integrators of :mod:`interfacelab.models._integrators`, shared with the
+Voronoi model: the same counter-based noise, stream ``(seed, step * V + v)`` for vertex v),
+then applies T1 transitions to edges shorter than ``t1_length``
+(:func:`~interfacelab.models.t1.apply_t1`), then recomputes the forces.  It does no I/O.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from interfacelab.models.voronoi_dynamics import SimulationError
+
+#: Default T1 threshold.  cellGPU uses 0.01 by default and 0.04 in its two-type example;
+#: 0.01 keeps short edges (the near-four-fold vertices that topological sharpening is about)
+#: as long as possible while leaving a margin above numerical noise of the vertex positions.
+DEFAULT_T1_LENGTH = 0.01
+
+
+class VertexSimulation:
+    """The periodic vertex model of paper eq. 1 with its time integrator.
+
+    Parameters
+    ----------
+    network : VertexNetwork
+        Initial network (copied).
+    types : (N,) int ndarray
+        Cell types.
+    dt, kt, ka, a0, p0, gamma0 : float
+        Time step, temperature and energy parameters (gamma0 once per heterotypic edge).
+    t1_length : float
+        Edges shorter than this undergo a T1 transition between steps.
+    dynamics : {"brownian", "md"}
+    thermostat : {"nose-hoover", "none"}
+    thermostat_tau : float
+    seed : int
+    velocities, step, time, xi, eta, n_t1
+        State to continue from.
+    """
+
+    def __init__(
+        self,
+        network,
+        types,
+        *,
+        dt: float,
+        kt: float,
+        ka: float = 1.0,
+        a0: float = 1.0,
+        p0: float = 4.0,
+        gamma0: float = 0.0,
+        t1_length: float = DEFAULT_T1_LENGTH,
+        dynamics: str = "brownian",
+        thermostat: str = "nose-hoover",
+        thermostat_tau: float = 1.0,
+        seed: int = 0,
+        velocities=None,
+        step: int = 0,
+        time: float = 0.0,
+        xi: float = 0.0,
+        eta: float = 0.0,
+        n_t1: int = 0,
+    ):
+        from dataclasses import replace
+
+        from interfacelab.models._rng import ZIG_NORMAL
+        from interfacelab.models.vertex import VertexForces
+
+        self.network = replace(
+            network,
+            vertices=np.array(network.vertices, dtype=np.float64) % network.box,
+            vertex_vertices=np.array(network.vertex_vertices, dtype=np.int64),
+            vertex_cells=np.array(network.vertex_cells, dtype=np.int64),
+            cell_vertices=np.array(network.cell_vertices, dtype=np.int64),
+            cell_counts=np.array(network.cell_counts, dtype=np.int64),
+        )
+        self.box = float(network.box)
+        self.types = np.asarray(types, dtype=np.int64).copy()
+        self.n_cells = self.network.n_cells
+        self.n_vertices = self.network.n_vertices
+        self.dt = float(dt)
+        self.kt = float(kt)
+        self.gamma0 = float(gamma0)
+        self.t1_length = float(t1_length)
+        self.dynamics = dynamics
+        self.thermostat = thermostat if dynamics == "md" else "none"
+        self.thermostat_tau = float(thermostat_tau)
+        self.seed = int(seed)
+        self.step = int(step)
+        self.time = float(time)
+        self.xi = float(xi)
+        self.eta = float(eta)
+        self.n_t1 = int(n_t1)
+        self._zig = ZIG_NORMAL
+        self._states = np.zeros((self.n_vertices, 4), dtype=np.uint64)
+        self.model = VertexForces(
+            self.n_vertices,
+            self.n_cells,
+            self.types,
+            self.box,
+            ka=ka,
+            a0=a0,
+            p0=p0,
+            gamma0=gamma0,
+        )
+        self.velocities = np.zeros_like(self.network.vertices)
+        if dynamics == "md":
+            if velocities is not None:
+                self.velocities[...] = velocities
+            elif self.kt > 0:
+                from interfacelab.models._integrators import _maxwell_velocities
+
+                _maxwell_velocities(
+                    self.velocities, self.kt, self.seed, 2**62, self._states, *self._zig
+                )
+        self._compute_forces()
+
+    @property
+    def vertices(self) -> np.ndarray:
+        return self.network.vertices
+
+    @property
+    def forces(self) -> np.ndarray:
+        return self.model.forces
+
+    @property
+    def energy(self) -> float:
+        """E of paper eq. 1 on the vertex configuration (gamma0 once per heterotypic edge)."""
+        return self.e_quad + self.gamma0 * self.l_het
+
+    potential_energy = energy
+
+    @property
+    def kinetic_energy(self) -> float:
+        return 0.5 * float(np.sum(self.velocities * self.velocities))
+
+    @property
+    def extended_energy(self) -> float:
+        h = self.energy + self.kinetic_energy
+        if self.thermostat == "nose-hoover":
+            g = 2 * self.n_vertices
+            q = g * self.kt * self.thermostat_tau**2
+            h += 0.5 * q * self.xi**2 + g * self.kt * self.eta
+        return h
+
+    def _compute_forces(self) -> None:
+        net = self.network
+        self.e_quad, self.l_het = self.model.compute(
+            net.vertices,
+            net.cell_vertices,
+            net.cell_counts,
+            net.vertex_vertices,
+            net.vertex_cells,
+        )
+        if not (math.isfinite(self.e_quad) and math.isfinite(self.l_het)):
+            raise SimulationError(
+                f"non-finite energy at step {self.step} (time {self.time:g}); "
+                "the integration blew up: use a smaller --dt"
+            )
+
+    def _topology(self) -> None:
+        from interfacelab.models.t1 import apply_t1
+
+        self.n_t1 += apply_t1(self.network, self.t1_length)
+
+    def run(self, n_steps: int) -> None:
+        """Advance ``n_steps`` time steps (T1 transitions between steps)."""
+        step_fn = self._brownian_step if self.dynamics == "brownian" else self._md_step
+        for _ in range(int(n_steps)):
+            step_fn()
+            self.step += 1
+            self.time += self.dt
+
+    def _brownian_step(self) -> None:
+        from interfacelab.models._integrators import _brownian_move
+
+        noise = math.sqrt(2.0 * self.kt * self.dt) if self.kt > 0 else 0.0
+        ok = _brownian_move(
+            self.network.vertices,
+            self.model.forces,
+            self.box,
+            self.dt,
+            noise,
+            self.seed,
+            self.step,
+            self._states,
+            *self._zig,
+        )
+        if not ok:
+            raise SimulationError(f"non-finite vertex position at step {self.step}")
+        self._topology()
+        self._compute_forces()
+
+    def _thermostat_half(self, half_dt: float) -> None:
+        g = 2 * self.n_vertices
+        q = g * self.kt * self.thermostat_tau**2
+        self.xi += 0.5 * half_dt * (2.0 * self.kinetic_energy - g * self.kt) / q
+        self.velocities *= math.exp(-self.xi * half_dt)
+        self.eta += half_dt * self.xi
+        self.xi += 0.5 * half_dt * (2.0 * self.kinetic_energy - g * self.kt) / q
+
+    def _md_step(self) -> None:
+        from interfacelab.models._integrators import _drift
+
+        half = 0.5 * self.dt
+        nh = self.thermostat == "nose-hoover" and self.kt > 0
+        if nh:
+            self._thermostat_half(half)
+        self.velocities += half * self.model.forces
+        if not _drift(self.network.vertices, self.velocities, self.box, self.dt):
+            raise SimulationError(f"non-finite vertex position at step {self.step}")
+        self._topology()
+        self._compute_forces()
+        self.velocities += half * self.model.forces
+        if nh:
+            self._thermostat_half(half)
+
+    def relax(self, n_steps: int, dt: float | None = None) -> None:
+        """Zero-temperature steepest descent without advancing time (T1s allowed)."""
+        from interfacelab.models._integrators import _brownian_move
+
+        h = self.dt if dt is None else float(dt)
+        for _ in range(int(n_steps)):
+            ok = _brownian_move(
+                self.network.vertices,
+                self.model.forces,
+                self.box,
+                h,
+                0.0,
+                self.seed,
+                0,
+                self._states,
+                *self._zig,
+            )
+            if not ok:
+                raise SimulationError("non-finite vertex position during relaxation")
+            self._topology()
+            self._compute_forces()
