@@ -603,18 +603,14 @@ def simulate_voronoi_file(
     total number of steps of the run, so ``resume`` continues an interrupted run (or
     extends a finished one) up to ``steps``.
     """
-    import signal
 
     from interfacelab.io.hdf5 import make_provenance
-    from interfacelab.io.trajectory import Checkpoint, TrajectoryWriter
-    from interfacelab.models.delaunay import TriangulationError
+    from interfacelab.io.trajectory import TrajectoryWriter
     from interfacelab.models.voronoi_dynamics import (
-        SimulationError,
         VoronoiSimulation,
         random_positions,
         strip_types,
     )
-    from interfacelab.progress import Progress
 
     params = _voronoi_parameters(
         length=length,
@@ -662,16 +658,16 @@ def simulate_voronoi_file(
                     )
             types = writer.g["types"][...]
             sim = VoronoiSimulation(
-                ck.positions,
+                ck.arrays["positions"],
                 types,
                 box,
-                velocities=ck.velocities,
+                velocities=ck.arrays["velocities"],
                 step=ck.step,
                 time=ck.time,
                 xi=ck.xi,
                 eta=ck.eta,
-                triangles=ck.triangles,
-                tri_nbr=ck.tri_nbr,
+                triangles=ck.arrays["triangles"],
+                tri_nbr=ck.arrays["tri_nbr"],
                 n_flips=ck.n_flips,
                 n_rebuilds=ck.n_rebuilds,
                 **sim_kw,
@@ -695,49 +691,112 @@ def simulate_voronoi_file(
             "dynamics": dynamics,
             "tension_convention": tension_convention,
         }
+        n, t = sim.n_cells, sim.delaunay.triangles.shape[0]
         writer = TrajectoryWriter.create(
             output,
             types=types,
             box=box,
-            n_triangles=sim.delaunay.triangles.shape[0],
+            frame_arrays={"positions": ((n, 2), np.float64)},
+            checkpoint_arrays={
+                "positions": ((n, 2), np.float64),
+                "velocities": ((n, 2), np.float64),
+                "triangles": ((t, 3), np.int64),
+                "tri_nbr": ((t, 3), np.int64),
+            },
             attrs=attrs,
             parameters=params,
             provenance=make_provenance(command_line, seed=params["seed"]),
             force=force,
         )
+    res = _stream_run(
+        sim,
+        writer,
+        steps=int(steps),
+        save_every=int(save_every),
+        progress=progress,
+        output=output,
+        resumed_from=resumed_from,
+        label="simulate voronoi",
+        frame=lambda: {"positions": sim.positions},
+        checkpoint=lambda: {
+            "positions": sim.positions,
+            "velocities": sim.velocities,
+            "triangles": sim.delaunay.triangles,
+            "tri_nbr": sim.delaunay.tri_nbr,
+        },
+        series=lambda: {
+            "energy_double": sim.energy_double,
+            "n_flips": sim.n_flips,
+            "n_rebuilds": sim.n_rebuilds,
+        },
+    )
+    res.update(
+        n_cells=sim.n_cells,
+        box=box,
+        flips=sim.n_flips,
+        rebuilds=sim.n_rebuilds,
+        tension_convention=tension_convention,
+        dynamics=dynamics,
+    )
+    return res
+
+
+def _stream_run(
+    sim,
+    writer,
+    *,
+    steps,
+    save_every,
+    progress,
+    output,
+    resumed_from,
+    label,
+    frame,
+    checkpoint,
+    series,
+) -> dict:
+    """Advance ``sim`` to ``steps``, saving a frame and a checkpoint every ``save_every``.
+
+    Ctrl-C and SIGTERM stop cleanly (every frame written is kept); a blow-up stops with a
+    message.  ``frame``, ``checkpoint`` and ``series`` return the model's arrays and extra
+    per-frame scalars.  Returns the common part of the JSON summary.
+    """
+    import signal
+
+    from interfacelab.io.trajectory import Checkpoint
+    from interfacelab.models.delaunay import TriangulationError
+    from interfacelab.models.voronoi_dynamics import SimulationError
+    from interfacelab.progress import Progress
 
     def save() -> None:
         writer.append_frame(
-            sim.positions,
+            frame(),
             {
                 "time": sim.time,
                 "step": sim.step,
                 "energy": sim.energy,
-                "energy_double": sim.energy_double,
                 "energy_quad": sim.e_quad,
                 "line_length": sim.l_het,
                 "kinetic": sim.kinetic_energy,
-                "n_flips": sim.n_flips,
-                "n_rebuilds": sim.n_rebuilds,
+                **series(),
             },
         )
+        extra = series()
         writer.write_checkpoint(
             Checkpoint(
-                positions=sim.positions,
-                velocities=sim.velocities,
-                triangles=sim.delaunay.triangles,
-                tri_nbr=sim.delaunay.tri_nbr,
+                arrays=checkpoint(),
                 time=sim.time,
                 xi=sim.xi,
                 eta=sim.eta,
                 step=sim.step,
-                n_flips=sim.n_flips,
-                n_rebuilds=sim.n_rebuilds,
                 n_frames=writer.n_frames,
+                n_flips=int(extra.get("n_flips", 0)),
+                n_rebuilds=int(extra.get("n_rebuilds", 0)),
+                n_t1=int(extra.get("n_t1", 0)),
             )
         )
 
-    def on_term(signum, frame):  # SIGTERM stops like Ctrl-C
+    def on_term(signum, frame_):  # SIGTERM stops like Ctrl-C
         raise KeyboardInterrupt
 
     old_handler = signal.signal(signal.SIGTERM, on_term)
@@ -748,13 +807,13 @@ def simulate_voronoi_file(
     try:
         if resumed_from is None:
             save()
-        total = max(int(steps) - sim.step, 0)
-        with Progress(total, "simulate voronoi", "steps", enabled=progress) as bar:
-            while sim.step < int(steps):
-                n = min(save_every - sim.step % save_every, int(steps) - sim.step)
+        total = max(steps - sim.step, 0)
+        with Progress(total, label, "steps", enabled=progress) as bar:
+            while sim.step < steps:
+                n = min(save_every - sim.step % save_every, steps - sim.step)
                 sim.run(n)
                 bar.advance(n)
-                if sim.step % save_every == 0 or sim.step == int(steps):
+                if sim.step % save_every == 0 or sim.step == steps:
                     save()
     except KeyboardInterrupt:
         status = "interrupted"
@@ -783,15 +842,9 @@ def simulate_voronoi_file(
         "steps": int(sim.step),
         "steps_run": int(done),
         "resumed_from": resumed_from,
-        "n_cells": sim.n_cells,
-        "box": box,
         "wall_seconds": wall,
         "cell_steps_per_second": done * sim.n_cells / wall if wall > 0 and done else None,
-        "flips": sim.n_flips,
-        "rebuilds": sim.n_rebuilds,
         "energy": sim.energy,
-        "tension_convention": tension_convention,
-        "dynamics": dynamics,
     }
 
 

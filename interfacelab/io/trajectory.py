@@ -36,27 +36,25 @@ FRAME_SERIES = {
     "kinetic": np.float64,
     "n_flips": np.int64,
     "n_rebuilds": np.int64,
+    "n_t1": np.int64,
 }
-CHECKPOINT_ARRAYS = ("positions", "velocities", "triangles", "tri_nbr")
 CHECKPOINT_SCALARS = ("time", "xi", "eta")
-CHECKPOINT_COUNTERS = ("step", "n_flips", "n_rebuilds", "n_frames")
+CHECKPOINT_COUNTERS = ("step", "n_flips", "n_rebuilds", "n_t1", "n_frames")
 
 
 @dataclass
 class Checkpoint:
-    """State to continue a run from."""
+    """State to continue a run from: model arrays (``arrays``), scalars and counters."""
 
-    positions: np.ndarray
-    velocities: np.ndarray
-    triangles: np.ndarray
-    tri_nbr: np.ndarray
+    arrays: dict
     time: float
     xi: float
     eta: float
     step: int
-    n_flips: int
-    n_rebuilds: int
     n_frames: int
+    n_flips: int = 0
+    n_rebuilds: int = 0
+    n_t1: int = 0
 
 
 class TrajectoryWriter:
@@ -69,7 +67,7 @@ class TrajectoryWriter:
         self.f = f
         self.path = path
         self.g = f["snapshots"]
-        self.n_frames = int(self.g["positions"].shape[0])
+        self.n_frames = int(self.g["time"].shape[0])
         self._slot = 0
 
     # -------------------------------------------------------------- opening
@@ -81,13 +79,19 @@ class TrajectoryWriter:
         *,
         types: np.ndarray,
         box: float,
-        n_triangles: int,
+        frame_arrays: dict,
+        checkpoint_arrays: dict,
         attrs: dict,
         parameters: dict,
         provenance: dict,
         force: bool = False,
     ) -> TrajectoryWriter:
-        """Create a new trajectory file (refusing an existing one unless ``force``)."""
+        """Create a new trajectory file (refusing an existing one unless ``force``).
+
+        ``frame_arrays`` maps a dataset name to ``(shape, dtype)`` of one frame (datasets of
+        shape (F, *shape) growing along F); ``checkpoint_arrays`` maps a name to
+        ``(shape, dtype)`` of a checkpointed array.
+        """
         import h5py
 
         p = check_output(path, force=force)
@@ -99,13 +103,15 @@ class TrajectoryWriter:
         try:
             _write_root(f, provenance, parameters)
             g = f.create_group("snapshots")
-            g.create_dataset(
-                "positions",
-                shape=(0, n, 2),
-                maxshape=(None, n, 2),
-                chunks=(1, n, 2),
-                dtype=np.float64,
-            )
+            for name, (shape, dtype) in frame_arrays.items():
+                shape = tuple(int(x) for x in shape)
+                g.create_dataset(
+                    name,
+                    shape=(0, *shape),
+                    maxshape=(None, *shape),
+                    chunks=(1, *shape),
+                    dtype=dtype,
+                )
             for name, dtype in FRAME_SERIES.items():
                 g.create_dataset(name, shape=(0,), maxshape=(None,), chunks=(1024,), dtype=dtype)
             g.create_dataset("types", data=np.asarray(types, dtype=np.int64))
@@ -117,10 +123,8 @@ class TrajectoryWriter:
             c.create_dataset("slot_step", data=np.full(2, -1, dtype=np.int64))
             for slot in (0, 1):
                 s = c.create_group(f"slot{slot}")
-                s.create_dataset("positions", shape=(n, 2), dtype=np.float64)
-                s.create_dataset("velocities", shape=(n, 2), dtype=np.float64)
-                s.create_dataset("triangles", shape=(n_triangles, 3), dtype=np.int64)
-                s.create_dataset("tri_nbr", shape=(n_triangles, 3), dtype=np.int64)
+                for name, (shape, dtype) in checkpoint_arrays.items():
+                    s.create_dataset(name, shape=tuple(int(x) for x in shape), dtype=dtype)
                 s.create_dataset("scalars", shape=(len(CHECKPOINT_SCALARS),), dtype=np.float64)
                 s.create_dataset("counters", shape=(len(CHECKPOINT_COUNTERS),), dtype=np.int64)
             f.flush()
@@ -151,9 +155,8 @@ class TrajectoryWriter:
             params = _read_attrs(f["parameters"])
             g = f["snapshots"]
             # Frames saved after the checkpoint are redone by the resumed run.
-            for name in ("positions", *FRAME_SERIES):
-                ds = g[name]
-                if ds.shape[0] > ck.n_frames:
+            for name, ds in g.items():
+                if name != "types" and ds.maxshape[0] is None and ds.shape[0] > ck.n_frames:
                     ds.resize(ck.n_frames, axis=0)
             f.flush()
         except BaseException:
@@ -165,17 +168,18 @@ class TrajectoryWriter:
 
     # -------------------------------------------------------------- writing
 
-    def append_frame(self, positions: np.ndarray, series: dict) -> None:
-        """Append one frame and flush."""
+    def append_frame(self, arrays: dict, series: dict) -> None:
+        """Append one frame (``arrays``: name -> array of one frame; ``series``: scalars), flush."""
         g = self.g
         i = self.n_frames
-        ds = g["positions"]
-        ds.resize(i + 1, axis=0)
-        ds[i] = positions
+        for name, value in arrays.items():
+            ds = g[name]
+            ds.resize(i + 1, axis=0)
+            ds[i] = value
         for name in FRAME_SERIES:
-            s = g[name]
-            s.resize(i + 1, axis=0)
-            s[i] = series.get(name, 0)
+            ds = g[name]
+            ds.resize(i + 1, axis=0)
+            ds[i] = series.get(name, 0)
         self.n_frames = i + 1
         self.f.flush()
 
@@ -187,8 +191,8 @@ class TrajectoryWriter:
         steps[slot] = -1
         self.f.flush()
         s = c[f"slot{slot}"]
-        for name in CHECKPOINT_ARRAYS:
-            s[name][...] = getattr(ck, name)
+        for name, value in ck.arrays.items():
+            s[name][...] = value
         s["scalars"][...] = [getattr(ck, k) for k in CHECKPOINT_SCALARS]
         s["counters"][...] = [getattr(ck, k) for k in CHECKPOINT_COUNTERS]
         self.f.flush()
@@ -217,27 +221,31 @@ def read_checkpoint(f, path: Path) -> Checkpoint:
     s = c[f"slot{slot}"]
     scalars = dict(zip(CHECKPOINT_SCALARS, s["scalars"][...].tolist(), strict=True))
     counters = dict(zip(CHECKPOINT_COUNTERS, s["counters"][...].tolist(), strict=True))
-    return Checkpoint(
-        positions=s["positions"][...],
-        velocities=s["velocities"][...],
-        triangles=s["triangles"][...],
-        tri_nbr=s["tri_nbr"][...],
-        **scalars,
-        **counters,
-    )
+    arrays = {k: v[...] for k, v in s.items() if k not in ("scalars", "counters")}
+    return Checkpoint(arrays=arrays, **scalars, **counters)
 
 
 @dataclass(frozen=True)
 class Snapshots:
-    """Frames of a cell simulation, read from ``/snapshots``."""
+    """Frames of a cell simulation, read from ``/snapshots``.
 
-    positions: np.ndarray  # (F, N, 2)
+    ``positions`` holds the degrees of freedom of each frame: cell centres (F, N, 2) for
+    the Voronoi model, vertices (F, V, 2) for the vertex model, whose topology per frame is
+    in ``arrays`` (``cell_vertices`` (F, N, K), ``cell_counts`` (F, N)).
+    """
+
+    positions: np.ndarray
     types: np.ndarray  # (N,)
     box: float
     series: dict  # name -> (F,) array
     attrs: dict
     parameters: dict
     index: np.ndarray  # (F,) frame numbers in the file of the frames read
+    arrays: dict  # further per-frame arrays (vertex topology)
+
+    @property
+    def model(self) -> str:
+        return str(self.attrs.get("model", self.parameters.get("model", "")))
 
 
 def read_snapshots(path, *, frames: slice | None = None) -> Snapshots:
@@ -247,26 +255,29 @@ def read_snapshots(path, *, frames: slice | None = None) -> Snapshots:
         if "snapshots" not in f:
             raise InputError(f"{p}: group /snapshots is missing")
         g = f["snapshots"]
-        for name in ("positions", "types", "time"):
+        attrs = _read_attrs(g)
+        main = "vertices" if attrs.get("model") == "vertex" else "positions"
+        for name in (main, "types", "time"):
             if name not in g:
                 raise InputError(f"{p}: dataset /snapshots/{name} is missing")
-        pos = g["positions"]
+        pos = g[main]
         if pos.ndim != 3 or pos.shape[2] != 2:
-            raise InputError(
-                f"{p}: /snapshots/positions must have shape (F, N, 2); got {pos.shape}"
-            )
-        n_frames = pos.shape[0]
-        sl = frames if frames is not None else slice(None)
-        idx = np.arange(n_frames)[sl]
+            raise InputError(f"{p}: /snapshots/{main} must have shape (F, n, 2); got {pos.shape}")
+        n_frames = int(g["time"].shape[0])
+        idx = np.arange(n_frames)[frames if frames is not None else slice(None)]
         positions = pos[idx] if idx.size else np.zeros((0, pos.shape[1], 2))
-        series = {k: g[k][...][:n_frames][idx] for k in FRAME_SERIES if k in g}
+        series = {k: g[k][...][idx] for k in FRAME_SERIES if k in g}
+        extra = {}
+        for name in ("cell_vertices", "cell_counts"):
+            if name in g:
+                extra[name] = g[name][idx] if idx.size else np.zeros((0, *g[name].shape[1:]))
         types = g["types"][...]
-        if types.shape != (pos.shape[1],):
-            raise InputError(f"{p}: /snapshots/types must have shape ({pos.shape[1]},)")
-        attrs = _read_attrs(g)
         params = _read_attrs(f["parameters"]) if "parameters" in f else {}
     if "box" not in attrs:
         raise InputError(f"{p}: attribute `box` of /snapshots is missing")
+    if main == "positions" and types.shape != (positions.shape[1],):
+        raise InputError(f"{p}: /snapshots/types must have shape ({positions.shape[1]},)")
     if not np.all(np.isfinite(positions)):
-        raise InputError(f"{p}: /snapshots/positions contains NaN or infinite values")
-    return Snapshots(positions, types, float(_from_attr(attrs["box"])), series, attrs, params, idx)
+        raise InputError(f"{p}: /snapshots/{main} contains NaN or infinite values")
+    box = float(_from_attr(attrs["box"]))
+    return Snapshots(positions, types, box, series, attrs, params, idx, extra)
