@@ -860,7 +860,7 @@ def extract_snapshot_file(
     """Interfaces from the frames of a Voronoi simulation (``interfacelab extract sim.h5``)."""
     from dataclasses import replace
 
-    from interfacelab.extract.snapshots import extract_voronoi_frames
+    from interfacelab.extract.snapshots import extract_vertex_frames, extract_voronoi_frames
     from interfacelab.io.hdf5 import make_provenance, write_interfaces
     from interfacelab.io.trajectory import read_snapshots
 
@@ -868,20 +868,32 @@ def extract_snapshot_file(
     snaps = read_snapshots(input, frames=parse_frames(frames))
     if snaps.positions.shape[0] == 0:
         raise InputError(f"{input}: no frames selected")
-    model = snaps.attrs.get("model", snaps.parameters.get("model"))
-    if model != "voronoi":
-        raise InputError(f"{input}: snapshots of model {model!r}; this version extracts voronoi")
+    model = snaps.model
+    if model not in ("voronoi", "vertex"):
+        raise InputError(f"{input}: snapshots of model {model!r}; expected voronoi or vertex")
     from interfacelab.progress import Progress
 
     with Progress(snaps.positions.shape[0], "extract", "frames", enabled=progress) as bar:
-        data, diag = extract_voronoi_frames(
-            snaps.positions,
-            snaps.types,
-            snaps.box,
-            snaps.series["time"],
-            frame_label=snaps.index,
-            progress=bar,
-        )
+        if model == "vertex":
+            data, diag = extract_vertex_frames(
+                snaps.positions,
+                snaps.arrays["cell_vertices"],
+                snaps.arrays["cell_counts"],
+                snaps.types,
+                snaps.box,
+                snaps.series["time"],
+                frame_label=snaps.index,
+                progress=bar,
+            )
+        else:
+            data, diag = extract_voronoi_frames(
+                snaps.positions,
+                snaps.types,
+                snaps.box,
+                snaps.series["time"],
+                frame_label=snaps.index,
+                progress=bar,
+            )
     per_frame = {
         k: np.asarray(v)
         for k, v in diag.items()
@@ -929,3 +941,205 @@ def parse_frames(spec: str | None) -> slice | None:
     if len(vals) == 3 and vals[2] is not None and vals[2] <= 0:
         raise InputError(f"--frames STEP must be > 0; got {spec!r}", option="frames")
     return slice(*vals)
+
+
+# --------------------------------------------------------------------------- vertex
+
+#: Width of the stored cell-vertex loops of vertex-model frames (cells of more sides stop
+#: the run with a message; at p0 = 4 cells have 3-12 sides).
+VERTEX_LOOP_WIDTH = 24
+
+
+def _padded_loops(cell_vertices: np.ndarray, width: int) -> np.ndarray:
+    n, k = cell_vertices.shape
+    if k == width:
+        return cell_vertices
+    out = np.full((n, width), -1, dtype=np.int64)
+    m = min(k, width)
+    out[:, :m] = cell_vertices[:, :m]
+    return out
+
+
+def simulate_vertex_file(
+    output,
+    *,
+    length: float,
+    kt: float,
+    gamma0: float,
+    dt: float = 0.01,
+    steps: int,
+    save_every: int,
+    seed: int = 0,
+    dynamics: str = "brownian",
+    p0: float = 4.0,
+    ka: float = 1.0,
+    a0: float = 1.0,
+    t1_length: float = 0.01,
+    thermostat: str = "nose-hoover",
+    thermostat_tau: float = 1.0,
+    relax_steps: int = 0,
+    resume: bool = False,
+    force: bool = False,
+    progress: bool | None = None,
+    command_line: str | None = None,
+) -> dict:
+    """Run the periodic vertex model (``interfacelab simulate vertex``), streaming frames.
+
+    The initial network is the Voronoi tessellation of the same seeded random points as
+    ``simulate voronoi`` uses, in the same two-strip geometry; gamma0 acts once on every
+    heterotypic edge (as cellGPU's vertex model); edges shorter than ``t1_length`` undergo
+    T1 transitions between steps.  Frames store the vertices and the cell-vertex loops.
+    """
+    from interfacelab.errors import require_positive
+    from interfacelab.io.hdf5 import make_provenance
+    from interfacelab.io.trajectory import TrajectoryWriter
+    from interfacelab.models.vertex_dynamics import VertexSimulation
+    from interfacelab.models.vertex_network import VertexNetwork, vertex_network_from_points
+    from interfacelab.models.voronoi_dynamics import SimulationError, random_positions
+    from interfacelab.models.voronoi_dynamics import strip_types as _strip_types
+
+    params = _voronoi_parameters(
+        length=length,
+        kt=kt,
+        gamma0=gamma0,
+        dt=dt,
+        steps=steps,
+        save_every=save_every,
+        seed=seed,
+        dynamics=dynamics,
+        p0=p0,
+        ka=ka,
+        a0=a0,
+        tension_convention="single",
+        thermostat=thermostat,
+        thermostat_tau=thermostat_tau,
+        relax_steps=relax_steps,
+    )
+    params["model"] = "vertex"
+    del params["tension_convention"]
+    params["t1_length"] = require_positive("t1_length", t1_length)
+    if params["t1_length"] >= 0.5:
+        raise InputError(f"--t1-length must be < 0.5; got {t1_length:g}", option="t1_length")
+    box = params["box"]
+    sim_kw = dict(
+        dt=params["dt"],
+        kt=params["kt"],
+        ka=params["ka"],
+        a0=params["a0"],
+        p0=params["p0"],
+        gamma0=params["gamma0"],
+        t1_length=params["t1_length"],
+        dynamics=dynamics,
+        thermostat=params["thermostat"],
+        thermostat_tau=params["thermostat_tau"],
+        seed=params["seed"],
+    )
+    width = VERTEX_LOOP_WIDTH
+    resumed_from = None
+    if resume:
+        if not Path(output).exists():
+            raise InputError(f"{output}: no such file to --resume", option="resume")
+        writer, ck, old = TrajectoryWriter.resume(output)
+        try:
+            for key in (*_RESUME_KEYS, "t1_length"):
+                if key in old and key in params and old[key] != params[key]:
+                    raise InputError(
+                        f"{output}: --{key.replace('_', '-')} {params[key]} differs from the run "
+                        f"being resumed ({old[key]})",
+                        option=key,
+                    )
+            a = ck.arrays
+            net = VertexNetwork(
+                vertices=a["vertices"],
+                vertex_vertices=a["vertex_vertices"],
+                vertex_cells=a["vertex_cells"],
+                cell_vertices=a["cell_vertices"],
+                cell_counts=a["cell_counts"],
+                box=box,
+            )
+            sim = VertexSimulation(
+                net,
+                writer.g["types"][...],
+                velocities=a["velocities"],
+                step=ck.step,
+                time=ck.time,
+                xi=ck.xi,
+                eta=ck.eta,
+                n_t1=ck.n_t1,
+                **sim_kw,
+            )
+            writer.f["parameters"].attrs["steps"] = int(steps)
+        except BaseException:
+            writer.close()
+            raise
+        resumed_from = ck.step
+    else:
+        check_output(output, force=force)
+        positions = random_positions(params["n_cells"], box, params["seed"])
+        types = _strip_types(positions, box)
+        sim = VertexSimulation(vertex_network_from_points(positions, box), types, **sim_kw)
+        if relax_steps:
+            sim.relax(relax_steps)
+        n, v = sim.n_cells, sim.n_vertices
+        writer = TrajectoryWriter.create(
+            output,
+            types=types,
+            box=box,
+            frame_arrays={
+                "vertices": ((v, 2), np.float64),
+                "cell_vertices": ((n, width), np.int64),
+                "cell_counts": ((n,), np.int64),
+            },
+            checkpoint_arrays={
+                "vertices": ((v, 2), np.float64),
+                "velocities": ((v, 2), np.float64),
+                "vertex_vertices": ((v, 3), np.int64),
+                "vertex_cells": ((v, 3), np.int64),
+                "cell_vertices": ((n, width), np.int64),
+                "cell_counts": ((n,), np.int64),
+            },
+            attrs={
+                "model": "vertex",
+                "units": "cell",
+                "time_units": "tau",
+                "dynamics": dynamics,
+                "tension_convention": "single",
+            },
+            parameters=params,
+            provenance=make_provenance(command_line, seed=params["seed"]),
+            force=force,
+        )
+
+    def loops() -> np.ndarray:
+        if int(sim.network.cell_counts.max()) > width:
+            raise SimulationError(f"a cell has more than {width} sides at step {sim.step}")
+        return _padded_loops(sim.network.cell_vertices, width)
+
+    res = _stream_run(
+        sim,
+        writer,
+        steps=int(steps),
+        save_every=int(save_every),
+        progress=progress,
+        output=output,
+        resumed_from=resumed_from,
+        label="simulate vertex",
+        frame=lambda: {
+            "vertices": sim.vertices,
+            "cell_vertices": loops(),
+            "cell_counts": sim.network.cell_counts,
+        },
+        checkpoint=lambda: {
+            "vertices": sim.vertices,
+            "velocities": sim.velocities,
+            "vertex_vertices": sim.network.vertex_vertices,
+            "vertex_cells": sim.network.vertex_cells,
+            "cell_vertices": loops(),
+            "cell_counts": sim.network.cell_counts,
+        },
+        series=lambda: {"energy_double": sim.energy, "n_t1": sim.n_t1},
+    )
+    res.update(
+        n_cells=sim.n_cells, n_vertices=sim.n_vertices, box=box, t1=sim.n_t1, dynamics=dynamics
+    )
+    return res

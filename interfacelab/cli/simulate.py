@@ -1,4 +1,4 @@
-"""``interfacelab simulate ...``: the models (Brownian bridge, Voronoi)."""
+"""``interfacelab simulate ...``: the models (Brownian bridge, Voronoi, vertex)."""
 
 from __future__ import annotations
 
@@ -201,5 +201,82 @@ def voronoi(
             f"step {res['steps']} ({dynamics.value}, tension {tension_convention.value})",
             f"{fmt(res['cell_steps_per_second'], 3)} cell-steps/s, {res['flips']} flips, "
             f"{res['rebuilds']} rebuilds, {fmt(res['wall_seconds'], 3)} s",
+        ],
+    )
+
+
+@app.command("vertex")
+def vertex(
+    output: Annotated[Path, typer.Option("-o", "--output", help="Output simulation file (.h5).")],
+    length: Annotated[float, typer.Option(help="Box side L; N = round(L^2) cells.")] = 20.0,
+    kt: Annotated[float, typer.Option("--kt", help="Temperature kT.")] = 0.005,
+    gamma0: Annotated[float, typer.Option(help="Line tension gamma0 per heterotypic edge.")] = 0.02,
+    dt: Annotated[float, typer.Option(help="Time step.")] = 0.01,
+    steps: Annotated[int, typer.Option(help="Total number of time steps of the run.")] = 10000,
+    save_every: Annotated[int, typer.Option(help="Write a frame every K steps.")] = 100,
+    seed: Annotated[int, typer.Option(help="Random seed; the same seed gives the same file.")] = 0,
+    dynamics: Annotated[
+        Dynamics, typer.Option(help="brownian (overdamped) or md (velocity Verlet).")
+    ] = Dynamics.brownian,
+    p0: Annotated[float, typer.Option(help="Preferred perimeter p0.")] = 4.0,
+    ka: Annotated[float, typer.Option(help="Area stiffness kA.")] = 1.0,
+    t1_length: Annotated[
+        float, typer.Option(help="Edges shorter than this undergo a T1 transition.")
+    ] = 0.01,
+    thermostat: Annotated[
+        Thermostat, typer.Option(help="md: Nose-Hoover at kT, or none (NVE).")
+    ] = Thermostat.nose_hoover,
+    thermostat_tau: Annotated[float, typer.Option(help="md: thermostat time constant.")] = 1.0,
+    relax_steps: Annotated[
+        int, typer.Option(help="Zero-temperature relaxation steps before the run.")
+    ] = 0,
+    resume: Annotated[
+        bool, typer.Option(help="Continue an interrupted run in OUT up to --steps.")
+    ] = False,
+    threads: Annotated[int | None, typer.Option(help="Numba threads (default: all cores).")] = None,
+    progress: Annotated[
+        bool | None, typer.Option("--progress/--no-progress", help="Progress bar on stderr.")
+    ] = None,
+    force: Annotated[bool, typer.Option(help=FORCE_HELP)] = False,
+    as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
+) -> None:
+    """The periodic vertex model with T1 transitions (paper eq. 1), frames streamed to OUT.
+
+    Vertices are the degrees of freedom; the initial network is the Voronoi tessellation
+    of seeded random points in the two-strip geometry; gamma0 acts once per heterotypic
+    edge (as cellGPU's vertex model).  Ctrl-C or SIGTERM stop cleanly; --resume continues.
+    """
+    from interfacelab.pipeline import simulate_vertex_file
+
+    set_threads(threads)
+    res = simulate_vertex_file(
+        output,
+        length=length,
+        kt=kt,
+        gamma0=gamma0,
+        dt=dt,
+        steps=steps,
+        save_every=save_every,
+        seed=seed,
+        dynamics=dynamics.value,
+        p0=p0,
+        ka=ka,
+        t1_length=t1_length,
+        thermostat=thermostat.value,
+        thermostat_tau=thermostat_tau,
+        relax_steps=relax_steps,
+        resume=resume,
+        force=force,
+        progress=progress,
+        command_line=command_line(),
+    )
+    emit(
+        res,
+        as_json,
+        [
+            f"wrote {res['output']}: {res['frames']} frames, {res['n_cells']} cells, "
+            f"{res['n_vertices']} vertices, step {res['steps']} ({dynamics.value})",
+            f"{fmt(res['cell_steps_per_second'], 3)} cell-steps/s, {res['t1']} T1 transitions, "
+            f"{fmt(res['wall_seconds'], 3)} s",
         ],
     )

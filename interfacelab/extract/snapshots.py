@@ -306,14 +306,18 @@ def _profile_mean(yw: np.ndarray, xw: np.ndarray, box: float) -> float:
 # ---------------------------------------------------------------------------- tracing
 
 
-def _trace(pos, types, box, tri, nbr, short_edge, fold_tol, profile) -> VoronoiInterfaces:
+def _trace(
+    pos, types, box, tri, nbr, short_edge, fold_tol, profile, vertex_xy=None
+) -> VoronoiInterfaces:
     nxt = _successors(tri, nbr, types)
     if not np.any(nxt >= 0):
         raise TraceError("there are no heterotypic edges (only one cell type is present)")
     order, starts = _loops(nxt)
     n_loops = starts.size - 1
     sizes = np.diff(starts)
-    c = _circumcentres(pos, tri[order], box)
+    # Loop vertices: circumcentres of the Delaunay triangles (Voronoi model), or the
+    # vertices themselves (vertex model: ``tri``/``nbr`` are vertex_cells/vertex_vertices).
+    c = _circumcentres(pos, tri[order], box) if vertex_xy is None else vertex_xy[order]
     nextpos = np.arange(1, order.size + 1)
     nextpos[starts[1:] - 1] = starts[:-1]
     steps = _min_image(c[nextpos] - c, box)
@@ -495,6 +499,7 @@ def extract_voronoi_frames(
     on_error: str = "report",
     time_units: str = "tau",
     progress=None,
+    networks=None,
 ) -> tuple[InterfaceData, dict]:
     """Interfaces of every frame of a Voronoi simulation, as :class:`InterfaceData`.
 
@@ -523,6 +528,10 @@ def extract_voronoi_frames(
         is left out and listed in the diagnostics (``"report"``), or raises (``"raise"``).
     time_units : str
         Unit of ``time``.
+    networks : callable, optional
+        ``networks(f) -> (vertex_cells, vertex_vertices, vertices)`` for frame ``f`` of a
+        vertex-model run: the interface is then traced on that network (its vertices are
+        the loop points) and ``positions`` are the cell centres used for the width.
     progress : object with ``advance(n)``, optional
         E.g. :class:`interfacelab.progress.Progress`; advanced by one per frame.
 
@@ -586,8 +595,12 @@ def extract_voronoi_frames(
         types_f = t_all[f if t_all.shape[0] > 1 else 0]
         p = np.mod(pos[f], box)
         try:
-            tri, nbr = build_periodic_delaunay(p, box)
-            res = _trace(p, types_f, box, tri, nbr, short_edge, fold_tol, profile)
+            if networks is None:
+                tri, nbr = build_periodic_delaunay(p, box)
+                vxy = None
+            else:
+                tri, nbr, vxy = networks(f)
+            res = _trace(p, types_f, box, tri, nbr, short_edge, fold_tol, profile, vxy)
         except InputError as exc:
             if on_error == "raise":
                 raise InputError(f"frame {labels[f]}: {exc}") from None
@@ -668,3 +681,48 @@ def _shift_x(res: VoronoiInterfaces, shift: np.ndarray) -> VoronoiInterfaces:
         loops=[lp - d for lp, d in zip(res.loops, move, strict=True)],
         mean_x=res.mean_x - shift,
     )
+
+
+def cell_centres(vertices, cell_vertices, cell_counts, box: float) -> np.ndarray:
+    """(N, 2) vertex averages of each cell's loop (minimum image from its first vertex)."""
+    v = np.asarray(vertices, dtype=np.float64)
+    cv = np.asarray(cell_vertices)
+    counts = np.asarray(cell_counts)
+    k = cv.shape[1]
+    valid = np.arange(k)[None, :] < counts[:, None]
+    idx = np.where(valid, cv, cv[:, :1])
+    first = v[cv[:, 0]]
+    d = _min_image(v[idx] - first[:, None, :], box)
+    d[~valid] = 0.0
+    return np.mod(first + d.sum(axis=1) / counts[:, None], box)
+
+
+def extract_vertex_frames(
+    vertices, cell_vertices, cell_counts, types, box: float, time, **kwargs
+) -> tuple[InterfaceData, dict]:
+    """Interfaces of every frame of a vertex-model simulation (same rules as
+    :func:`extract_voronoi_frames`, one shared tracer).
+
+    Parameters
+    ----------
+    vertices : (F, V, 2) float64 array_like
+    cell_vertices : (F, N, K) int array_like
+        Each cell's vertex loop per frame, counter-clockwise, padded with -1.
+    cell_counts : (F, N) int array_like
+    types, box, time, **kwargs
+        As for :func:`extract_voronoi_frames`.
+    """
+    from interfacelab.models.vertex import network_from_cells
+
+    verts = np.asarray(vertices, dtype=np.float64)
+    cvs = np.asarray(cell_vertices, dtype=np.int64)
+    counts = np.asarray(cell_counts, dtype=np.int64)
+    centres = np.stack(
+        [cell_centres(verts[f], cvs[f], counts[f], box) for f in range(verts.shape[0])]
+    )
+
+    def networks(f):
+        vv, vc = network_from_cells(cvs[f], counts[f], verts.shape[1])
+        return vc, vv, np.mod(verts[f], box)
+
+    return extract_voronoi_frames(centres, types, box, time, networks=networks, **kwargs)

@@ -470,14 +470,14 @@ def summarize(path: str | os.PathLike) -> dict:
                 "time_range": [float(time.min()), float(time.max())] if time.size else None,
                 **{k: _from_attr(v) for k, v in g.attrs.items()},
             }
-        if "snapshots" in f and "positions" in f["snapshots"]:
+        if "snapshots" in f and "time" in f["snapshots"]:
             g = f["snapshots"]
-            pos = g["positions"]
+            n_frames = int(g["time"].shape[0])
             step = g["step"][...] if "step" in g else np.zeros(0)
-            out["frames"] = max(out["frames"], int(pos.shape[0]))
+            out["frames"] = max(out["frames"], n_frames)
             out["snapshots"] = {
-                "frames": int(pos.shape[0]),
-                "n_cells": int(pos.shape[1]),
+                "frames": n_frames,
+                "n_cells": int(g["types"].shape[0]) if "types" in g else None,
                 "steps": [int(step.min()), int(step.max())] if step.size else None,
                 "resumable": "checkpoint" in f,
                 **_read_attrs(g),

@@ -17,9 +17,7 @@ def test_help_lists_exactly_the_built_commands(cli):
     for name in ("simulate", "extract", "export", "spectrum", "fit", "info"):
         assert f"  {name}" in out
     sim = cli("simulate", "--help").stdout
-    assert "bridge" in sim and "voronoi" in sim
-    # Models that are not built yet are not offered.
-    assert "vertex" not in sim
+    assert "bridge" in sim and "voronoi" in sim and "vertex" in sim
     fit = cli("fit", "--help").stdout
     assert "cwt" in fit and "bridge" in fit
 

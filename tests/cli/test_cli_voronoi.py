@@ -15,13 +15,13 @@ import numpy as np
 from interfacelab.io.trajectory import read_snapshots
 
 
-def wait_for_frames(path, n, proc, timeout=60.0):
+def wait_for_frames(path, n, proc, timeout=60.0, dataset="snapshots/positions"):
     """Poll a file that another process is writing until it holds ``n`` frames."""
     deadline = time.time() + timeout
     while time.time() < deadline and proc.poll() is None:
         try:
             with h5py.File(path, "r", locking=False) as f:
-                if f["snapshots/positions"].shape[0] >= n:
+                if f[dataset].shape[0] >= n:
                     return
         except (OSError, KeyError):
             pass
