@@ -1,18 +1,20 @@
-"""Physics benchmark: the large-scale sharpening factor A of the Voronoi model, per convention.
+"""Physics benchmark: the large-scale sharpening factor A of the Voronoi and vertex models.
 
 The paper (Fig. 3) reports A = gamma0/gamma_eff = 0.450 for Voronoi interfaces at L = 55-100
 with cellGPU, whose Voronoi forces apply the line tension twice (``--tension-convention
 cellgpu``); with 2 gamma0 in the force, plain CWT already predicts A = 0.5.  This script runs
-both conventions at a small L (gamma0 = 0.02, kT = 0.005, dt = 0.01, Brownian dynamics,
-several seeds), in parallel processes, then extract -> spectrum -> fit cwt on the frames
-after ``--t-min``, pooling the seeds of each convention, and prints A with its 95% CI.
+both conventions (and, with ``--models voronoi,vertex``, the vertex model, which counts gamma0
+once as cellGPU's vertex model does; the paper reports A = 0.998 for it) at a small L
+(gamma0 = 0.02, kT = 0.005, dt = 0.01, Brownian dynamics, several seeds), in parallel
+processes, then extract -> spectrum -> fit cwt on the frames after ``--t-min``, pooling the
+seeds of each convention, and prints A with its 95% CI.
 
 It also prints the low-q mode powers in successive time windows, to show that they have
 stopped growing (the paper's Fig. 4: low-q modes equilibrate slowly, tau ~ L^2.5 under
 Brownian dynamics).  Not part of CI; at the defaults it takes ~20-25 minutes on 2 cores.
 
     python benchmarks/physics_voronoi_sharpening.py [--length 16] [--seeds 3] [--steps 1500000]
-        [--t-min 5000] [--workers 2] [--out DIR]
+        [--t-min 5000] [--workers 2] [--models voronoi,vertex] [--out DIR]
 """
 
 from __future__ import annotations
@@ -34,14 +36,17 @@ KT, GAMMA0, DT = 0.005, 0.02, 0.01
 
 def run_one(args) -> dict:
     os.environ["NUMBA_NUM_THREADS"] = "1"
-    from interfacelab.pipeline import extract_snapshot_file, simulate_voronoi_file
+    from interfacelab.pipeline import (
+        extract_snapshot_file,
+        simulate_vertex_file,
+        simulate_voronoi_file,
+    )
 
     out, length, steps, save_every, seed, convention = args
     sim = Path(out) / f"{convention}_seed{seed}.h5"
     ifc = Path(out) / f"{convention}_seed{seed}_interfaces.h5"
     t0 = time.perf_counter()
-    res = simulate_voronoi_file(
-        sim,
+    common = dict(
         length=length,
         kt=KT,
         gamma0=GAMMA0,
@@ -49,12 +54,16 @@ def run_one(args) -> dict:
         steps=steps,
         save_every=save_every,
         seed=seed,
-        tension_convention=convention,
         relax_steps=200,
         force=True,
         progress=False,
         resume=False,
     )
+    if convention == "vertex":
+        res = simulate_vertex_file(sim, **common)
+        res["flips"], res["rebuilds"] = res["t1"], 0
+    else:
+        res = simulate_voronoi_file(sim, tension_convention=convention, **common)
     extract_snapshot_file(sim, ifc, force=True)
     res["interfaces"] = str(ifc)
     res["total_seconds"] = time.perf_counter() - t0
@@ -91,11 +100,15 @@ def main() -> None:
     ap.add_argument("--q2-max", type=float, default=5.0)
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--out", type=Path, default=Path("out/physics_voronoi"))
+    ap.add_argument("--models", default="voronoi", help="comma-separated: voronoi, vertex")
     args = ap.parse_args()
+    kinds = []
+    for model in args.models.split(","):
+        kinds += ["single", "cellgpu"] if model.strip() == "voronoi" else [model.strip()]
     args.out.mkdir(parents=True, exist_ok=True)
     jobs = [
         (str(args.out), args.length, args.steps, args.save_every, seed, conv)
-        for conv in ("single", "cellgpu")
+        for conv in kinds
         for seed in range(1, args.seeds + 1)
     ]
     print(
@@ -115,7 +128,7 @@ def main() -> None:
             flush=True,
         )
     print(f"simulations done in {time.perf_counter() - t0:.0f} s")
-    for conv in ("single", "cellgpu"):
+    for conv in kinds:
         files = [
             r["interfaces"]
             for (_, _, _, _, _, c), r in zip(jobs, results, strict=True)
