@@ -105,12 +105,19 @@ class TrajectoryWriter:
             g = f.create_group("snapshots")
             for name, (shape, dtype) in frame_arrays.items():
                 shape = tuple(int(x) for x in shape)
+                # Integer arrays (vertex topology, mostly -1 padding) compress ~10x, cheaply.
+                packed = np.dtype(dtype).kind == "i"
                 g.create_dataset(
                     name,
                     shape=(0, *shape),
                     maxshape=(None, *shape),
                     chunks=(1, *shape),
-                    dtype=dtype,
+                    dtype=np.int32 if packed else dtype,
+                    **(
+                        {"compression": "gzip", "compression_opts": 1, "shuffle": True}
+                        if packed
+                        else {}
+                    ),
                 )
             for name, dtype in FRAME_SERIES.items():
                 g.create_dataset(name, shape=(0,), maxshape=(None,), chunks=(1024,), dtype=dtype)
