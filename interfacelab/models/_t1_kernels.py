@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 #: Kernel status: every short edge was treated (done or refused).
 STATUS_DONE = 0
@@ -39,9 +39,34 @@ def _min_image(d, box):
     return d - box * math.floor(d / box + 0.5)
 
 
+@njit(cache=True, parallel=True)
+def _short_edge_lengths(vertices, vertex_vertices, box, t1_length, lengths):
+    """``lengths[3 a + j]`` = length of edge (a, vertex_vertices[a, j]) if it is shorter
+    than ``t1_length`` and a < b, else -1.  Parallel over vertices; each writes its own
+    three entries, so the result does not depend on the number of threads."""
+    inv_box = 1.0 / box
+    limit2 = t1_length * t1_length
+    for a in prange(vertices.shape[0]):
+        for j in range(3):
+            b = vertex_vertices[a, j]
+            ell = -1.0
+            if b > a:
+                dx = vertices[b, 0] - vertices[a, 0]
+                dy = vertices[b, 1] - vertices[a, 1]
+                dx -= box * math.floor(dx * inv_box + 0.5)
+                dy -= box * math.floor(dy * inv_box + 0.5)
+                d2 = dx * dx + dy * dy
+                if d2 < limit2:
+                    ell = math.sqrt(d2)
+            lengths[3 * a + j] = ell
+
+
 @njit(cache=True)
-def _find_short_edges(vertices, vertex_vertices, box, t1_length):
+def _find_short_edges(vertices, vertex_vertices, box, t1_length, lengths):
     """Edges (a < b) shorter than ``t1_length``, shortest first (stable in (a, slot)).
+
+    ``lengths`` is a (3 V,) float64 scratch array (allocated once by the caller: a fresh
+    array of that size per step costs more in page faults than the scan itself).
 
     Returns
     -------
@@ -49,25 +74,24 @@ def _find_short_edges(vertices, vertex_vertices, box, t1_length):
         The edges' end vertices in processing order.
     """
     n_vertices = vertices.shape[0]
-    ea = np.empty(3 * n_vertices, dtype=np.int64)
-    eb = np.empty(3 * n_vertices, dtype=np.int64)
-    length = np.empty(3 * n_vertices, dtype=np.float64)
+    _short_edge_lengths(vertices, vertex_vertices, box, t1_length, lengths)
     m = 0
-    for a in range(n_vertices):
-        for j in range(3):
-            b = vertex_vertices[a, j]
-            if b <= a:
-                continue
-            dx = _min_image(vertices[b, 0] - vertices[a, 0], box)
-            dy = _min_image(vertices[b, 1] - vertices[a, 1], box)
-            ell = math.sqrt(dx * dx + dy * dy)
-            if ell < t1_length:
-                ea[m] = a
-                eb[m] = b
-                length[m] = ell
-                m += 1
-    order = np.argsort(length[:m], kind="mergesort")
-    return ea[:m][order], eb[:m][order]
+    for e in range(3 * n_vertices):
+        if lengths[e] >= 0.0:
+            m += 1
+    ea = np.empty(m, dtype=np.int64)
+    eb = np.empty(m, dtype=np.int64)
+    ell = np.empty(m, dtype=np.float64)
+    k = 0
+    for e in range(3 * n_vertices):
+        if lengths[e] >= 0.0:
+            a = e // 3
+            ea[k] = a
+            eb[k] = vertex_vertices[a, e - 3 * a]
+            ell[k] = lengths[e]
+            k += 1
+    order = np.argsort(ell, kind="mergesort")
+    return ea[order], eb[order]
 
 
 @njit(cache=True)
@@ -154,6 +178,7 @@ def _apply_t1s(
     t1_length,
     new_length,
     touched,
+    lengths,
 ):
     """Do the T1 transitions of all edges shorter than ``t1_length``, in place.
 
@@ -182,7 +207,7 @@ def _apply_t1s(
         ``STATUS_DONE``, or ``STATUS_WIDEN`` when cell A or B would need more than K
         slots (nothing of that T1 has been changed; widen and call again).
     """
-    ea, eb = _find_short_edges(vertices, vertex_vertices, box, t1_length)
+    ea, eb = _find_short_edges(vertices, vertex_vertices, box, t1_length, lengths)
     width = cell_vertices.shape[1]
     n_done = 0
     for e in range(ea.shape[0]):

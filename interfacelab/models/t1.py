@@ -46,7 +46,7 @@ def _check_storage(network: VertexNetwork) -> None:
             raise ValueError(f"`network.{name}` must be C-contiguous and writeable")
 
 
-def apply_t1(network: VertexNetwork, t1_length: float) -> int:
+def apply_t1(network: VertexNetwork, t1_length: float, *, scratch: np.ndarray | None = None) -> int:
     """Do the T1 transitions of every edge shorter than ``t1_length``, in place.
 
     Parameters
@@ -58,6 +58,8 @@ def apply_t1(network: VertexNetwork, t1_length: float) -> int:
     t1_length : float
         Threshold edge length (same units as ``network.box``), > 0.  Each rotated edge
         gets the length ``T1_LENGTH_FACTOR * t1_length``.
+    scratch : (3 V,) float64 ndarray, optional
+        Work array reused across calls (a time stepper passes one; allocated if None).
 
     Returns
     -------
@@ -74,6 +76,8 @@ def apply_t1(network: VertexNetwork, t1_length: float) -> int:
         )
     _check_storage(network)
     touched = np.zeros(network.n_vertices, dtype=np.bool_)
+    if scratch is None or scratch.shape != (3 * network.n_vertices,):
+        scratch = np.empty(3 * network.n_vertices, dtype=np.float64)
     n_total = 0
     while True:
         n_done, status = _apply_t1s(
@@ -86,6 +90,7 @@ def apply_t1(network: VertexNetwork, t1_length: float) -> int:
             t1_length,
             T1_LENGTH_FACTOR * t1_length,
             touched,
+            scratch,
         )
         n_total += int(n_done)
         if status != STATUS_WIDEN:

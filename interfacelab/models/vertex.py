@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from interfacelab.errors import InputError, require_positive
@@ -46,7 +47,7 @@ __all__ = [
 N_CHUNKS = 4
 
 #: Below this many cells :class:`VertexForces` runs serially by default.
-PARALLEL_MIN_CELLS = 2000
+PARALLEL_MIN_CELLS = 1000
 
 
 @dataclass(frozen=True)
@@ -276,7 +277,8 @@ class VertexForces:
         Parameters of paper eq. 1.
     parallel : bool, optional
         Run the kernels on Numba's threads (default: from :data:`PARALLEL_MIN_CELLS`
-        cells on).  Results are the same bit for bit either way.
+        cells on, and only while Numba has more than one thread).  Results are the same
+        bit for bit either way.
 
     Attributes
     ----------
@@ -345,7 +347,7 @@ class VertexForces:
         """
         s = self._scalars
         _k._vertex_compute(
-            self.parallel,
+            self.parallel and numba.get_num_threads() > 1,  # one thread: the serial path
             N_CHUNKS,
             vertices,
             self.box,

@@ -99,6 +99,7 @@ class VertexSimulation:
         self.n_t1 = int(n_t1)
         self._zig = ZIG_NORMAL
         self._states = np.zeros((self.n_vertices, 4), dtype=np.uint64)
+        self._t1_scratch = np.empty(3 * self.n_vertices, dtype=np.float64)
         self.model = VertexForces(
             self.n_vertices,
             self.n_cells,
@@ -167,7 +168,7 @@ class VertexSimulation:
     def _topology(self) -> None:
         from interfacelab.models.t1 import apply_t1
 
-        self.n_t1 += apply_t1(self.network, self.t1_length)
+        self.n_t1 += apply_t1(self.network, self.t1_length, scratch=self._t1_scratch)
 
     def run(self, n_steps: int) -> None:
         """Advance ``n_steps`` time steps (T1 transitions between steps)."""
