@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from interfacelab.models.voronoi_dynamics import SimulationError
+from interfacelab.models.voronoi_dynamics import ParticleDynamics, SimulationError
 
 #: Default T1 threshold.  cellGPU uses 0.01 by default and 0.04 in its two-type example;
 #: 0.01 keeps short edges (the near-four-fold vertices that topological sharpening is about)
@@ -23,7 +23,7 @@ from interfacelab.models.voronoi_dynamics import SimulationError
 DEFAULT_T1_LENGTH = 0.01
 
 
-class VertexSimulation:
+class VertexSimulation(ParticleDynamics):
     """The periodic vertex model of paper eq. 1 with its time integrator.
 
     Parameters
@@ -69,7 +69,6 @@ class VertexSimulation:
     ):
         from dataclasses import replace
 
-        from interfacelab.models._rng import ZIG_NORMAL
         from interfacelab.models.vertex import VertexForces
 
         self.network = replace(
@@ -97,8 +96,6 @@ class VertexSimulation:
         self.xi = float(xi)
         self.eta = float(eta)
         self.n_t1 = int(n_t1)
-        self._zig = ZIG_NORMAL
-        self._states = np.zeros((self.n_vertices, 4), dtype=np.uint64)
         self._t1_scratch = np.empty(3 * self.n_vertices, dtype=np.float64)
         self.model = VertexForces(
             self.n_vertices,
@@ -110,16 +107,7 @@ class VertexSimulation:
             p0=p0,
             gamma0=gamma0,
         )
-        self.velocities = np.zeros_like(self.network.vertices)
-        if dynamics == "md":
-            if velocities is not None:
-                self.velocities[...] = velocities
-            elif self.kt > 0:
-                from interfacelab.models._integrators import _maxwell_velocities
-
-                _maxwell_velocities(
-                    self.velocities, self.kt, self.seed, 2**62, self._states, *self._zig
-                )
+        self._init_dynamics(self.n_vertices, velocities)
         self._compute_forces()
 
     @property
@@ -137,19 +125,6 @@ class VertexSimulation:
 
     potential_energy = energy
 
-    @property
-    def kinetic_energy(self) -> float:
-        return 0.5 * float(np.sum(self.velocities * self.velocities))
-
-    @property
-    def extended_energy(self) -> float:
-        h = self.energy + self.kinetic_energy
-        if self.thermostat == "nose-hoover":
-            g = 2 * self.n_vertices
-            q = g * self.kt * self.thermostat_tau**2
-            h += 0.5 * q * self.xi**2 + g * self.kt * self.eta
-        return h
-
     def _compute_forces(self) -> None:
         net = self.network
         self.e_quad, self.l_het = self.model.compute(
@@ -165,81 +140,12 @@ class VertexSimulation:
                 "the integration blew up: use a smaller --dt"
             )
 
-    def _topology(self) -> None:
+    @property
+    def coordinates(self) -> np.ndarray:
+        return self.network.vertices
+
+    def _after_move(self) -> None:
+        """T1 transitions of the edges that became shorter than ``t1_length``."""
         from interfacelab.models.t1 import apply_t1
 
         self.n_t1 += apply_t1(self.network, self.t1_length, scratch=self._t1_scratch)
-
-    def run(self, n_steps: int) -> None:
-        """Advance ``n_steps`` time steps (T1 transitions between steps)."""
-        step_fn = self._brownian_step if self.dynamics == "brownian" else self._md_step
-        for _ in range(int(n_steps)):
-            step_fn()
-            self.step += 1
-            self.time += self.dt
-
-    def _brownian_step(self) -> None:
-        from interfacelab.models._integrators import _brownian_move
-
-        noise = math.sqrt(2.0 * self.kt * self.dt) if self.kt > 0 else 0.0
-        ok = _brownian_move(
-            self.network.vertices,
-            self.model.forces,
-            self.box,
-            self.dt,
-            noise,
-            self.seed,
-            self.step,
-            self._states,
-            *self._zig,
-        )
-        if not ok:
-            raise SimulationError(f"non-finite vertex position at step {self.step}")
-        self._topology()
-        self._compute_forces()
-
-    def _thermostat_half(self, half_dt: float) -> None:
-        g = 2 * self.n_vertices
-        q = g * self.kt * self.thermostat_tau**2
-        self.xi += 0.5 * half_dt * (2.0 * self.kinetic_energy - g * self.kt) / q
-        self.velocities *= math.exp(-self.xi * half_dt)
-        self.eta += half_dt * self.xi
-        self.xi += 0.5 * half_dt * (2.0 * self.kinetic_energy - g * self.kt) / q
-
-    def _md_step(self) -> None:
-        from interfacelab.models._integrators import _drift
-
-        half = 0.5 * self.dt
-        nh = self.thermostat == "nose-hoover" and self.kt > 0
-        if nh:
-            self._thermostat_half(half)
-        self.velocities += half * self.model.forces
-        if not _drift(self.network.vertices, self.velocities, self.box, self.dt):
-            raise SimulationError(f"non-finite vertex position at step {self.step}")
-        self._topology()
-        self._compute_forces()
-        self.velocities += half * self.model.forces
-        if nh:
-            self._thermostat_half(half)
-
-    def relax(self, n_steps: int, dt: float | None = None) -> None:
-        """Zero-temperature steepest descent without advancing time (T1s allowed)."""
-        from interfacelab.models._integrators import _brownian_move
-
-        h = self.dt if dt is None else float(dt)
-        for _ in range(int(n_steps)):
-            ok = _brownian_move(
-                self.network.vertices,
-                self.model.forces,
-                self.box,
-                h,
-                0.0,
-                self.seed,
-                0,
-                self._states,
-                *self._zig,
-            )
-            if not ok:
-                raise SimulationError("non-finite vertex position during relaxation")
-            self._topology()
-            self._compute_forces()

@@ -52,7 +52,130 @@ def random_positions(n_cells: int, box: float, seed: int) -> np.ndarray:
     return pos[np.lexsort((pos[:, 0], rows))]
 
 
-class VoronoiSimulation:
+class ParticleDynamics:
+    """The integrators shared by the cell-centre (Voronoi) and vertex models.
+
+    Subclasses hold ``coordinates`` (the (n, 2) degrees of freedom, wrapped into the box),
+    ``velocities``, ``forces`` and ``potential_energy``, and implement
+    :meth:`_after_move` (restore the topology: Delaunay flips, T1 transitions) and
+    :meth:`_compute_forces`.  Noise and initial velocities come from the counter-based
+    streams of :mod:`interfacelab.models._integrators`.
+    """
+
+    def _init_dynamics(self, n: int, velocities) -> None:
+        from interfacelab.models._rng import ZIG_NORMAL
+
+        self._zig = ZIG_NORMAL
+        self._states = np.zeros((n, 4), dtype=np.uint64)
+        self.velocities = np.zeros((n, 2), dtype=np.float64)
+        if self.dynamics == "md":
+            if velocities is not None:
+                self.velocities[...] = velocities
+            elif self.kt > 0:
+                from interfacelab.models._integrators import _maxwell_velocities
+
+                # Stream 2**62 is never reached by the Brownian noise streams (step * n + i).
+                _maxwell_velocities(
+                    self.velocities, self.kt, self.seed, 2**62, self._states, *self._zig
+                )
+
+    @property
+    def kinetic_energy(self) -> float:
+        return 0.5 * float(np.sum(self.velocities * self.velocities))
+
+    @property
+    def extended_energy(self) -> float:
+        """Conserved quantity of MD: U + K (+ Q xi^2/2 + g kT eta with Nose-Hoover)."""
+        h = self.potential_energy + self.kinetic_energy
+        if self.thermostat == "nose-hoover":
+            g = 2 * self.coordinates.shape[0]
+            q = g * self.kt * self.thermostat_tau**2
+            h += 0.5 * q * self.xi**2 + g * self.kt * self.eta
+        return h
+
+    def run(self, n_steps: int) -> None:
+        """Advance ``n_steps`` time steps.
+
+        Raises
+        ------
+        SimulationError
+            If coordinates or the energy become non-finite; callers keep the frames they
+            saved before and stop.
+        """
+        step_fn = self._brownian_step if self.dynamics == "brownian" else self._md_step
+        for _ in range(int(n_steps)):
+            step_fn()
+            self.step += 1
+            self.time += self.dt
+
+    def _brownian_step(self) -> None:
+        from interfacelab.models._integrators import _brownian_move
+
+        noise = math.sqrt(2.0 * self.kt * self.dt) if self.kt > 0 else 0.0
+        ok = _brownian_move(
+            self.coordinates,
+            self.forces,
+            self.box,
+            self.dt,
+            noise,
+            self.seed,
+            self.step,
+            self._states,
+            *self._zig,
+        )
+        if not ok:
+            raise SimulationError(f"non-finite position at step {self.step}; use a smaller --dt")
+        self._after_move()
+        self._compute_forces()
+
+    def _thermostat_half(self, half_dt: float) -> None:
+        g = 2 * self.coordinates.shape[0]
+        q = g * self.kt * self.thermostat_tau**2
+        self.xi += 0.5 * half_dt * (2.0 * self.kinetic_energy - g * self.kt) / q
+        self.velocities *= math.exp(-self.xi * half_dt)
+        self.eta += half_dt * self.xi
+        self.xi += 0.5 * half_dt * (2.0 * self.kinetic_energy - g * self.kt) / q
+
+    def _md_step(self) -> None:
+        from interfacelab.models._integrators import _drift
+
+        half = 0.5 * self.dt
+        nh = self.thermostat == "nose-hoover" and self.kt > 0
+        if nh:
+            self._thermostat_half(half)
+        self.velocities += half * self.forces
+        if not _drift(self.coordinates, self.velocities, self.box, self.dt):
+            raise SimulationError(f"non-finite position at step {self.step}; use a smaller --dt")
+        self._after_move()
+        self._compute_forces()
+        self.velocities += half * self.forces
+        if nh:
+            self._thermostat_half(half)
+
+    def relax(self, n_steps: int, dt: float | None = None) -> None:
+        """Zero-temperature steepest descent (Brownian at kT = 0) without advancing time."""
+        from interfacelab.models._integrators import _brownian_move
+
+        h = self.dt if dt is None else float(dt)
+        for _ in range(int(n_steps)):
+            ok = _brownian_move(
+                self.coordinates,
+                self.forces,
+                self.box,
+                h,
+                0.0,
+                self.seed,
+                0,
+                self._states,
+                *self._zig,
+            )
+            if not ok:
+                raise SimulationError("non-finite position during the zero-temperature relaxation")
+            self._after_move()
+            self._compute_forces()
+
+
+class VoronoiSimulation(ParticleDynamics):
     """The periodic Voronoi model of paper eq. 1 with its time integrator.
 
     Parameters
@@ -107,7 +230,6 @@ class VoronoiSimulation:
         n_flips: int = 0,
         n_rebuilds: int = 0,
     ):
-        from interfacelab.models._rng import ZIG_NORMAL
         from interfacelab.models.delaunay import DelaunayState
         from interfacelab.models.voronoi import VoronoiForces
 
@@ -127,8 +249,6 @@ class VoronoiSimulation:
         self.time = float(time)
         self.xi = float(xi)
         self.eta = float(eta)
-        self._zig = ZIG_NORMAL
-        self._states = np.zeros((self.n_cells, 4), dtype=np.uint64)
         self.delaunay = DelaunayState(self.positions, self.box, triangles, tri_nbr)
         self.delaunay.n_flips = int(n_flips)
         self.delaunay.n_rebuilds = int(n_rebuilds)
@@ -142,17 +262,7 @@ class VoronoiSimulation:
             gamma0=gamma0,
             tension_convention=tension_convention,
         )
-        self.velocities = np.zeros_like(self.positions)
-        if dynamics == "md":
-            if velocities is not None:
-                self.velocities[...] = velocities
-            elif self.kt > 0:
-                from interfacelab.models._integrators import _maxwell_velocities
-
-                # Stream 2**62 is never reached by the Brownian noise streams (step * N + i).
-                _maxwell_velocities(
-                    self.velocities, self.kt, self.seed, 2**62, self._states, *self._zig
-                )
+        self._init_dynamics(self.n_cells, velocities)
         self._compute_forces()
 
     # ------------------------------------------------------------------ observables
@@ -184,20 +294,6 @@ class VoronoiSimulation:
         """The energy consistent with the forces of this run's convention."""
         return self.energy_double if self.tension_convention == "cellgpu" else self.energy
 
-    @property
-    def kinetic_energy(self) -> float:
-        return 0.5 * float(np.sum(self.velocities * self.velocities))
-
-    @property
-    def extended_energy(self) -> float:
-        """Conserved quantity of MD: U + K (+ Q xi^2/2 + g kT eta with Nose-Hoover)."""
-        h = self.potential_energy + self.kinetic_energy
-        if self.thermostat == "nose-hoover":
-            g = 2 * self.n_cells
-            q = g * self.kt * self.thermostat_tau**2
-            h += 0.5 * q * self.xi**2 + g * self.kt * self.eta
-        return h
-
     # ------------------------------------------------------------------ stepping
 
     def _compute_forces(self) -> None:
@@ -213,90 +309,9 @@ class VoronoiSimulation:
                 "the integration blew up: use a smaller --dt"
             )
 
-    def run(self, n_steps: int) -> None:
-        """Advance ``n_steps`` time steps.
+    @property
+    def coordinates(self) -> np.ndarray:
+        return self.positions
 
-        Raises
-        ------
-        SimulationError
-            If coordinates or the energy become non-finite.  The state is then that of
-            the last completed step for positions already moved, so callers keep the
-            frames they saved before and stop.
-        """
-        step_fn = self._brownian_step if self.dynamics == "brownian" else self._md_step
-        for _ in range(int(n_steps)):
-            step_fn()
-            self.step += 1
-            self.time += self.dt
-
-    def _brownian_step(self) -> None:
-        from interfacelab.models._integrators import _brownian_move
-
-        noise = math.sqrt(2.0 * self.kt * self.dt) if self.kt > 0 else 0.0
-        ok = _brownian_move(
-            self.positions,
-            self.model.forces,
-            self.box,
-            self.dt,
-            noise,
-            self.seed,
-            self.step,
-            self._states,
-            *self._zig,
-        )
-        if not ok:
-            raise SimulationError(
-                f"non-finite cell position at step {self.step}; use a smaller --dt"
-            )
+    def _after_move(self) -> None:
         self.delaunay.repair(self.positions)
-        self._compute_forces()
-
-    def _thermostat_half(self, half_dt: float) -> None:
-        g = 2 * self.n_cells
-        q = g * self.kt * self.thermostat_tau**2
-        two_k = 2.0 * self.kinetic_energy
-        self.xi += 0.5 * half_dt * (two_k - g * self.kt) / q
-        self.velocities *= math.exp(-self.xi * half_dt)
-        self.eta += half_dt * self.xi
-        two_k = 2.0 * self.kinetic_energy
-        self.xi += 0.5 * half_dt * (two_k - g * self.kt) / q
-
-    def _md_step(self) -> None:
-        from interfacelab.models._integrators import _drift
-
-        half = 0.5 * self.dt
-        nh = self.thermostat == "nose-hoover" and self.kt > 0
-        if nh:
-            self._thermostat_half(half)
-        self.velocities += half * self.model.forces
-        if not _drift(self.positions, self.velocities, self.box, self.dt):
-            raise SimulationError(
-                f"non-finite cell position at step {self.step}; use a smaller --dt"
-            )
-        self.delaunay.repair(self.positions)
-        self._compute_forces()
-        self.velocities += half * self.model.forces
-        if nh:
-            self._thermostat_half(half)
-
-    def relax(self, n_steps: int, dt: float | None = None) -> None:
-        """Zero-temperature steepest descent (Brownian at kT = 0) without advancing time."""
-        from interfacelab.models._integrators import _brownian_move
-
-        h = self.dt if dt is None else float(dt)
-        for _ in range(int(n_steps)):
-            ok = _brownian_move(
-                self.positions,
-                self.model.forces,
-                self.box,
-                h,
-                0.0,
-                self.seed,
-                0,
-                self._states,
-                *self._zig,
-            )
-            if not ok:
-                raise SimulationError("non-finite cell position during --relax-steps")
-            self.delaunay.repair(self.positions)
-            self._compute_forces()

@@ -62,7 +62,7 @@ def test_extract_spectrum_fit_from_a_vertex_run(cli, tmp_path):
 
 
 def test_vertex_resume_after_sigkill_matches_an_uninterrupted_run(cli, tmp_path):
-    args = [*BASE, "--length", "12", "--steps", "5000", "--save-every", "200"]
+    args = [*BASE, "--length", "16", "--steps", "5000", "--save-every", "200"]
     cli(*args, "-o", tmp_path / "whole.h5")
     part = tmp_path / "part.h5"
     proc = subprocess.Popen(

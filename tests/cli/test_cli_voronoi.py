@@ -95,7 +95,7 @@ def test_extract_spectrum_fit_from_a_simulation(cli, tmp_path):
 
 
 def test_resume_after_sigkill_matches_an_uninterrupted_run(cli, tmp_path):
-    args = [*BASE, "--length", "12", "--steps", "6000", "--save-every", "200"]
+    args = [*BASE, "--length", "16", "--steps", "6000", "--save-every", "200"]
     cli(*args, "-o", tmp_path / "whole.h5")
     part = tmp_path / "part.h5"
     proc = subprocess.Popen(
@@ -117,10 +117,21 @@ def test_resume_after_sigkill_matches_an_uninterrupted_run(cli, tmp_path):
 
 
 def test_sigterm_stops_cleanly_and_resume_continues(cli, tmp_path):
-    args = [*BASE, "--length", "12", "--steps", "8000", "--save-every", "200"]
+    # A run far too long to finish by itself, so that SIGTERM always finds it running.
+    args = [*BASE, "--length", "12", "--save-every", "200"]
     part = tmp_path / "t.h5"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "interfacelab", *args, "-o", str(part), "--no-progress"],
+        [
+            sys.executable,
+            "-m",
+            "interfacelab",
+            *args,
+            "--steps",
+            "10000000",
+            "-o",
+            str(part),
+            "--no-progress",
+        ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -130,8 +141,13 @@ def test_sigterm_stops_cleanly_and_resume_continues(cli, tmp_path):
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 2
     assert err.count("\n") == 1 and "interrupted at step" in err and "--resume" in err
-    res = cli.json(*args, "-o", part, "--resume")
-    assert res["steps"] == 8000
+    last = int(read_snapshots(part).series["step"][-1])
+    res = cli.json(*args, "--steps", str(last + 400), "-o", part, "--resume")
+    # SIGTERM may land between a frame and its checkpoint: then that frame is redone.
+    assert res["resumed_from"] in (last, last - 200) and res["steps"] == last + 400
+    np.testing.assert_array_equal(
+        read_snapshots(part).series["step"][-3:], [last, last + 200, last + 400]
+    )
 
 
 def test_bad_options_and_existing_output(cli, tmp_path):
