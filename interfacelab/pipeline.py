@@ -499,6 +499,27 @@ _RESUME_KEYS = (
 )
 
 
+def _open_for_resume(output, params: dict):
+    """Open an interrupted run for ``--resume``; refuse one made with other parameters.
+
+    Returns ``(writer, checkpoint)``; the caller closes the writer.
+    """
+    from interfacelab.io.trajectory import TrajectoryWriter
+
+    if not Path(output).exists():
+        raise InputError(f"{output}: no such file to --resume", option="resume")
+    writer, ck, old = TrajectoryWriter.resume(output)
+    for key in (*_RESUME_KEYS, "t1_length", "model"):
+        if key in old and key in params and old[key] != params[key]:
+            writer.close()
+            raise InputError(
+                f"{output}: --{key.replace('_', '-')} {params[key]} differs from the run "
+                f"being resumed ({old[key]})",
+                option=key,
+            )
+    return writer, ck
+
+
 def _voronoi_parameters(
     *,
     length,
@@ -645,17 +666,8 @@ def simulate_voronoi_file(
     )
     resumed_from = None
     if resume:
-        if not Path(output).exists():
-            raise InputError(f"{output}: no such file to --resume", option="resume")
-        writer, ck, old = TrajectoryWriter.resume(output)
+        writer, ck = _open_for_resume(output, params)
         try:
-            for key in _RESUME_KEYS:
-                if key in old and old[key] != params[key]:
-                    raise InputError(
-                        f"{output}: --{key.replace('_', '-')} {params[key]} differs from the run "
-                        f"being resumed ({old[key]})",
-                        option=key,
-                    )
             types = writer.g["types"][...]
             sim = VoronoiSimulation(
                 ck.arrays["positions"],
@@ -1037,17 +1049,8 @@ def simulate_vertex_file(
     width = VERTEX_LOOP_WIDTH
     resumed_from = None
     if resume:
-        if not Path(output).exists():
-            raise InputError(f"{output}: no such file to --resume", option="resume")
-        writer, ck, old = TrajectoryWriter.resume(output)
+        writer, ck = _open_for_resume(output, params)
         try:
-            for key in (*_RESUME_KEYS, "t1_length"):
-                if key in old and key in params and old[key] != params[key]:
-                    raise InputError(
-                        f"{output}: --{key.replace('_', '-')} {params[key]} differs from the run "
-                        f"being resumed ({old[key]})",
-                        option=key,
-                    )
             a = ck.arrays
             net = VertexNetwork(
                 vertices=a["vertices"],
