@@ -32,6 +32,7 @@ import numpy as np
 
 from interfacelab.errors import InputError, require_positive
 from interfacelab.models import _vertex_kernels as _k
+from interfacelab.models.voronoi import _check_types  # one check of per-cell types
 
 __all__ = [
     "N_CHUNKS",
@@ -102,19 +103,6 @@ def _check_count(name: str, value, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
         raise InputError(f"`{name}` must be an integer >= {minimum}; got {value!r}", option=name)
     return int(value)
-
-
-def _check_types(types, n: int) -> np.ndarray:
-    arr = np.asarray(types)
-    if arr.ndim != 1:
-        raise InputError(f"`types` must be a 1-D array; got {arr.ndim} dimensions", option="types")
-    if arr.shape[0] != n:
-        raise InputError(
-            f"`types` must have shape ({n},), one per cell; got {arr.shape}", option="types"
-        )
-    if not (np.issubdtype(arr.dtype, np.integer) or arr.dtype == np.bool_):
-        raise InputError(f"`types` must be integers; got dtype {arr.dtype}", option="types")
-    return np.ascontiguousarray(arr, dtype=np.int64)
 
 
 def _check_vertices(vertices) -> np.ndarray:

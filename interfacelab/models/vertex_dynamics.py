@@ -83,18 +83,10 @@ class VertexSimulation(ParticleDynamics):
         self.types = np.asarray(types, dtype=np.int64).copy()
         self.n_cells = self.network.n_cells
         self.n_vertices = self.network.n_vertices
-        self.dt = float(dt)
-        self.kt = float(kt)
-        self.gamma0 = float(gamma0)
         self.t1_length = float(t1_length)
-        self.dynamics = dynamics
-        self.thermostat = thermostat if dynamics == "md" else "none"
-        self.thermostat_tau = float(thermostat_tau)
-        self.seed = int(seed)
-        self.step = int(step)
-        self.time = float(time)
-        self.xi = float(xi)
-        self.eta = float(eta)
+        self._init_state(
+            dt, kt, gamma0, dynamics, thermostat, thermostat_tau, seed, step, time, xi, eta
+        )
         self.n_t1 = int(n_t1)
         self._t1_scratch = np.empty(3 * self.n_vertices, dtype=np.float64)
         self.model = VertexForces(

@@ -62,6 +62,22 @@ class ParticleDynamics:
     streams of :mod:`interfacelab.models._integrators`.
     """
 
+    def _init_state(
+        self, dt, kt, gamma0, dynamics, thermostat, thermostat_tau, seed, step, time, xi, eta
+    ) -> None:
+        """Run parameters and the integrator's state (step, time, Nose-Hoover xi, eta)."""
+        self.dt = float(dt)
+        self.kt = float(kt)
+        self.gamma0 = float(gamma0)
+        self.dynamics = dynamics
+        self.thermostat = thermostat if dynamics == "md" else "none"
+        self.thermostat_tau = float(thermostat_tau)
+        self.seed = int(seed)
+        self.step = int(step)
+        self.time = float(time)
+        self.xi = float(xi)
+        self.eta = float(eta)
+
     def _init_dynamics(self, n: int, velocities) -> None:
         from interfacelab.models._rng import ZIG_NORMAL
 
@@ -237,18 +253,10 @@ class VoronoiSimulation(ParticleDynamics):
         self.positions = np.array(positions, dtype=np.float64) % self.box
         self.types = np.asarray(types, dtype=np.int64).copy()
         self.n_cells = self.positions.shape[0]
-        self.dt = float(dt)
-        self.kt = float(kt)
-        self.gamma0 = float(gamma0)
         self.tension_convention = tension_convention
-        self.dynamics = dynamics
-        self.thermostat = thermostat if dynamics == "md" else "none"
-        self.thermostat_tau = float(thermostat_tau)
-        self.seed = int(seed)
-        self.step = int(step)
-        self.time = float(time)
-        self.xi = float(xi)
-        self.eta = float(eta)
+        self._init_state(
+            dt, kt, gamma0, dynamics, thermostat, thermostat_tau, seed, step, time, xi, eta
+        )
         self.delaunay = DelaunayState(self.positions, self.box, triangles, tri_nbr)
         self.delaunay.n_flips = int(n_flips)
         self.delaunay.n_rebuilds = int(n_rebuilds)
