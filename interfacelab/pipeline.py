@@ -167,6 +167,209 @@ def extract_points_files(
     }
 
 
+def _image_scale(pixel_size, cell_size, units, meta_pixel_size, where):
+    """(units, output units per pixel, pixel size in µm or None) for image extraction."""
+    from interfacelab.errors import require_positive
+
+    px = require_positive("pixel_size", pixel_size) if pixel_size is not None else None
+    if px is None and meta_pixel_size is not None:
+        px = float(meta_pixel_size)
+    if cell_size is not None:
+        cs = require_positive("cell_size", cell_size)
+        if units not in (None, "cell"):
+            raise InputError(f"--cell-size gives units cell, not {units}", option="units")
+        return "cell", (px if px is not None else 1.0) / cs, px
+    if units == "cell":
+        raise InputError("--units cell needs --cell-size", option="units")
+    if units == "um" or (units is None and px is not None):
+        if px is None:
+            raise InputError(
+                f"--units um needs --pixel-size: {where} has no pixel size in its metadata",
+                option="units",
+            )
+        return "um", px, px
+    return "px", 1.0, px
+
+
+def extract_images_file(
+    inputs,
+    output,
+    *,
+    mode: str | None = None,
+    channels: list[int] | None = None,
+    channel_files: bool | None = None,
+    frames: str | None = None,
+    axis: str = "auto",
+    roi: str | None = None,
+    sigma: float | None = None,
+    threshold: list[float] | None = None,
+    threshold_method: str = "otsu",
+    min_area: float | None = None,
+    n_interfaces: int = 1,
+    pixel_size: float | None = None,
+    cell_size: float | None = None,
+    units: str | None = None,
+    overlay=None,
+    kt: float | None = None,
+    gamma0: float | None = None,
+    force: bool = False,
+    command_line: str | None = None,
+    progress: bool | None = None,
+) -> dict:
+    """Interfaces from microscopy frames (``interfacelab extract movie.mp4 --mode ...``).
+
+    See :mod:`interfacelab.extract.segment` for the modes, :mod:`interfacelab.extract.boundary`
+    for tracing and the overhang rule, :mod:`interfacelab.io.frames` for the readers.
+    """
+    from contextlib import ExitStack
+
+    from interfacelab.errors import require_positive
+    from interfacelab.extract.boundary import TraceParams
+    from interfacelab.extract.images import extract_image_frames, parse_roi
+    from interfacelab.extract.segment import SegmentationParams
+    from interfacelab.io.frames import open_frames
+    from interfacelab.io.hdf5 import make_provenance, write_interfaces
+    from interfacelab.progress import Progress
+
+    check_output(output, force=force)
+
+    def seg_params_for(mode_: str) -> SegmentationParams:
+        return SegmentationParams(
+            mode=mode_,
+            sigma=sigma,
+            threshold=tuple(threshold) if threshold else None,
+            threshold_method=threshold_method,
+            min_area=min_area,
+            footprint=mode_ == "two-channel" and channels is not None and len(channels) == 3,
+        )
+
+    if mode is not None:
+        seg_params_for(mode)  # option errors before any file is opened
+    trace_params = TraceParams(axis=axis, n_interfaces=n_interfaces)
+    region = parse_roi(roi)
+    if overlay is not None:
+        from interfacelab.extract.overlay import OVERLAY_SUFFIXES
+
+        if Path(overlay).suffix.lower() not in OVERLAY_SUFFIXES:
+            raise InputError(f"{overlay}: --overlay must end in .png or .mp4", option="overlay")
+        check_output(overlay, force=force, option="overlay")
+    where = str(inputs[0]) if len(inputs) == 1 else f"{inputs[0]} ... ({len(inputs)} files)"
+    sel = parse_frames(frames)
+    t0 = time.perf_counter()
+    with ExitStack() as stack:
+        source = stack.enter_context(
+            open_frames(inputs, frames=sel, channels=channels, channel_files=channel_files)
+        )
+        if mode is None and channels is not None and len(channels) in (2, 3):
+            mode = "two-channel"  # A,B (and a footprint channel)
+        if mode is None:
+            if source.n_channels > 2:
+                raise InputError(
+                    f"{where} has {source.n_channels} channels: give --mode (two-channel, "
+                    "one-label or sheet), and --channels for two-channel",
+                    option="mode",
+                )
+            mode = "two-channel" if source.n_channels == 2 else "sheet"
+        seg_params = seg_params_for(mode)
+        need = seg_params.n_channels
+        if source.n_channels < need:
+            raise InputError(
+                f"{where}: {mode} mode needs {need} channels (one per population); the input "
+                f"has {source.n_channels}. Give one file per channel, pick planes with "
+                "--channels, or use --mode one-label",
+                option="channels",
+            )
+        if channels is None and mode == "two-channel" and source.n_channels > 2:
+            raise InputError(
+                f"{where} has {source.n_channels} channels: say which two hold populations "
+                "A and B with --channels A,B",
+                option="channels",
+            )
+        if region is not None:
+            region.check(source.height, source.width, where)
+        out_units, scale, px_um = _image_scale(
+            pixel_size, cell_size, units, source.pixel_size, where
+        )
+        writer = None
+        if overlay is not None:
+            from interfacelab.extract.overlay import OverlayWriter
+
+            writer = stack.enter_context(
+                OverlayWriter(overlay, n_frames=source.n_frames, force=force)
+            )
+        with Progress(source.n_frames, "extract", "frames", enabled=progress) as bar:
+            result = extract_image_frames(
+                source,
+                seg_params,
+                trace_params,
+                roi=region,
+                scale=scale,
+                units=out_units,
+                progress=bar,
+                overlay=writer,
+            )
+        data = result.data
+        if data.n_polylines == 0:
+            first = result.warnings[0] if result.warnings else "no interface"
+            raise InputError(
+                f"{where}: no interface found in any of the {data.n_frames} frame(s) "
+                f"({first.split(': ', 1)[-1]})"
+            )
+        params: dict = {
+            "source": "images",
+            "mode": mode,
+            "sigma_px": float(seg_params.sigma),
+            "threshold_method": threshold_method,
+            "axis": result.axis,
+            "px_per_unit": 1.0 / scale,
+        }
+        if threshold:
+            params["threshold"] = [float(t) for t in threshold]
+        if px_um is not None:
+            params["pixel_size_um"] = float(px_um)
+        if cell_size is not None:
+            params["cell_size"] = float(cell_size)
+        if region is not None:
+            params["roi"] = [region.x0, region.y0, region.x1, region.y1]
+        if source.frame_interval is not None:
+            params["frame_interval_s"] = float(source.frame_interval)
+        if kt is not None:
+            params["kt"] = require_positive("kt", kt)
+        if gamma0 is not None:
+            params["gamma0"] = require_positive("gamma0", gamma0)
+        write_interfaces(
+            output,
+            data,
+            provenance=make_provenance(command_line, inputs=inputs),
+            parameters=params,
+            force=force,
+        )
+    lengths = data.frame_data["length"]
+    overhangs = data.frame_data["n_overhangs"]
+    found = data.frame_data["found"]
+    return {
+        "output": str(output),
+        "frames": data.n_frames,
+        "interfaces": data.n_polylines,
+        "points": data.n_points,
+        "units": data.units,
+        "px_per_unit": 1.0 / scale,
+        "pixel_size_um": px_um,
+        "mode": mode,
+        "axis": result.axis,
+        "periodic": False,
+        "mean_length": float(np.nanmean(lengths)) if np.isfinite(lengths).any() else None,
+        "overhangs": [int(v) for v in overhangs],
+        "overhangs_total": int(overhangs.sum()),
+        "missing_frames": result.missing,
+        "frames_found": int(found.sum()),
+        "time_units": data.time_units,
+        "warnings": result.warnings,
+        "overlay": str(overlay) if overlay is not None else None,
+        "wall_seconds": time.perf_counter() - t0,
+    }
+
+
 def _join_frames(parts: list[InterfaceData], names: list[str]) -> InterfaceData:
     from dataclasses import replace
 

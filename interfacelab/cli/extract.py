@@ -17,13 +17,49 @@ class Units(StrEnum):
     um = "um"
 
 
+class Mode(StrEnum):
+    auto = "auto"
+    two_channel = "two-channel"
+    one_label = "one-label"
+    sheet = "sheet"
+
+
+class Axis(StrEnum):
+    auto = "auto"
+    x = "x"
+    y = "y"
+
+
+class ThresholdMethod(StrEnum):
+    otsu = "otsu"
+    triangle = "triangle"
+
+
+IMAGES = "Microscopy frames"
+
+
+def _numbers(spec: str | None, option: str, kind=float) -> list | None:
+    from interfacelab.errors import InputError
+
+    if spec is None:
+        return None
+    try:
+        return [kind(v) for v in spec.split(",")]
+    except ValueError:
+        what = "integers" if kind is int else "numbers"
+        raise InputError(
+            f"--{option} must be comma-separated {what}; got {spec!r}", option=option
+        ) from None
+
+
 def extract(
     inputs: Annotated[
         list[Path],
         typer.Argument(
             metavar="INPUT...",
-            help="A simulation file (.h5) or traced points: CSV with header "
-            "frame,interface,y,x[,time], or .npy/.npz.",
+            help="A simulation file (.h5); traced points (CSV with header "
+            "frame,interface,y,x[,time], .npy, .npz); or microscopy frames: a video, a TIFF "
+            "stack, images (a sequence, or a glob in quotes), or one stack per channel.",
         ),
     ],
     output: Annotated[Path, typer.Option("-o", "--output", help="Output interfaces file (.h5).")],
@@ -31,13 +67,121 @@ def extract(
         float | None,
         typer.Option(help="Interfaces are periodic along y with this period L (else open)."),
     ] = None,
-    units: Annotated[Units, typer.Option(help="Length unit of y and x.")] = Units.px,
+    units: Annotated[
+        Units | None,
+        typer.Option(
+            help="Length unit of y and x (points: default px; images: px, or um when a pixel "
+            "size is known, cell with --cell-size)."
+        ),
+    ] = None,
     kt: Annotated[float | None, typer.Option("--kt", help="Record kT (for fit cwt's A).")] = None,
     gamma0: Annotated[
         float | None, typer.Option(help="Record the microscopic tension gamma0 (for A).")
     ] = None,
     frames: Annotated[
-        str | None, typer.Option(help="Simulation frames START:STOP:STEP (default all).")
+        str | None,
+        typer.Option(help="Frames START:STOP:STEP of a simulation or movie (default all)."),
+    ] = None,
+    mode: Annotated[
+        Mode,
+        typer.Option(
+            help="Images: two-channel (A and B in two channels), one-label (A labelled, B "
+            "unlabelled tissue), sheet (tissue vs empty substrate, phase contrast / bright "
+            "field); auto: two-channel for two channels, sheet for one.",
+            rich_help_panel=IMAGES,
+        ),
+    ] = Mode.auto,
+    channels: Annotated[
+        str | None,
+        typer.Option(
+            metavar="A[,B]",
+            help="Images: 0-based channel planes holding population A (and B).",
+            rich_help_panel=IMAGES,
+        ),
+    ] = None,
+    channel_files: Annotated[
+        bool | None,
+        typer.Option(
+            "--channel-files/--sequence",
+            help="Images: each input is one channel / the inputs are successive frames "
+            "(default: stacks are channels, single images are frames).",
+            rich_help_panel=IMAGES,
+        ),
+    ] = None,
+    axis: Annotated[
+        Axis,
+        typer.Option(
+            help="Images: the interface runs along y (vertical) or x; auto: principal axis.",
+            rich_help_panel=IMAGES,
+        ),
+    ] = Axis.auto,
+    roi: Annotated[
+        str | None,
+        typer.Option(
+            metavar="X0,Y0,X1,Y1",
+            help="Images: analyse only this rectangle (pixels, end exclusive).",
+            rich_help_panel=IMAGES,
+        ),
+    ] = None,
+    sigma: Annotated[
+        float | None,
+        typer.Option(
+            help="Images: smoothing scale in pixels (Gaussian; in sheet mode the window of "
+            "the local contrast). Default 1 (fluorescence), 2 (sheet); about a cell "
+            "diameter for sparse sheets.",
+            rich_help_panel=IMAGES,
+        ),
+    ] = None,
+    threshold: Annotated[
+        str | None,
+        typer.Option(
+            metavar="T[,T2]",
+            help="Images: manual threshold(s) of the smoothed signal (two-channel: A,B; "
+            "sheet: local contrast s/m). Default automatic.",
+            rich_help_panel=IMAGES,
+        ),
+    ] = None,
+    threshold_method: Annotated[
+        ThresholdMethod,
+        typer.Option(help="Images: automatic threshold.", rich_help_panel=IMAGES),
+    ] = ThresholdMethod.otsu,
+    min_area: Annotated[
+        float | None,
+        typer.Option(
+            help="Images: islands and holes smaller than this (pixels) are removed "
+            "(default 0.2% of the frame, at least 64).",
+            rich_help_panel=IMAGES,
+        ),
+    ] = None,
+    interfaces: Annotated[
+        int,
+        typer.Option(
+            help="Images: interfaces per frame (the longest boundaries; 2 for a scratch).",
+            rich_help_panel=IMAGES,
+        ),
+    ] = 1,
+    pixel_size: Annotated[
+        float | None,
+        typer.Option(
+            help="Images: pixel size in um (overrides the file's metadata).",
+            rich_help_panel=IMAGES,
+        ),
+    ] = None,
+    cell_size: Annotated[
+        float | None,
+        typer.Option(
+            help="Images: output in cell lengths, sqrt of the mean cell area, given in um "
+            "(or in px when no pixel size is known).",
+            rich_help_panel=IMAGES,
+        ),
+    ] = None,
+    overlay: Annotated[
+        Path | None,
+        typer.Option(
+            metavar="PNG|MP4",
+            help="Images: draw the traced interfaces and the classes over the frames.",
+            rich_help_panel=IMAGES,
+        ),
     ] = None,
     progress: Annotated[
         bool | None, typer.Option("--progress/--no-progress", help="Progress bar on stderr.")
@@ -45,14 +189,50 @@ def extract(
     force: Annotated[bool, typer.Option(help=FORCE_HELP)] = False,
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
 ) -> None:
-    """Interface polylines from simulation snapshots or traced points.
+    """Interface polylines from simulation snapshots, microscopy frames or traced points.
 
-    From a Voronoi simulation: the heterotypic Voronoi edges joined into the two periodic
+    From a Voronoi or vertex simulation: the heterotypic edges joined into the two periodic
     interfaces of each frame, with the short-edge fraction and the erf width per frame.
+    From microscopy frames: segmentation (--mode), the sub-pixel boundary between the two
+    classes, made single-valued; frames without an interface are listed as missing.
     From traced points: one polyline per (frame, interface).
     """
     from interfacelab.errors import InputError
+    from interfacelab.io.frames import is_frame_input
     from interfacelab.pipeline import extract_points_files, extract_snapshot_file
+
+    images = [is_frame_input(p) for p in inputs]
+    if any(images):
+        if not all(images):
+            bad = inputs[images.index(False)]
+            raise InputError(f"{bad}: cannot mix microscopy frames with other inputs")
+        if period is not None:
+            raise InputError("--period is for traced points; images are open", option="period")
+        _extract_images(
+            inputs,
+            output,
+            mode=mode,
+            channels=_numbers(channels, "channels", int),
+            channel_files=channel_files,
+            frames=frames,
+            axis=axis.value,
+            roi=roi,
+            sigma=sigma,
+            threshold=_numbers(threshold, "threshold"),
+            threshold_method=threshold_method.value,
+            min_area=min_area,
+            n_interfaces=interfaces,
+            pixel_size=pixel_size,
+            cell_size=cell_size,
+            units=units.value if units is not None else None,
+            overlay=overlay,
+            kt=kt,
+            gamma0=gamma0,
+            force=force,
+            progress=progress,
+            as_json=as_json,
+        )
+        return
 
     h5 = [p for p in inputs if p.suffix.lower() in (".h5", ".hdf5")]
     if h5:
@@ -84,7 +264,7 @@ def extract(
         inputs,
         output,
         period=period,
-        units=units.value,
+        units=units.value if units is not None else "px",
         kt=kt,
         gamma0=gamma0,
         force=force,
@@ -99,6 +279,37 @@ def extract(
             f"({kind}), {res['points']} points in {res['units']}"
         ],
     )
+
+
+def _extract_images(inputs, output, *, mode, as_json, **options) -> None:
+    from interfacelab.pipeline import extract_images_file
+
+    res = extract_images_file(
+        inputs,
+        output,
+        mode=None if mode == Mode.auto else mode.value,
+        command_line=command_line(),
+        **options,
+    )
+    missing = res["missing_frames"]
+    lines = [
+        f"wrote {res['output']}: {res['frames_found']} of {res['frames']} frames with an "
+        f"interface ({res['mode']}, along {res['axis']}), {res['interfaces']} interfaces, "
+        f"{res['points']} points in {res['units']} ({fmt(res['px_per_unit'], 4)} px per unit); "
+        f"mean length {fmt(res['mean_length'], 4)} {res['units']}, "
+        f"{res['overhangs_total']} overhangs"
+    ]
+    if missing:
+        shown = ", ".join(str(m) for m in missing[:10]) + (" ..." if len(missing) > 10 else "")
+        lines.append(f"missing frames (no interface): {shown}")
+    if res["overlay"]:
+        lines.append(f"overlay: {res['overlay']}")
+    emit(res, as_json, lines)
+    if not as_json:
+        import sys
+
+        for w in res["warnings"][:20]:
+            sys.stderr.write(f"warning: {w}\n")
 
 
 def export(
