@@ -6,9 +6,10 @@ Tracing
     (:func:`skimage.measure.find_contours`, which interpolates linearly between pixel
     centres) only inside the *band*: pixels within ``band`` pixels of both classes of the
     pair, and at least ``2 sigma`` from the frame's edge (where the smoothing, which
-    reflects the image at its border, would bend the line).  The band keeps the contour on the cleaned class boundary (noise far from it
-    cannot create spurious pieces) and ends it where the two classes stop touching (the
-    end of a contact line, a triple point with empty substrate, the image border).  The
+    reflects the image at its border, would bend the line).  The band keeps the contour
+    on the cleaned class boundary (noise far from it cannot create spurious pieces) and
+    ends it where the two classes stop touching (the end of a contact line, a triple
+    point with empty substrate, the image border).  The
     interface is the longest piece; with ``n_interfaces > 1`` the longest few (a scratch
     assay has two fronts), each at least ``min_fraction`` of the longest.
 Orientation
