@@ -23,8 +23,13 @@ In every mode each class is cleaned by a *sieve*: connected islands smaller than
 holes in a sheet are filled).
 
 Thresholds are automatic (Otsu or triangle, on a subsample of the smoothed channel or
-contrast image) unless given.  The boundary field is the smoothed signal rescaled so that
-the median of each class is 0 and 1 (``two-channel``: the fraction
+contrast image) unless given.  In two-channel mode each dye's threshold decides where its
+population is; in the one-channel modes the automatic threshold only splits the histogram
+into the two classes, whose medians set the level (midway) at which pixels are classified
+and the line is traced, while a manual threshold is that level itself.
+
+The boundary field is the smoothed signal rescaled so that the median of each class is 0
+and 1 (``two-channel``: the fraction
 ``A / (A + B)`` of the two rescaled dyes, which cancels uneven illumination; ``sheet``: the
 squared contrast, since the local variance of two textures is linear in the fraction of
 the window on each); its 0.5 level lies midway between the classes, which for a blurred
@@ -397,18 +402,25 @@ def segment_frame(frame: np.ndarray, params: SegmentationParams) -> Segmentation
         pair = (CLASS_A, CLASS_B)
     else:
         other = CLASS_B if params.mode == "one-label" else EMPTY
-        classes[:] = other
-        classes[signals[0] > thresholds[0]] = CLASS_A
-        _sieve(classes, CLASS_A, other, min_area)
-        _sieve(classes, other, CLASS_A, min_area)
-        pair = (CLASS_A, other)
+        lo, hi = levels[0]
+        t = thresholds[0]
         if params.mode == "sheet":
             # the local *variance* is linear in the fraction of the window over tissue, so
             # its mid level lies on the edge; the standard deviation's would lie outside it
-            lo, hi = levels[0]
-            field = _rescale(signals[0] * signals[0], lo * lo, hi * hi)
+            value, lo, hi, t = signals[0] * signals[0], lo * lo, hi * hi, t * t
         else:
-            field = _rescale(signals[0], *levels[0])
+            value = signals[0]
+        if params.threshold is not None:  # a manual threshold is the level itself
+            hi = max(2.0 * t - lo, lo + max(abs(lo), 1.0) * 1e-6)
+            levels[0] = (levels[0][0], float(np.sqrt(hi)) if params.mode == "sheet" else hi)
+        field = _rescale(value, lo, hi)
+        # pixels are classified at the field's 0.5 level, where the line is traced, so
+        # the class boundary and the sub-pixel line agree
+        classes[:] = other
+        classes[field > 0.5] = CLASS_A
+        _sieve(classes, CLASS_A, other, min_area)
+        _sieve(classes, other, CLASS_A, min_area)
+        pair = (CLASS_A, other)
     fractions = np.bincount(classes.ravel(), minlength=3)[:3] / classes.size
     return Segmentation(
         classes=classes,
