@@ -245,10 +245,18 @@ def extract_images_file(
 
     if mode is not None:
         seg_params_for(mode)  # option errors before any file is opened
+    if kt is not None:
+        kt = require_positive("kt", kt)
+    if gamma0 is not None:
+        gamma0 = require_positive("gamma0", gamma0)
+    if pixel_size is not None:
+        require_positive("pixel_size", pixel_size)
+    if cell_size is not None:
+        require_positive("cell_size", cell_size)
     trace_params = TraceParams(axis=axis, n_interfaces=n_interfaces)
     region = parse_roi(roi)
     if overlay is not None:
-        from interfacelab.extract.overlay import OVERLAY_SUFFIXES
+        from interfacelab.io.overlay import OVERLAY_SUFFIXES
 
         if Path(overlay).suffix.lower() not in OVERLAY_SUFFIXES:
             raise InputError(f"{overlay}: --overlay must end in .png or .mp4", option="overlay")
@@ -292,7 +300,7 @@ def extract_images_file(
         )
         writer = None
         if overlay is not None:
-            from interfacelab.extract.overlay import OverlayWriter
+            from interfacelab.io.overlay import OverlayWriter
 
             writer = stack.enter_context(
                 OverlayWriter(overlay, n_frames=source.n_frames, force=force)
@@ -311,9 +319,10 @@ def extract_images_file(
         data = result.data
         if data.n_polylines == 0:
             first = result.warnings[0] if result.warnings else "no interface"
+            reason = first.split("no interface (", 1)[-1].rstrip(")")
             raise InputError(
                 f"{where}: no interface found in any of the {data.n_frames} frame(s) "
-                f"({first.split(': ', 1)[-1]})"
+                f"(frame {result.missing[0] if result.missing else 0}: {reason})"
             )
         params: dict = {
             "source": "images",
@@ -334,9 +343,9 @@ def extract_images_file(
         if source.frame_interval is not None:
             params["frame_interval_s"] = float(source.frame_interval)
         if kt is not None:
-            params["kt"] = require_positive("kt", kt)
+            params["kt"] = kt
         if gamma0 is not None:
-            params["gamma0"] = require_positive("gamma0", gamma0)
+            params["gamma0"] = gamma0
         write_interfaces(
             output,
             data,

@@ -30,6 +30,12 @@ def info(
             f"({i['periodic']} periodic, {i['open']} open), units {i.get('units')}, "
             f"source {i.get('source')}"
         )
+        if "frames_found" in i:
+            miss = i["missing_frames"]
+            lines.append(
+                f"  frames with an interface: {i['frames_found']} of {res['frames']}"
+                + (f"; missing: {', '.join(str(m) for m in miss[:20])}" if miss else "")
+            )
     if "snapshots" in res:
         s = res["snapshots"]
         lines.append(

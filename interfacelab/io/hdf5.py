@@ -67,7 +67,16 @@ def _to_attr(value: Any) -> Any:
     if isinstance(value, str):
         return value
     if isinstance(value, (list, tuple)):
-        return json.dumps(list(value))
+        items = list(value)
+        numeric = all(
+            isinstance(v, (int, float, np.integer, np.floating))
+            and not isinstance(v, (bool, np.bool_))
+            for v in items
+        )
+        if items and numeric:  # numbers as an array attribute: read back as a list
+            ints = all(isinstance(v, (int, np.integer)) for v in items)
+            return np.asarray(items, dtype=np.int64 if ints else np.float64)
+        return json.dumps(items)
     raise TypeError(f"cannot store attribute of type {type(value).__name__}")
 
 
@@ -470,6 +479,12 @@ def summarize(path: str | os.PathLike) -> dict:
                 "time_range": [float(time.min()), float(time.max())] if time.size else None,
                 **{k: _from_attr(v) for k, v in g.attrs.items()},
             }
+            fd = g.get("frame_data")
+            if fd is not None and "found" in fd:
+                found = fd["found"][...].astype(bool)
+                labels = g["frame_label"][...]
+                out["interfaces"]["frames_found"] = int(found.sum())
+                out["interfaces"]["missing_frames"] = [int(v) for v in labels[~found]]
         if "snapshots" in f and "time" in f["snapshots"]:
             g = f["snapshots"]
             n_frames = int(g["time"].shape[0])

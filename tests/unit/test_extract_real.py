@@ -156,7 +156,7 @@ def test_scratch_assay_two_fronts(shared_dir):
 
 
 def test_phantast_demo_sheet_edge(shared_dir, tmp_path):
-    from interfacelab.extract.overlay import OverlayWriter
+    from interfacelab.io.overlay import OverlayWriter
 
     path = shared_dir / "data" / "real" / "phantast_matlab" / "Demo_Image.tif"
     trace = TraceParams()

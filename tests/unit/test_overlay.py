@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from interfacelab.errors import InputError
-from interfacelab.extract.overlay import _MONTAGE_GAP, OVERLAY_SUFFIXES, OverlayWriter
+from interfacelab.io.overlay import _MONTAGE_GAP, OVERLAY_SUFFIXES, OverlayWriter
 
 H, W = 120, 160
 
