@@ -1,0 +1,40 @@
+"""The microscopy walkthrough of docs/tutorial.md, section 8, on the synthetic movie of
+samples/make_sample_movie.py: extract -> spectrum -> fit cwt recovers the kT/gamma that
+the movie was made with."""
+
+from __future__ import annotations
+
+import importlib.util
+
+import pytest
+
+from tests.conftest import ROOT
+
+
+def _make_movie(path):
+    spec = importlib.util.spec_from_file_location(
+        "make_sample_movie", ROOT / "samples" / "make_sample_movie.py"
+    )
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    mod.main(path)
+    return mod
+
+
+def test_sample_movie_end_to_end(cli, tmp_path):
+    movie = tmp_path / "collision_movie.tif"
+    mod = _make_movie(movie)
+    truth = mod.KT_OVER_GAMMA_PX * mod.PIXEL_SIZE_UM  # 2.6 um
+    out = tmp_path / "movie.h5"
+    res = cli.json("extract", movie, "-o", out, "--overlay", tmp_path / "movie.png")
+    assert res["mode"] == "two-channel" and res["axis"] == "y"
+    assert res["units"] == "um" and res["px_per_unit"] == pytest.approx(1 / 0.65)
+    assert res["frames"] == res["interfaces"] == 16 and res["missing_frames"] == []
+    assert res["overhangs_total"] == 0
+    assert res["time_units"] == "s"
+    spec = tmp_path / "movie_spectrum.h5"
+    cli("spectrum", out, "-o", spec)
+    fit = cli.json("fit", "cwt", spec, "--q2-max", "1")
+    lo, hi = fit["kt_over_gamma_eff_ci"]
+    assert lo <= truth <= hi
+    assert fit["kt_over_gamma_eff"] == pytest.approx(truth, rel=0.15)
