@@ -175,3 +175,31 @@ def test_phantast_demo_sheet_edge(shared_dir, tmp_path):
     frac = np.mean(a > b)
     assert frac > 0.75 or frac < 0.25  # one side textured (cells), the other flat
     assert (tmp_path / "o.png").stat().st_size > 10_000
+
+
+def test_collision_cli_with_overlays(shared_dir, tmp_path):
+    """The command a user runs on the stack: JSON summary and both overlay kinds."""
+    import cv2
+    from typer.testing import CliRunner
+
+    from interfacelab.cli.main import app
+
+    root = shared_dir / "data" / "real" / "tissellation_cohenlab"
+    runner = CliRunner()
+    for overlay in ("o.png", "o.mp4"):
+        args = [str(root / "c2.tif"), str(root / "c3.tif"), "-o", str(tmp_path / "i.h5")]
+        args += ["--threshold-method", "triangle", "--overlay", str(tmp_path / overlay)]
+        r = runner.invoke(app, ["extract", *args, "--json", "--force"])
+        assert r.exit_code == 0, r.stderr
+    import json
+
+    res = json.loads(r.stdout)
+    assert res["missing_frames"] == [0] and res["frames_found"] == 4
+    assert res["units"] == "px" and res["pixel_size_um"] is None  # no calibration (PROVENANCE)
+    png = cv2.imread(str(tmp_path / "o.png"))
+    assert png is not None and min(png.shape[:2]) > 500  # a contact sheet of the 5 frames
+    cap = cv2.VideoCapture(str(tmp_path / "o.mp4"))
+    n = 0
+    while cap.read()[0]:
+        n += 1
+    assert n == 5
