@@ -201,7 +201,7 @@ def extract_image_frames(
     }
     times = np.asarray(source.times, dtype=np.float64)[:n_frames]
     data = InterfaceData(
-        points=points.astype(np.float64),
+        points=np.asarray(points, dtype=np.float64),
         offsets=offsets_from_counts(np.asarray(counts, dtype=np.int64)),
         frame=np.asarray(frame_idx, dtype=np.int64),
         interface=np.asarray(iface, dtype=np.int64),

@@ -789,7 +789,7 @@ class _TiffReader:
         self._warns = warns
         self._tif = None
         self._series = None
-        self._mmap = None
+        self._raw = None
         tif = self._open()
         try:
             self._layout(tif)
@@ -861,11 +861,11 @@ class _TiffReader:
         else:
             self.channel_names = tuple(f"{c}:{s}" for c in range(n_lead_ch) for s in samples)
         self._n_pages = math.prod(lead_shape)
-        self._use_mmap = len(series.pages) < self._n_pages
-        if self._use_mmap:
-            self._check_mmap(tif, kf)
+        self._use_raw = len(series.pages) < self._n_pages
+        if self._use_raw:
+            self._check_raw(tif, kf)
 
-    def _check_mmap(self, tif, kf) -> None:
+    def _check_raw(self, tif, kf) -> None:
         """Pages missing from the IFD chain (ImageJ > 4 GB): need contiguous raw data."""
         series = self._series
         ok = (
@@ -879,19 +879,29 @@ class _TiffReader:
                 self.path, f"only {len(series.pages)} of {self._n_pages} pages are present"
             )
 
-    def _memmap(self):
-        if self._mmap is None:
+    def _raw_layout(self):
+        """(dtype, bytes per page, data offset, pages present) of contiguous raw pages."""
+        if self._raw is None:
             kf = self._series.keyframe
             dtype = np.dtype(kf.dtype).newbyteorder(self._tif.byteorder)
             page_bytes = math.prod(self._page_shape) * dtype.itemsize
             offset = int(self._series.dataoffset)
             n_avail = min(self._n_pages, max(0, (self.path.stat().st_size - offset) // page_bytes))
-            if n_avail == 0:
-                return None
-            self._mmap = np.memmap(
-                self.path, dtype=dtype, mode="r", offset=offset, shape=(n_avail, *self._page_shape)
-            )
-        return self._mmap
+            self._raw = (dtype, page_bytes, offset, n_avail)
+        return self._raw
+
+    def _raw_page(self, i: int) -> np.ndarray:
+        """Page ``i`` read from its byte offset: nothing stays mapped, so memory is one page
+        whatever the length of the stack (a memory map would keep every page read resident)."""
+        dtype, page_bytes, offset, n_avail = self._raw_layout()
+        if i >= n_avail:
+            raise _Undecodable("the file ends before this page")
+        fh = self._tif.filehandle
+        fh.seek(offset + i * page_bytes)
+        buf = fh.read(page_bytes)
+        if len(buf) != page_bytes:
+            raise _Undecodable("the file ends before this page")
+        return np.frombuffer(buf, dtype=dtype).reshape(self._page_shape).copy()
 
     # -- reading -------------------------------------------------------------------------
 
@@ -917,11 +927,8 @@ class _TiffReader:
 
     def _page(self, i: int) -> np.ndarray:
         """Page ``i`` of the series as (H, W, S)."""
-        if self._use_mmap:
-            mm = self._memmap()
-            if mm is None or i >= mm.shape[0]:
-                raise _Undecodable("the file ends before this page")
-            a = np.array(mm[i])
+        if self._use_raw:
+            a = self._raw_page(i)
         else:
             page = self._series.pages[i]
             if page is None:
@@ -971,7 +978,7 @@ class _TiffReader:
         self.close()
 
     def close(self) -> None:
-        self._mmap = None
+        self._raw = None
         tif, self._tif, self._series = self._tif, None, None
         if tif is not None:
             tif.close()
