@@ -127,7 +127,7 @@ def extract(
         float | None,
         typer.Option(
             help="Images: smoothing scale in pixels (Gaussian; in sheet mode the window of "
-            "the local contrast). Default 1 (fluorescence), 2 (sheet); about a cell "
+            "the local contrast). Default 1 (fluorescence), 4 (sheet); about a cell "
             "diameter for sparse sheets.",
             rich_help_panel=IMAGES,
         ),
