@@ -94,8 +94,9 @@ def extract(
     channels: Annotated[
         str | None,
         typer.Option(
-            metavar="A[,B]",
-            help="Images: 0-based channel planes holding population A (and B).",
+            metavar="A[,B[,T]]",
+            help="Images: 0-based channel planes holding population A (and B; and T, a "
+            "phase-contrast footprint of the tissue, in two-channel mode).",
             rich_help_panel=IMAGES,
         ),
     ] = None,
