@@ -11,6 +11,8 @@ from __future__ import annotations
 import math
 import os
 import time
+from dataclasses import dataclass
+from dataclasses import field as dc_field
 from pathlib import Path
 
 import numpy as np
@@ -440,6 +442,10 @@ def _mean_err(values: np.ndarray) -> tuple[float, float]:
     return m, e
 
 
+def _none_nan(values) -> list:
+    return [float(v) if np.isfinite(v) else None for v in np.asarray(values, dtype=np.float64)]
+
+
 def spectrum_file(
     input,
     output,
@@ -447,11 +453,18 @@ def spectrum_file(
     n_points: int | None = None,
     t_min: float | None = None,
     detrend: str | None = None,
+    window: float | None = None,
     plot: str | os.PathLike | None = None,
     force: bool = False,
     command_line: str | None = None,
 ) -> dict:
-    """Spectra of every interface of an interfaces file (``interfacelab spectrum``)."""
+    """Spectra of every interface of an interfaces file (``interfacelab spectrum``).
+
+    The mean spectrum's errors account for the correlation between frames
+    (:func:`interfacelab.analysis.time_series.spectrum_statistics`), and every mode gets an
+    equilibration verdict; with ``window``, mean spectra over time windows are stored too.
+    """
+    from interfacelab.analysis.time_series import spectrum_statistics, time_windows
     from interfacelab.io.hdf5 import SpectrumData, make_provenance, read_interfaces, write_spectrum
 
     check_output(output, force=force)
@@ -459,9 +472,22 @@ def spectrum_file(
         check_output(plot, force=force, option="plot")
     if n_points is not None and int(n_points) < 4:
         raise InputError(f"--points must be >= 4; got {n_points}", option="points")
+    if window is not None and not (math.isfinite(window) and window > 0):
+        raise InputError(f"--window must be > 0; got {window!r}", option="window")
     data, meta = read_interfaces(input)
     data = _select_t_min(data, t_min, str(input))
     spec, mean, err = _spectrum_of(data, n_points=n_points, detrend=detrend)
+    row_time = data.time[data.frame]
+    windows = None
+    if window is not None:
+        if np.unique(row_time).size < 2:
+            raise InputError(
+                f"{input}: every frame has the same time ({row_time[0]:g}); --window needs a "
+                "run with a time axis",
+                option="window",
+            )
+        windows = time_windows(spec.hk2, row_time, window)
+    stats = spectrum_statistics(spec.hk2, data.frame, data.time)
     w2_mean, w2_err = _mean_err(spec.w2)
     attrs = {
         "n_points": spec.n_points,
@@ -480,19 +506,48 @@ def spectrum_file(
         "n_reordered": int(spec.n_reordered),
         "source": data.source,
         "input": str(input),
+        "errors": "correlated" if stats.correlated else "independent",
+        "verdicts": list(stats.verdicts),
     }
+    if stats.correlated:
+        attrs.update(
+            frame_interval=float(stats.dt),
+            equilibrated=bool(stats.equilibrated),
+            stationary_from=(
+                float("nan") if stats.stationary_from is None else float(stats.stationary_from)
+            ),
+            drift_z_crit=float(stats.z_crit),
+        )
+    sef = data.frame_data.get("short_edge_fraction")
+    if sef is not None and np.isfinite(np.asarray(sef, dtype=np.float64)).any():
+        attrs["short_edge_fraction"] = float(np.nanmean(sef))
+    if window is not None:
+        attrs["window"] = float(window)
     if spec.span is not None:
         attrs["span"] = [float(spec.span[0]), float(spec.span[1])]
+    extra = {"hk2_err_naive": stats.err_naive}
+    if stats.correlated:
+        extra.update(tau_int=stats.tau_int, n_eff=stats.n_eff, drift_z=stats.drift_z)
+    if windows is not None:
+        extra.update(
+            window_start=windows.start,
+            window_end=windows.end,
+            window_time=windows.time,
+            window_frames=windows.frames,
+            window_hk2=windows.hk2,
+            window_hk2_err=windows.hk2_err,
+        )
     out = SpectrumData(
         q=spec.q,
         hk2=spec.hk2,
         w2=spec.w2,
         frame=data.frame_label[data.frame],
         interface=data.interface,
-        time=data.time[data.frame],
+        time=row_time,
         hk2_mean=mean,
-        hk2_err=err,
+        hk2_err=stats.err,
         attrs=attrs,
+        extra=extra,
     )
     write_spectrum(
         output,
@@ -502,12 +557,34 @@ def spectrum_file(
         force=force,
     )
     if plot is not None:
-        _plot(plot, spec.q, mean, err, spec.length, meta.parameters, None, data.units)
-    return {
+        if windows is not None:
+            from interfacelab.plot import plot_windows
+
+            plot_windows(
+                plot,
+                spec.q,
+                windows,
+                spec.length,
+                kt=meta.parameters.get("kt"),
+                gamma0=meta.parameters.get("gamma0"),
+                time_units=data.time_units,
+                title=f"spectra in time windows of {window:g} {data.time_units}",
+            )
+        else:
+            _plot(plot, spec.q, mean, stats.err, spec.length, meta.parameters, None, data.units)
+    res = {
         "output": str(output),
         "q": spec.q.tolist(),
         "hk2": mean.tolist(),
-        "hk2_err": [None if not np.isfinite(e) else float(e) for e in err],
+        "hk2_err": _none_nan(stats.err),
+        "hk2_err_naive": _none_nan(stats.err_naive),
+        "errors": attrs["errors"],
+        "tau_int": _none_nan(stats.tau_int),
+        "n_eff": _none_nan(stats.n_eff),
+        "verdicts": list(stats.verdicts),
+        "equilibrated": stats.equilibrated,
+        "stationary_from": stats.stationary_from,
+        "warnings": stats.warnings(spec.q),
         "w2": w2_mean,
         "w2_err": w2_err if np.isfinite(w2_err) else None,
         "n_interfaces": int(spec.hk2.shape[0]),
@@ -517,8 +594,17 @@ def spectrum_file(
         "detrend": spec.detrend,
         "periodic": spec.periodic,
         "units": data.units,
+        "time_units": data.time_units,
         "plot": None if plot is None else str(plot),
     }
+    if windows is not None:
+        res["windows"] = {
+            "start": windows.start.tolist(),
+            "end": windows.end.tolist(),
+            "time": windows.time.tolist(),
+            "frames": windows.frames.tolist(),
+        }
+    return res
 
 
 def _plot(path, q, mean, err, length, params, fit, units) -> None:
@@ -542,89 +628,326 @@ def _plot(path, q, mean, err, length, params, fit, units) -> None:
 # --------------------------------------------------------------------------- fits
 
 
-def load_spectrum_for_fit(input, *, t_min: float | None = None):
-    """The mean spectrum of a spectrum file, or of an interfaces file computed on the fly.
+@dataclass
+class FitInput:
+    """A mean spectrum ready to fit, with its errors and equilibration verdicts."""
 
-    Returns ``(q, hk2_mean, hk2_err, length, n_interfaces, parameters, units, computed)``.
-    """
+    q: np.ndarray
+    mean: np.ndarray
+    err: np.ndarray
+    err_naive: np.ndarray
+    length: float
+    n_rows: int
+    params: dict
+    units: str
+    computed: bool
+    errors: str
+    verdicts: tuple
+    equilibrated: bool | None
+    stationary_from: float | None
+    tau_int: np.ndarray
+    attrs: dict = dc_field(default_factory=dict)
+    extra: dict = dc_field(default_factory=dict)
+    notes: list = dc_field(default_factory=list)
+
+
+def _from_statistics(q, stats, length, n_rows, params, units, computed, attrs=None, extra=None):
+    return FitInput(
+        q=q,
+        mean=stats.mean,
+        err=stats.err,
+        err_naive=stats.err_naive,
+        length=float(length),
+        n_rows=int(n_rows),
+        params=params,
+        units=units,
+        computed=computed,
+        errors="correlated" if stats.correlated else "independent",
+        verdicts=tuple(stats.verdicts),
+        equilibrated=stats.equilibrated,
+        stationary_from=stats.stationary_from,
+        tau_int=stats.tau_int,
+        attrs=attrs or {},
+        extra=extra or {},
+        notes=list(stats.notes),
+    )
+
+
+def load_spectrum_for_fit(input, *, t_min: float | None = None) -> FitInput:
+    """The mean spectrum of a spectrum file, or of an interfaces file computed on the fly,
+    with correlation-aware errors (recomputed from the rows when ``t_min`` is given)."""
+    import json
+
+    from interfacelab.analysis.time_series import spectrum_statistics
     from interfacelab.io.hdf5 import read_interfaces, read_meta, read_spectrum
 
     meta = read_meta(input)
     if "spectrum" in meta.groups:
         s = read_spectrum(input)
-        rows = np.ones(s.hk2.shape[0], dtype=bool) if t_min is None else s.time >= t_min
-        if t_min is not None:
+        units = s.attrs.get("units", "")
+        if t_min is not None or "errors" not in s.attrs:  # recompute (or an older file)
+            rows = np.ones(s.hk2.shape[0], dtype=bool) if t_min is None else s.time >= t_min
             if not rows.any():
                 raise InputError(f"--t-min {t_min:g} leaves no spectrum rows of {input}")
-            from interfacelab.analysis.spectrum import average_spectrum
-
-            mean, err = average_spectrum(s.hk2[rows])
-        else:
-            mean, err = s.hk2_mean, s.hk2_err
-        return (
-            s.q,
-            mean,
-            err,
-            s.length,
-            int(rows.sum()),
-            meta.parameters,
-            s.attrs.get("units", ""),
-            False,
+            times, frame = np.unique(s.time[rows], return_inverse=True)
+            stats = spectrum_statistics(s.hk2[rows], frame, times)
+            return _from_statistics(
+                s.q, stats, s.length, rows.sum(), meta.parameters, units, False, s.attrs, s.extra
+            )
+        verdicts = s.attrs.get("verdicts", "[]")
+        verdicts = tuple(json.loads(verdicts)) if isinstance(verdicts, str) else tuple(verdicts)
+        stat_from = s.attrs.get("stationary_from")
+        eq = s.attrs.get("equilibrated")
+        k = s.q.shape[0]
+        return FitInput(
+            q=s.q,
+            mean=s.hk2_mean,
+            err=s.hk2_err,
+            err_naive=s.extra.get("hk2_err_naive", s.hk2_err),
+            length=s.length,
+            n_rows=int(s.hk2.shape[0]),
+            params=meta.parameters,
+            units=units,
+            computed=False,
+            errors=str(s.attrs.get("errors")),
+            verdicts=verdicts if len(verdicts) == k else ("-",) * k,
+            equilibrated=None if eq is None else bool(eq),
+            stationary_from=(
+                float(stat_from)
+                if stat_from is not None and np.isfinite(float(stat_from))
+                else None
+            ),
+            tau_int=s.extra.get("tau_int", np.full(k, np.nan)),
+            attrs=s.attrs,
+            extra=s.extra,
         )
     if "interfaces" in meta.groups:
         data, _ = read_interfaces(input)
         data = _select_t_min(data, t_min, str(input))
-        spec, mean, err = _spectrum_of(data)
-        return (
-            spec.q,
-            mean,
-            err,
-            spec.length,
-            spec.hk2.shape[0],
-            meta.parameters,
-            data.units,
-            True,
+        spec, _, _ = _spectrum_of(data)
+        stats = spectrum_statistics(spec.hk2, data.frame, data.time)
+        return _from_statistics(
+            spec.q, stats, spec.length, spec.hk2.shape[0], meta.parameters, data.units, True
         )
     raise InputError(f"{input}: has neither /spectrum nor /interfaces; nothing to fit")
+
+
+def parse_q_range(spec: str | None) -> tuple[float, float] | None:
+    """``QMIN,QMAX`` as a pair of floats, ``0 <= QMIN < QMAX``."""
+    if spec is None:
+        return None
+    try:
+        lo, hi = (float(v) for v in spec.split(","))
+    except ValueError:
+        raise InputError(f"--q-range must be QMIN,QMAX; got {spec!r}", option="q_range") from None
+    if not (0 <= lo < hi and math.isfinite(hi)):
+        raise InputError(f"--q-range needs 0 <= QMIN < QMAX; got {spec!r}", option="q_range")
+    return lo, hi
+
+
+def _fit_one(fi: FitInput, where, *, q2_max, q_range, weighted, naive, kt, gamma0):
+    from interfacelab.analysis.fit_cwt import fit_cwt
+
+    q_min = 0.0
+    if q_range is not None:
+        q_min, q2_max = q_range[0], q_range[1] ** 2 * (1 + 1e-12)
+    err = fi.err_naive if naive else fi.err
+    fit = fit_cwt(
+        fi.q,
+        fi.mean,
+        err,
+        fi.length,
+        q2_max=q2_max,
+        weighted=weighted,
+        kt=kt,
+        gamma0=gamma0,
+        q_min=q_min,
+    )
+    if not fit.success:
+        raise InputError(
+            f"{where}: CWT fit failed: {fit.message}",
+            option="q_range" if q_range is not None else "q2_max",
+        )
+    in_fit = np.isin(fi.q, fit.mode_q)
+    judged = [v for v, m in zip(fi.verdicts, in_fit, strict=True) if m and v != "-"]
+    equilibrated = None if not judged else all(v == "ok" for v in judged)
+    warnings = []
+    for kind in ("short", "drift"):
+        bad = [
+            float(q) for q, v, m in zip(fi.q, fi.verdicts, in_fit, strict=True) if m and v == kind
+        ]
+        if bad:
+            what = (
+                "shorter than 50 correlation times"
+                if kind == "short"
+                else "first and second halves of the run disagree"
+            )
+            shown = ", ".join(f"{q:.3g}" for q in bad[:6])
+            warnings.append(f"{len(bad)} fitted mode(s) {kind} ({what}): q = {shown}")
+    if equilibrated is False:
+        warnings.append(
+            "not equilibrated in the fit range"
+            + (
+                f"; stationary from t = {fi.stationary_from:.6g} (use --t-min)"
+                if fi.stationary_from is not None
+                else ""
+            )
+        )
+    if equilibrated is None:
+        warnings.append("equilibration not judged (too few or unequally spaced frames)")
+    out = fit.to_dict()
+    out.update(
+        input=str(where),
+        length=float(fi.length),
+        n_interfaces=int(fi.n_rows),
+        kt=kt,
+        gamma0=gamma0,
+        spectrum_computed=fi.computed,
+        errors="naive" if naive else fi.errors,
+        equilibrated=equilibrated,
+        stationary_from=fi.stationary_from,
+        mode_verdicts=[
+            {"q": float(q), "verdict": v}
+            for q, v, m in zip(fi.q, fi.verdicts, in_fit, strict=True)
+            if m
+        ],
+        warnings=warnings + list(fi.notes),
+        q_range=None if q_range is None else [float(q_range[0]), float(q_range[1])],
+    )
+    return fit, out
 
 
 def fit_cwt_file(
     input,
     *,
     q2_max: float = 5.0,
+    q_range: str | tuple | None = None,
     weighted: bool = True,
+    naive_errors: bool = False,
     kt: float | None = None,
     gamma0: float | None = None,
     t_min: float | None = None,
     plot=None,
     force: bool = False,
 ) -> dict:
-    """Capillary-wave fit of a spectrum (``interfacelab fit cwt``), paper eq. equ:CWTspectrum."""
-    from interfacelab.analysis.fit_cwt import fit_cwt
+    """Capillary-wave fit of one or several spectra (``interfacelab fit cwt``), paper eq.
+    equ:CWTspectrum.
+
+    With several inputs each is fitted, and the rescaled spectra ``gamma0 L |h_k|^2 / kT``
+    (or ``L |h_k|^2`` when gamma0/kT are unknown) are pooled into one joint fit, whose keys
+    are the top level of the result; ``--plot`` then draws their collapse (paper Fig.
+    large_scale).
+    """
     from interfacelab.errors import require_positive
 
+    inputs = list(input) if isinstance(input, (list, tuple)) else [input]
     if plot is not None:
         check_output(plot, force=force, option="plot")
     q2_max = require_positive("q2_max", q2_max)
-    q, mean, err, length, n_if, params, units, computed = load_spectrum_for_fit(input, t_min=t_min)
-    kt = require_positive("kt", kt) if kt is not None else params.get("kt")
-    gamma0 = require_positive("gamma0", gamma0) if gamma0 is not None else params.get("gamma0")
-    fit = fit_cwt(q, mean, err, length, q2_max=q2_max, weighted=weighted, kt=kt, gamma0=gamma0)
-    if not fit.success:
-        raise InputError(f"{input}: CWT fit failed: {fit.message}")
-    if plot is not None:
-        _plot(plot, q, mean, err, length, {"kt": kt, "gamma0": gamma0}, fit, units)
-    out = fit.to_dict()
-    out.update(
-        input=str(input),
-        length=float(length),
-        n_interfaces=int(n_if),
-        kt=kt,
-        gamma0=gamma0,
-        spectrum_computed=computed,
-        plot=None if plot is None else str(plot),
+    qr = parse_q_range(q_range) if isinstance(q_range, str) or q_range is None else q_range
+    kt = require_positive("kt", kt) if kt is not None else None
+    gamma0 = require_positive("gamma0", gamma0) if gamma0 is not None else None
+    loaded = [load_spectrum_for_fit(p, t_min=t_min) for p in inputs]
+    fits, results = [], []
+    for p, fi in zip(inputs, loaded, strict=True):
+        k_i = kt if kt is not None else fi.params.get("kt")
+        g_i = gamma0 if gamma0 is not None else fi.params.get("gamma0")
+        fit, out = _fit_one(
+            fi,
+            p,
+            q2_max=q2_max,
+            q_range=qr,
+            weighted=weighted,
+            naive=naive_errors,
+            kt=k_i,
+            gamma0=g_i,
+        )
+        fits.append(fit)
+        results.append(out)
+    if len(inputs) == 1:
+        fi, res = loaded[0], results[0]
+        if plot is not None:
+            _plot(
+                plot,
+                fi.q,
+                fi.mean,
+                fi.err,
+                fi.length,
+                {"kt": res["kt"], "gamma0": res["gamma0"]},
+                fits[0],
+                fi.units,
+            )
+        res["plot"] = None if plot is None else str(plot)
+        return res
+    return _joint_cwt(inputs, loaded, results, q2_max, qr, weighted, naive_errors, plot)
+
+
+def _joint_cwt(inputs, loaded, results, q2_max, qr, weighted, naive, plot) -> dict:
+    rescale = all(r["kt"] is not None and r["gamma0"] is not None for r in results)
+    units = {fi.units for fi in loaded}
+    if not rescale and len(units) > 1:
+        raise InputError(
+            "fit cwt: the files have different units (" + ", ".join(sorted(units)) + ") and "
+            "no kT and gamma0 to rescale them; give files of one kind"
+        )
+    pooled_q, pooled_y, pooled_e, curves = [], [], [], []
+    for p, fi, r in zip(inputs, loaded, results, strict=True):
+        factor = fi.length * (r["gamma0"] / r["kt"] if rescale else 1.0)
+        err = fi.err_naive if naive else fi.err
+        pooled_q.append(fi.q)
+        pooled_y.append(factor * fi.mean)
+        pooled_e.append(factor * err)
+        curves.append(
+            (f"{Path(p).stem} (L = {fi.length:.4g})", fi.q, factor * fi.mean, factor * err)
+        )
+    q = np.concatenate(pooled_q)
+    y = np.concatenate(pooled_y)
+    e = np.concatenate(pooled_e)
+    pooled = FitInput(
+        q=q,
+        mean=y,
+        err=e,
+        err_naive=e,
+        length=1.0,
+        n_rows=sum(fi.n_rows for fi in loaded),
+        params={},
+        units="",
+        computed=False,
+        errors=results[0]["errors"],
+        verdicts=tuple(v for fi in loaded for v in fi.verdicts),
+        equilibrated=None,
+        stationary_from=None,
+        tau_int=np.concatenate([fi.tau_int for fi in loaded]),
     )
-    return out
+    fit, joint = _fit_one(
+        pooled,
+        "the pooled spectra",
+        q2_max=q2_max,
+        q_range=qr,
+        weighted=weighted,
+        naive=False,
+        kt=None,
+        gamma0=None,
+    )
+    joint.pop("input")
+    joint.pop("kt")
+    joint.pop("gamma0")
+    joint["length"] = None
+    if rescale:
+        joint["A"], joint["A_ci"] = joint["kt_over_gamma_eff"], joint["kt_over_gamma_eff_ci"]
+    joint["rescaled"] = rescale
+    joint["equilibrated"] = (
+        None
+        if any(r["equilibrated"] is None for r in results)
+        else all(r["equilibrated"] for r in results)
+    )
+    joint["files"] = results
+    if plot is not None:
+        from interfacelab.plot import plot_collapse
+
+        plot_collapse(plot, curves, fit=fit, q_window=qr)
+    joint["plot"] = None if plot is None else str(plot)
+    return joint
 
 
 def bridge_profiles(data: InterfaceData, params: dict, where: str) -> np.ndarray:
@@ -1356,5 +1679,243 @@ def simulate_vertex_file(
     )
     res.update(
         n_cells=sim.n_cells, n_vertices=sim.n_vertices, box=box, t1=sim.n_t1, dynamics=dynamics
+    )
+    return res
+
+
+# --------------------------------------------------------------------------- fit xi
+
+
+def _rescale_factor(params: dict, kt=None, gamma0=None):
+    kt = kt if kt is not None else params.get("kt")
+    gamma0 = gamma0 if gamma0 is not None else params.get("gamma0")
+    if kt is not None and gamma0 is not None:
+        return float(gamma0) / float(kt), kt, gamma0
+    return 1.0, kt, gamma0
+
+
+def fit_xi_file(
+    input,
+    *,
+    q_range: str | None = None,
+    t_range: str | None = None,
+    kt: float | None = None,
+    gamma0: float | None = None,
+    plot=None,
+    force: bool = False,
+) -> dict:
+    """The approach to equilibrium (``interfacelab fit xi``), paper eq. equ:fitxi, Fig. 4.
+
+    Each time window's rescaled spectrum ``gamma0 L <|h_k|^2> / kT`` (``L <|h_k|^2>`` when
+    gamma0/kT are unknown) is fitted with ``A / (q^2 + xi^-2)``; then ``xi(t) = B t^alpha`` over
+    ``t_range``, and the time at which ``xi`` reaches ``L / 2 pi``.
+    """
+    from interfacelab.analysis.fit_xi import equilibration_time, fit_power_law, fit_xi
+    from interfacelab.analysis.time_series import Windows
+    from interfacelab.errors import require_positive
+    from interfacelab.io.hdf5 import read_meta, read_spectrum
+
+    if plot is not None:
+        check_output(plot, force=force, option="plot")
+    qr = parse_q_range(q_range)
+    tr = _parse_range(t_range, "t_range")
+    if kt is not None:
+        require_positive("kt", kt)
+    if gamma0 is not None:
+        require_positive("gamma0", gamma0)
+    meta = read_meta(input)
+    if "spectrum" not in meta.groups:
+        raise InputError(f"{input}: not a spectrum file; run interfacelab spectrum --window W")
+    s = read_spectrum(input)
+    if "window_hk2" not in s.extra:
+        raise InputError(
+            f"{input}: has no time windows; run interfacelab spectrum --window W on its "
+            "interfaces (a file whose frames have a time axis)"
+        )
+    win = Windows(
+        start=s.extra["window_start"],
+        end=s.extra["window_end"],
+        time=s.extra["window_time"],
+        frames=s.extra["window_frames"],
+        hk2=s.extra["window_hk2"],
+        hk2_err=s.extra["window_hk2_err"],
+    )
+    if win.time.size < 2:
+        raise InputError(f"{input}: has {win.time.size} time window; fit xi needs at least 2")
+    factor, kt, gamma0 = _rescale_factor(meta.parameters, kt, gamma0)
+    scale = factor * s.length
+    fits = [
+        fit_xi(s.q, scale * win.hk2[j], scale * win.hk2_err[j], q_range=qr)
+        for j in range(win.time.size)
+    ]
+    ok = np.array([f.success and np.isfinite(f.xi_ci[1]) for f in fits])
+    xi = np.array([f.xi for f in fits])
+    xi_err = np.array(
+        [(f.xi_ci[1] - f.xi_ci[0]) / (2 * 1.959963984540054) if f.success else np.nan for f in fits]
+    )
+    t = np.asarray(win.time, dtype=np.float64)
+    use = ok & (t > 0)
+    if tr is not None:
+        use &= (t >= tr[0]) & (t <= tr[1])
+    power = None
+    t_eq = t_eq_ci = None
+    notes = []
+    if int(use.sum()) >= 3:
+        power = fit_power_law(t[use], xi[use], xi_err[use])
+        if power.success:
+            t_eq, t_eq_ci = equilibration_time(power, s.length)
+        else:
+            notes.append(f"power law not fitted: {power.message}")
+    else:
+        notes.append(
+            f"{int(use.sum())} window(s) with a resolved xi (at t > 0"
+            + (" in --t-range" if tr is not None else "")
+            + "); the power law needs at least 3"
+        )
+    if plot is not None:
+        from interfacelab.plot import plot_xi
+
+        plot_xi(
+            plot,
+            s.q,
+            win,
+            fits,
+            power,
+            s.length,
+            kt=kt,
+            gamma0=gamma0,
+            time_units=s.attrs.get("time_units", ""),
+        )
+    return {
+        "input": str(input),
+        "length": s.length,
+        "rescaled": factor != 1.0,
+        "windows": [
+            {
+                "time": float(t[j]),
+                "start": float(win.start[j]),
+                "end": float(win.end[j]),
+                "frames": int(win.frames[j]),
+                **fits[j].to_dict(),
+            }
+            for j in range(t.size)
+        ],
+        "B": None if power is None or not power.success else power.B,
+        "B_ci": None if power is None or not power.success else list(power.B_ci),
+        "alpha": None if power is None or not power.success else power.alpha,
+        "alpha_ci": None if power is None or not power.success else list(power.alpha_ci),
+        "power_law": None if power is None else power.to_dict(),
+        "t_equilibrium": t_eq,
+        "t_equilibrium_ci": None if t_eq_ci is None else list(t_eq_ci),
+        "xi_target": s.length / (2 * np.pi),
+        "time_units": s.attrs.get("time_units", ""),
+        "warnings": notes,
+        "plot": None if plot is None else str(plot),
+    }
+
+
+def _parse_range(spec: str | None, option: str) -> tuple[float, float] | None:
+    if spec is None:
+        return None
+    try:
+        lo, hi = (float(v) for v in spec.split(","))
+    except ValueError:
+        raise InputError(
+            f"--{option.replace('_', '-')} must be MIN,MAX; got {spec!r}", option=option
+        ) from None
+    if not lo < hi:
+        raise InputError(
+            f"--{option.replace('_', '-')} needs MIN < MAX; got {spec!r}", option=option
+        )
+    return lo, hi
+
+
+# --------------------------------------------------------------------------- fit sharpening
+
+#: Default q window of ``fit sharpening``: about single-cell wavelengths (2 to 3 cells), our
+#: reading of the dotted box of the paper's Fig. varyinggamma (the paper gives no numbers).
+SHARPENING_Q_RANGE = (2.0, 3.2)
+
+
+def fit_sharpening_file(
+    inputs,
+    *,
+    q_range: str | None = None,
+    naive_errors: bool = False,
+    t_min: float | None = None,
+    plot=None,
+    force: bool = False,
+) -> dict:
+    """The sharpening factor against gamma0/kT (``interfacelab fit sharpening``), paper eq.
+    brownianBridgeSharpeningFactorReduced: ``A = 1 / (B1^2 gamma0/kT + B2)``.
+
+    For each spectrum file, ``A = gamma0 / gamma_eff`` from the CWT fit in the q window; then
+    the model with 95 % CIs.
+    """
+    from interfacelab.analysis.fit_sharpening import fit_sharpening
+
+    if plot is not None:
+        check_output(plot, force=force, option="plot")
+    qr = parse_q_range(q_range) if q_range is not None else SHARPENING_Q_RANGE
+    if len(inputs) < 3:
+        raise InputError(
+            f"fit sharpening needs spectra at 3 or more values of gamma0/kT; got {len(inputs)} "
+            "file(s)"
+        )
+    loaded = [load_spectrum_for_fit(p, t_min=t_min) for p in inputs]
+    units = {fi.units for fi in loaded}
+    if len(units) > 1:
+        raise InputError(
+            "fit sharpening: the files have different units (" + ", ".join(sorted(units)) + ")"
+        )
+    rows = []
+    for p, fi in zip(inputs, loaded, strict=True):
+        kt, gamma0 = fi.params.get("kt"), fi.params.get("gamma0")
+        if kt is None or gamma0 is None:
+            raise InputError(
+                f"{p}: has no kT and gamma0 in /parameters; A = gamma0/gamma_eff needs both"
+            )
+        fit, out = _fit_one(
+            fi,
+            p,
+            q2_max=5.0,
+            q_range=qr,
+            weighted=True,
+            naive=naive_errors,
+            kt=kt,
+            gamma0=gamma0,
+        )
+        a_err = fit.kt_over_gamma_eff_err * float(gamma0) / float(kt)
+        sef = fi.attrs.get("short_edge_fraction")
+        rows.append(
+            {
+                "input": str(p),
+                "gamma0_over_kt": float(gamma0) / float(kt),
+                "A": out["A"],
+                "A_ci": out["A_ci"],
+                "A_err": a_err,
+                "n_modes": out["n_modes"],
+                "equilibrated": out["equilibrated"],
+                "short_edge_fraction": None if sef is None else float(sef),
+            }
+        )
+    x = np.array([r["gamma0_over_kt"] for r in rows])
+    if np.unique(x).size < 3:
+        raise InputError("fit sharpening needs at least 3 distinct values of gamma0/kT")
+    a = np.array([r["A"] for r in rows])
+    e = np.array([r["A_err"] for r in rows])
+    fit = fit_sharpening(x, a, e)
+    if plot is not None:
+        from interfacelab.plot import plot_sharpening
+
+        sef = [
+            np.nan if r["short_edge_fraction"] is None else r["short_edge_fraction"] for r in rows
+        ]
+        plot_sharpening(plot, x, a, e, fit, short_edges=sef)
+    res = fit.to_dict()
+    res.update(
+        q_range=[float(qr[0]), float(qr[1])],
+        files=rows,
+        plot=None if plot is None else str(plot),
     )
     return res

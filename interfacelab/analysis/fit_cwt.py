@@ -23,7 +23,7 @@ Unweighted fit (``weighted=False``)
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -65,6 +65,11 @@ class CWTFit:
     success : bool
     message : str
         Why the fit failed, or notes (modes dropped, errors assumed).
+    q_min : float
+        Modes with ``q >= q_min`` were fitted (0 without a lower bound).
+    mode_q, mode_share : (n_modes,) float64 ndarray
+        The fitted modes' ``q`` and each one's share of the fit's information
+        (``w_k x_k^2 / sum w x^2``, ``x = 1/q^2``): which modes dominate ``B``.
     """
 
     kt_over_gamma_eff: float
@@ -79,6 +84,14 @@ class CWTFit:
     chi2_reduced: float
     success: bool
     message: str
+    q_min: float = 0.0
+    mode_q: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    mode_share: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    def dominant_modes(self, n: int = 3) -> list[dict]:
+        """The ``n`` modes with the largest share of the fit, largest first."""
+        order = np.argsort(-self.mode_share, kind="stable")[:n]
+        return [{"q": float(self.mode_q[i]), "share": float(self.mode_share[i])} for i in order]
 
     def to_dict(self) -> dict:
         """JSON-ready dictionary of plain Python types (NaN becomes None)."""
@@ -105,6 +118,8 @@ class CWTFit:
             "chi2_reduced": num(self.chi2_reduced),
             "success": bool(self.success),
             "message": str(self.message),
+            "q_min": float(self.q_min),
+            "dominant_modes": self.dominant_modes(),
         }
 
 
@@ -120,7 +135,7 @@ def _as_1d(name: str, a, k: int | None) -> np.ndarray:
     return v
 
 
-def _failed(msg, q2_max, n_modes, weighted, scale) -> CWTFit:
+def _failed(msg, q2_max, n_modes, weighted, scale, q_min=0.0) -> CWTFit:
     nan = float("nan")
     return CWTFit(
         kt_over_gamma_eff=nan,
@@ -135,6 +150,7 @@ def _failed(msg, q2_max, n_modes, weighted, scale) -> CWTFit:
         chi2_reduced=nan,
         success=False,
         message=msg,
+        q_min=q_min,
     )
 
 
@@ -149,6 +165,7 @@ def fit_cwt(
     kt: float | None = None,
     gamma0: float | None = None,
     confidence: float = 0.95,
+    q_min: float = 0.0,
 ) -> CWTFit:
     """Fit ``L <|h_k|^2> = B / q^2`` (``B = kT / gamma_eff``) to the modes with ``q^2 < q2_max``.
 
@@ -173,6 +190,9 @@ def fit_cwt(
         Temperature and explicit line tension; with both, ``A = gamma0 / gamma_eff`` is reported.
     confidence : float, optional
         Confidence level of the intervals, default 0.95.
+    q_min : float, optional
+        Lower limit of ``q`` (inclusive), for a window of q: with ``q2_max = q_max^2`` it
+        fits ``q_min <= q < q_max`` (the paper's two regimes, small and large scales).
 
     Returns
     -------
@@ -214,10 +234,14 @@ def fit_cwt(
         require_positive("gamma0", gamma0)
     weighted = bool(weighted)
 
-    in_range = np.isfinite(qv) & (qv > 0) & (qv * qv < q2_max)
+    q_min = float(q_min)
+    if not (math.isfinite(q_min) and q_min >= 0):
+        raise InputError(f"`q_min` must be >= 0; got {q_min!r}", option="q_range")
+    in_range = np.isfinite(qv) & (qv > 0) & (qv * qv < q2_max) & (qv >= q_min)
     n_range = int(np.count_nonzero(in_range))
+    window = f"{q_min:g} <= q < {math.sqrt(q2_max):.4g}" if q_min > 0 else f"q^2 < {q2_max:g}"
     if n_range == 0:
-        return _failed(f"no modes with q^2 < q2_max = {q2_max:g}", q2_max, 0, weighted, scale)
+        return _failed(f"no modes with {window}", q2_max, 0, weighted, scale, q_min)
     usable = in_range & np.isfinite(hv) & (hv > 0)
     notes = []
     if np.count_nonzero(usable) < n_range:
@@ -238,17 +262,20 @@ def fit_cwt(
             usable = have_err
     n_modes = int(np.count_nonzero(usable))
     if n_modes < 2:
-        msg = f"{n_modes} usable mode(s) with q^2 < q2_max = {q2_max:g}; at least 2 are needed"
-        return _failed("; ".join([msg, *notes]), q2_max, n_modes, weighted, scale)
+        msg = f"{n_modes} usable mode(s) with {window}; at least 2 are needed"
+        return _failed("; ".join([msg, *notes]), q2_max, n_modes, weighted, scale, q_min)
 
     x = 1.0 / qv[usable] ** 2
     y = length * hv[usable]
     r = rel[usable]
     have_chi2 = bool(np.all(np.isfinite(r)))
     if weighted:
-        b, var, iterations, converged = _weighted(x, y, r)
+        b, var, iterations, converged, w = _weighted(x, y, r)
     else:
         b, var, iterations, converged = _ordinary(x, y)
+        w = np.ones_like(x)
+    info = w * x * x
+    share = info / info.sum()
     chi2 = float("nan")
     if have_chi2:
         chi2 = float(np.sum(((y - b * x) / (b * x * r)) ** 2) / (n_modes - 1))
@@ -282,6 +309,9 @@ def fit_cwt(
         chi2_reduced=chi2,
         success=success,
         message="; ".join(notes) if notes else "ok",
+        q_min=q_min,
+        mode_q=qv[usable].copy(),
+        mode_share=share,
     )
 
 
@@ -293,10 +323,11 @@ def _ordinary(x: np.ndarray, y: np.ndarray) -> tuple[float, float, int, bool]:
     return b, s2 / sxx, 1, True
 
 
-def _weighted(x: np.ndarray, y: np.ndarray, r: np.ndarray) -> tuple[float, float, int, bool]:
+def _weighted(x: np.ndarray, y: np.ndarray, r: np.ndarray):
     """WLS of y = B x with sigma_k = B x_k r_k, weights iterated from the model.
 
-    Returns B, its sandwich (HC1) variance, the number of iterations and convergence.
+    Returns B, its sandwich (HC1) variance, the number of iterations, convergence and the
+    final weights.
     """
     b = float(np.sum(x * y) / np.sum(x * x))  # start from OLS
     converged = False
@@ -313,4 +344,4 @@ def _weighted(x: np.ndarray, y: np.ndarray, r: np.ndarray) -> tuple[float, float
     swxx = float(np.sum(w * x * x))
     resid = y - b * x
     var = float(np.sum((w * x * resid) ** 2) / swxx**2) * m / (m - 1)
-    return b, var, iterations, converged
+    return b, var, iterations, converged, w

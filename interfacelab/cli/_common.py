@@ -48,6 +48,14 @@ def emit(result: dict, as_json: bool, lines: list[str]) -> None:
             typer.echo(line)
 
 
+def warn(lines, as_json: bool, limit: int = 20) -> None:
+    """Warnings on stderr, one line each (also in the JSON result; not repeated there)."""
+    if as_json:
+        return
+    for w in list(lines)[:limit]:
+        sys.stderr.write(f"warning: {w}\n")
+
+
 def fmt(x: Any, digits: int = 4) -> str:
     """A number with ``digits`` significant digits, or "n/a"."""
     if x is None:

@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from interfacelab.cli._common import FORCE_HELP, JSON_HELP, emit, fmt, fmt_ci
+from interfacelab.cli._common import FORCE_HELP, JSON_HELP, emit, fmt, fmt_ci, warn
 
 app = typer.Typer(
     help="Fit models to spectra or bridges.", no_args_is_help=True, rich_markup_mode=None
@@ -16,12 +16,31 @@ app = typer.Typer(
 
 @app.command("cwt", no_args_is_help=True)
 def cwt(
-    input: Annotated[
-        Path, typer.Argument(metavar="IN.h5", help="Spectrum file (or interfaces file).")
+    inputs: Annotated[
+        list[Path],
+        typer.Argument(
+            metavar="IN.h5...",
+            help="Spectrum file(s) (or interfaces files); several give a joint fit of their "
+            "rescaled spectra and, with --plot, their collapse.",
+        ),
     ],
     q2_max: Annotated[float, typer.Option(help="Fit the modes with q^2 < this.")] = 5.0,
+    q_range: Annotated[
+        str | None,
+        typer.Option(
+            metavar="QMIN,QMAX",
+            help="Fit only QMIN <= q <= QMAX (overrides --q2-max): A at small or large scales.",
+        ),
+    ] = None,
     unweighted: Annotated[
         bool, typer.Option(help="Plain least squares with a residual t interval (as MATLAB fit).")
+    ] = False,
+    naive_errors: Annotated[
+        bool,
+        typer.Option(
+            help="Weight by errors that treat frames as independent (default: the "
+            "correlation-aware errors of the spectrum)."
+        ),
     ] = False,
     kt: Annotated[float | None, typer.Option("--kt", help="kT, if the file lacks it.")] = None,
     gamma0: Annotated[
@@ -32,13 +51,19 @@ def cwt(
     force: Annotated[bool, typer.Option(help=FORCE_HELP)] = False,
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
 ) -> None:
-    """Fit L<|h_k|^2> = (kT/gamma_eff)/q^2 (paper eq. 4); A = gamma0/gamma_eff when known."""
+    """Fit L<|h_k|^2> = (kT/gamma_eff)/q^2 (paper eq. 4); A = gamma0/gamma_eff when known.
+
+    Reports whether the fitted modes look equilibrated, from which time the run looks
+    stationary, and which modes dominate the fit.
+    """
     from interfacelab.pipeline import fit_cwt_file
 
     res = fit_cwt_file(
-        input,
+        inputs if len(inputs) > 1 else inputs[0],
         q2_max=q2_max,
+        q_range=q_range,
         weighted=not unweighted,
+        naive_errors=naive_errors,
         kt=kt,
         gamma0=gamma0,
         t_min=t_min,
@@ -46,16 +71,39 @@ def cwt(
         force=force,
     )
     how = "weighted" if res["weighted"] else "unweighted"
-    lines = [
-        f"kT/gamma_eff = {fmt(res['kt_over_gamma_eff'])}  95% CI "
-        f"{fmt_ci(res['kt_over_gamma_eff_ci'])}  ({res['n_modes']} modes with q^2 < "
-        f"{fmt(res['q2_max'])}, {how}, {res['n_interfaces']} interfaces)"
-    ]
-    if res.get("A") is not None:
-        lines.append(f"A = gamma0/gamma_eff = {fmt(res['A'])}  95% CI {fmt_ci(res['A_ci'])}")
+    if res.get("q_range"):
+        window = f"{fmt(res['q_range'][0])} <= q <= {fmt(res['q_range'][1])}"
+    else:
+        window = f"q^2 < {fmt(res['q2_max'])}"
+    lines = []
+    for r in res.get("files", []):
+        a = f", A = {fmt(r['A'])} {fmt_ci(r['A_ci'])}" if r.get("A") is not None else ""
+        lines.append(
+            f"  {r['input']}: kT/gamma_eff = {fmt(r['kt_over_gamma_eff'])} "
+            f"{fmt_ci(r['kt_over_gamma_eff_ci'])}{a} ({r['n_modes']} modes)"
+        )
+    what = "joint: " if "files" in res else ""
+    if "files" in res and res.get("rescaled"):
+        lines.append(
+            f"{what}A = gamma0/gamma_eff = {fmt(res['A'])}  95% CI {fmt_ci(res['A_ci'])}  "
+            f"({res['n_modes']} modes with {window}, {how}, {len(res['files'])} files)"
+        )
+    else:
+        lines.append(
+            f"{what}kT/gamma_eff = {fmt(res['kt_over_gamma_eff'])}  95% CI "
+            f"{fmt_ci(res['kt_over_gamma_eff_ci'])}  ({res['n_modes']} modes with {window}, "
+            f"{how}, {res['n_interfaces']} interfaces)"
+        )
+        if res.get("A") is not None:
+            lines.append(f"A = gamma0/gamma_eff = {fmt(res['A'])}  95% CI {fmt_ci(res['A_ci'])}")
+    dom = ", ".join(
+        f"q = {fmt(d['q'], 3)} ({100 * d['share']:.0f}%)" for d in res["dominant_modes"]
+    )
+    lines.append(f"modes dominating the fit: {dom}")
     if plot is not None:
         lines.append(f"wrote {plot}")
     emit(res, as_json, lines)
+    warn(res["warnings"], as_json)
 
 
 @app.command("bridge", no_args_is_help=True)
@@ -73,4 +121,100 @@ def bridge(
         f"exact equilibrium prediction {fmt(res['prediction'])}; "
         f"paper's approximation {fmt(res['prediction_paper'])}",
     ]
+    emit(res, as_json, lines)
+
+
+@app.command("xi", no_args_is_help=True)
+def xi(
+    input: Annotated[
+        Path, typer.Argument(metavar="IN.h5", help="Spectrum file made with spectrum --window.")
+    ],
+    q_range: Annotated[
+        str | None, typer.Option(metavar="QMIN,QMAX", help="Modes fitted in each window.")
+    ] = None,
+    t_range: Annotated[
+        str | None,
+        typer.Option(metavar="TMIN,TMAX", help="Windows used for the power law xi = B t^alpha."),
+    ] = None,
+    kt: Annotated[float | None, typer.Option("--kt", help="kT, if the file lacks it.")] = None,
+    gamma0: Annotated[float | None, typer.Option(help="gamma0, if the file lacks it.")] = None,
+    plot: Annotated[
+        Path | None, typer.Option(help="Write a window's fit and xi(t) as PNG (paper Fig. 4).")
+    ] = None,
+    force: Annotated[bool, typer.Option(help=FORCE_HELP)] = False,
+    as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
+) -> None:
+    """Approach to equilibrium: A/(q^2 + xi^-2) per time window, then xi(t) = B t^alpha.
+
+    Also the time at which xi reaches L/2pi: equilibrium needs xi >> L/2pi (paper Sec. 3).
+    """
+    from interfacelab.pipeline import fit_xi_file
+
+    res = fit_xi_file(
+        input, q_range=q_range, t_range=t_range, kt=kt, gamma0=gamma0, plot=plot, force=force
+    )
+    tu = res["time_units"]
+    lines = []
+    for w in res["windows"]:
+        lines.append(
+            f"  t = {fmt(w['time'])} {tu}: xi = {fmt(w['xi'])} {fmt_ci(w['xi_ci'])}, "
+            f"A = {fmt(w['A'])} {fmt_ci(w['A_ci'])}"
+        )
+    if res["alpha"] is not None:
+        lines.append(
+            f"xi = B t^alpha: alpha = {fmt(res['alpha'])}  95% CI {fmt_ci(res['alpha_ci'])}, "
+            f"B = {fmt(res['B'])}  95% CI {fmt_ci(res['B_ci'])}"
+        )
+        lines.append(
+            f"xi reaches L/2pi = {fmt(res['xi_target'])} at t = {fmt(res['t_equilibrium'])} "
+            f"{tu}  95% CI {fmt_ci(res['t_equilibrium_ci'])} (equilibrium needs xi >> L/2pi)"
+        )
+    if plot is not None:
+        lines.append(f"wrote {plot}")
+    emit(res, as_json, lines)
+    warn(res["warnings"], as_json)
+
+
+@app.command("sharpening", no_args_is_help=True)
+def sharpening(
+    inputs: Annotated[
+        list[Path],
+        typer.Argument(
+            metavar="IN.h5...", help="Spectrum files at different gamma0/kT (with kT, gamma0)."
+        ),
+    ],
+    q_range: Annotated[
+        str | None,
+        typer.Option(
+            metavar="QMIN,QMAX",
+            help="q window of A = gamma0/gamma_eff (default 2,3.2: single-cell wavelengths, "
+            "the paper's Fig. 5 inset).",
+        ),
+    ] = None,
+    naive_errors: Annotated[
+        bool, typer.Option(help="Errors that treat frames as independent.")
+    ] = False,
+    t_min: Annotated[float | None, typer.Option(help="Use only frames with time >= T.")] = None,
+    plot: Annotated[
+        Path | None, typer.Option(help="Write A vs gamma0/kT with the fit as PNG.")
+    ] = None,
+    force: Annotated[bool, typer.Option(help=FORCE_HELP)] = False,
+    as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
+) -> None:
+    """Sharpening factor A = gamma0/gamma_eff vs gamma0/kT, fitted with 1/(B1^2 gamma0/kT + B2)."""
+    from interfacelab.pipeline import fit_sharpening_file
+
+    res = fit_sharpening_file(
+        inputs, q_range=q_range, naive_errors=naive_errors, t_min=t_min, plot=plot, force=force
+    )
+    lines = [
+        f"  gamma0/kT = {fmt(r['gamma0_over_kt'])}: A = {fmt(r['A'])} {fmt_ci(r['A_ci'])}"
+        for r in res["files"]
+    ]
+    lines.append(
+        f"A = 1/(B1^2 gamma0/kT + B2): B1 = {fmt(res['B1'])}  95% CI {fmt_ci(res['B1_ci'])}, "
+        f"B2 = {fmt(res['B2'])}  95% CI {fmt_ci(res['B2_ci'])}"
+    )
+    if plot is not None:
+        lines.append(f"wrote {plot}")
     emit(res, as_json, lines)

@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from interfacelab.cli._common import FORCE_HELP, JSON_HELP, command_line, emit, fmt
+from interfacelab.cli._common import FORCE_HELP, JSON_HELP, command_line, emit, fmt, warn
 
 
 class Detrend(StrEnum):
@@ -29,11 +29,23 @@ def spectrum(
             help="Detrending before the FFT (default: linear for open, none for periodic)."
         ),
     ] = None,
+    window: Annotated[
+        float | None,
+        typer.Option(
+            help="Also store mean spectra over consecutive time windows of this width (for "
+            "fit xi); --plot then draws them coloured by time."
+        ),
+    ] = None,
     plot: Annotated[Path | None, typer.Option(help="Write the log-log spectrum as PNG.")] = None,
     force: Annotated[bool, typer.Option(help=FORCE_HELP)] = False,
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
 ) -> None:
-    """|h_k|^2 versus q = 2 pi k / L for k = 1..n/2, averaged over frames and interfaces."""
+    """|h_k|^2 versus q = 2 pi k / L for k = 1..n/2, averaged over frames and interfaces.
+
+    Error bars account for the correlation between frames (integrated autocorrelation time
+    of every mode); every mode is checked for equilibration (run long enough, no drift
+    between the two halves), with warnings on stderr.
+    """
     from interfacelab.pipeline import spectrum_file
 
     res = spectrum_file(
@@ -42,6 +54,7 @@ def spectrum(
         n_points=points,
         t_min=t_min,
         detrend=None if detrend is None else detrend.value,
+        window=window,
         plot=plot,
         force=force,
         command_line=command_line(),
@@ -51,6 +64,15 @@ def spectrum(
         f"L = {fmt(res['length'])} {res['units']}, detrend {res['detrend']}",
         f"w^2 = {fmt(res['w2'])} +- {fmt(res['w2_err'], 2)}",
     ]
+    tau = [t for t in res["tau_int"] if t is not None]
+    if tau:
+        lines.append(
+            f"errors correlation-aware: tau_int {fmt(min(tau), 3)} to {fmt(max(tau), 3)} "
+            f"{res['time_units']}; equilibrated: {'yes' if res['equilibrated'] else 'no'}"
+        )
+    if "windows" in res:
+        lines.append(f"{len(res['windows']['time'])} time windows of {fmt(window)}")
     if plot is not None:
         lines.append(f"wrote {plot}")
     emit(res, as_json, lines)
+    warn(res["warnings"], as_json)

@@ -382,7 +382,8 @@ class SpectrumData:
 
     ``hk2`` holds one row per polyline used, ``|h_k|^2`` for k = 1..n//2 (paper
     eq. equ:width normalisation, not doubled); ``hk2_mean`` and ``hk2_err`` are the
-    mean over rows and its standard error.
+    mean over rows and its standard error.  ``extra`` holds the optional datasets of
+    ``schema.SPECTRUM_OPTIONAL`` (correlation times, time windows), when present.
     """
 
     q: np.ndarray
@@ -395,6 +396,7 @@ class SpectrumData:
     hk2_err: np.ndarray
     attrs: dict
     meta: FileMeta | None = None
+    extra: dict = field(default_factory=dict)
 
     @property
     def length(self) -> float:
@@ -420,6 +422,12 @@ def write_spectrum(
                 arr = np.asarray(getattr(spec, name))
                 kw = {"compression": "gzip", "shuffle": True} if arr.size > 4096 else {}
                 g.create_dataset(name, data=arr, **kw)
+            for name, arr in spec.extra.items():
+                if name not in schema.SPECTRUM_OPTIONAL:
+                    raise ValueError(f"unknown optional spectrum dataset {name!r}")
+                arr = np.asarray(arr)
+                kw = {"compression": "gzip", "shuffle": True} if arr.size > 4096 else {}
+                g.create_dataset(name, data=arr, **kw)
             _write_attrs(g, spec.attrs)
     return Path(path)
 
@@ -431,6 +439,10 @@ def read_spectrum(path: str | os.PathLike) -> SpectrumData:
         _check_group(f, p, "spectrum", schema.SPECTRUM_DATASETS, schema.SPECTRUM_ATTRS)
         g = f["spectrum"]
         arrays = {name: g[name][...] for name in schema.SPECTRUM_DATASETS}
+        present = {k: v for k, v in schema.SPECTRUM_OPTIONAL.items() if k in g}
+        if present:
+            _check_group(f, p, "spectrum", {**schema.SPECTRUM_DATASETS, **present}, ())
+        extra = {name: g[name][...] for name in present}
         attrs = _read_attrs(g)
         meta = _meta(f, p)
     for name in ("q", "hk2_mean"):
@@ -438,7 +450,7 @@ def read_spectrum(path: str | os.PathLike) -> SpectrumData:
             raise InputError(f"{p}: dataset /spectrum/{name} contains NaN or infinite values")
     if np.any(arrays["q"] <= 0):
         raise InputError(f"{p}: dataset /spectrum/q must be > 0")
-    return SpectrumData(**arrays, attrs=attrs, meta=meta)
+    return SpectrumData(**arrays, attrs=attrs, meta=meta, extra=extra)
 
 
 # --------------------------------------------------------------------------- summary

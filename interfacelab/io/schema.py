@@ -36,6 +36,20 @@ SPECTRUM_DATASETS = {
     "hk2_mean": ("f", ("K",)),
     "hk2_err": ("f", ("K",)),
 }
+#: Optional datasets of ``/spectrum`` (correlation-aware errors, equilibration, time windows);
+#: checked against the required ones when present.
+SPECTRUM_OPTIONAL = {
+    "hk2_err_naive": ("f", ("K",)),
+    "tau_int": ("f", ("K",)),
+    "n_eff": ("f", ("K",)),
+    "drift_z": ("f", ("K",)),
+    "window_start": ("f", ("W",)),
+    "window_end": ("f", ("W",)),
+    "window_time": ("f", ("W",)),
+    "window_frames": ("i", ("W",)),
+    "window_hk2": ("f", ("W", "K")),
+    "window_hk2_err": ("f", ("W", "K")),
+}
 SPECTRUM_ATTRS = (
     "n_points",
     "length",
