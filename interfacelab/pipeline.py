@@ -1346,7 +1346,11 @@ def _stream_run(
     def on_term(signum, frame_):  # SIGTERM stops like Ctrl-C
         raise KeyboardInterrupt
 
-    old_handler = signal.signal(signal.SIGTERM, on_term)
+    import threading
+
+    # only the main thread may install handlers (a Dask worker runs tasks in a thread pool)
+    main = threading.current_thread() is threading.main_thread()
+    old_handler = signal.signal(signal.SIGTERM, on_term) if main else None
     start_step = sim.step
     t0 = time.perf_counter()
     status = "done"
@@ -1368,7 +1372,8 @@ def _stream_run(
         status = "failed"
         message = str(e) if isinstance(e, SimulationError) else f"step {sim.step}: {e}"
     finally:
-        signal.signal(signal.SIGTERM, old_handler)
+        if main:
+            signal.signal(signal.SIGTERM, old_handler)
         frames = writer.n_frames
         writer.close()
     wall = time.perf_counter() - t0

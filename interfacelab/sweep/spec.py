@@ -1,0 +1,279 @@
+"""Sweep specifications: a TOML file describing a grid of runs of one model.
+
+::
+
+    model = "voronoi"          # "voronoi", "vertex" or "bridge"
+    replicates = 5             # independent runs per grid point
+    seed = 1                   # base seed: every run's seed is derived from it
+
+    [grid]                     # simulate options, with underscores; a list is an axis
+    length = [12, 16, 20]
+    kt = 0.005
+    gamma0 = [0.02, 0.08]
+    steps = 20000
+    save_every = 500
+
+    [analysis]                 # optional: what to do with each run's output
+    extract = true             # voronoi / vertex: interfaces from the snapshots
+    spectrum = true            # spectrum of the interfaces
+    t_min = 2000               # spectrum --t-min
+    window = 0                 # spectrum --window (0: none)
+
+A run's seed is derived from the base seed, its replicate number and its parameters
+(:func:`run_seed`), so adding a grid value does not change the seeds of existing runs and
+a run can be repeated with the single command (the manifest records every seed).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from interfacelab.errors import InputError
+
+__all__ = ["MODELS", "RunSpec", "SweepSpec", "load_spec", "parse_spec", "run_seed"]
+
+MODELS = ("voronoi", "vertex", "bridge")
+
+_NUM = (int, float)
+_COMMON_CELL = {
+    "length": _NUM,
+    "kt": _NUM,
+    "gamma0": _NUM,
+    "dt": _NUM,
+    "steps": int,
+    "save_every": int,
+    "dynamics": str,
+    "p0": _NUM,
+    "ka": _NUM,
+    "a0": _NUM,
+    "thermostat": str,
+    "thermostat_tau": _NUM,
+    "relax_steps": int,
+}
+#: The simulate options a grid may hold, per model, with their types.
+GRID_KEYS = {
+    "voronoi": {**_COMMON_CELL, "tension_convention": str},
+    "vertex": {**_COMMON_CELL, "t1_length": _NUM},
+    "bridge": {
+        "potential": str,
+        "kt": _NUM,
+        "gamma": _NUM,
+        "cusp": _NUM,
+        "length": int,
+        "samples": int,
+        "method": str,
+        "relax": _NUM,
+        "inner_dt": _NUM,
+    },
+}
+#: Options every run of a model needs.
+REQUIRED = {
+    "voronoi": ("length", "kt", "gamma0", "steps", "save_every"),
+    "vertex": ("length", "kt", "gamma0", "steps", "save_every"),
+    "bridge": ("potential", "kt", "length", "samples"),
+}
+ANALYSIS_KEYS = {
+    "extract": bool,
+    "spectrum": bool,
+    "t_min": _NUM,
+    "window": _NUM,
+    "points": int,
+}
+TOP_KEYS = {"model", "replicates", "seed", "grid", "analysis", "name"}
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of a sweep: its parameters, replicate, seed and folder name."""
+
+    run_id: str
+    params: dict
+    replicate: int
+    seed: int
+
+    def to_dict(self) -> dict:
+        return {
+            "id": self.run_id,
+            "params": dict(self.params),
+            "replicate": self.replicate,
+            "seed": self.seed,
+        }
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A validated sweep specification."""
+
+    model: str
+    replicates: int
+    seed: int
+    grid: dict
+    analysis: dict = field(default_factory=dict)
+    name: str = "sweep"
+    source: str = ""
+
+    @property
+    def axes(self) -> dict:
+        """The grid's axes: keys whose value is a list."""
+        return {k: v for k, v in self.grid.items() if isinstance(v, list)}
+
+    def runs(self) -> list[RunSpec]:
+        """Every run, grid points in order (the last axis fastest), replicates innermost."""
+        keys = list(self.grid)
+        values = [v if isinstance(v, list) else [v] for v in self.grid.values()]
+        runs = []
+        for point in itertools.product(*values):
+            params = dict(zip(keys, point, strict=True))
+            for r in range(self.replicates):
+                seed = run_seed(self.seed, r, params)
+                runs.append(RunSpec(_run_id(params, r), params, r, seed))
+        return runs
+
+    def to_dict(self) -> dict:
+        return {
+            "model": self.model,
+            "replicates": self.replicates,
+            "seed": self.seed,
+            "grid": self.grid,
+            "analysis": self.analysis,
+            "name": self.name,
+        }
+
+    def analysis_options(self) -> dict:
+        """The analysis table with its defaults filled in."""
+        cell = self.model != "bridge"
+        out = {"extract": cell, "spectrum": True, "t_min": None, "window": None, "points": None}
+        out.update(self.analysis)
+        if out.get("window") in (0, 0.0):
+            out["window"] = None
+        return out
+
+
+def _canonical(params: dict) -> str:
+    return json.dumps(params, sort_keys=True, separators=(",", ":"))
+
+
+def run_seed(base: int, replicate: int, params: dict) -> int:
+    """The seed of one run: a hash of the base seed, the replicate and the parameters."""
+    text = f"{int(base)}|{int(replicate)}|{_canonical(params)}"
+    return int.from_bytes(hashlib.sha256(text.encode()).digest()[:4], "little") & 0x7FFFFFFF
+
+
+def _run_id(params: dict, replicate: int) -> str:
+    h = hashlib.sha256(_canonical(params).encode()).hexdigest()[:8]
+    return f"run-{h}-r{replicate}"
+
+
+def _type_name(t) -> str:
+    if t is _NUM:
+        return "a number"
+    return {int: "an integer", str: "a string", bool: "true or false"}[t]
+
+
+def _check_value(where: str, key: str, value, kind) -> None:
+    ok = isinstance(value, kind) and not (kind is not bool and isinstance(value, bool))
+    if kind is _NUM and isinstance(value, bool):
+        ok = False
+    if not ok:
+        raise InputError(
+            f"{where}: `{key}` must be {_type_name(kind)}; got {value!r} ({type(value).__name__})"
+        )
+
+
+def _suggest(key: str, allowed) -> str:
+    import difflib
+
+    close = difflib.get_close_matches(key, list(allowed), n=1)
+    return f" (did you mean `{close[0]}`?)" if close else ""
+
+
+def parse_spec(data: dict, where: str = "spec") -> SweepSpec:
+    """Validate a parsed TOML document (a dict) as a sweep specification.
+
+    Raises
+    ------
+    InputError
+        One line naming the file and the offending key: an unknown key, a wrong type, an
+        empty grid axis, a missing option, an unknown model.
+    """
+    for key in data:
+        if key not in TOP_KEYS:
+            raise InputError(f"{where}: unknown key `{key}`{_suggest(key, TOP_KEYS)}")
+    model = data.get("model")
+    if model is None:
+        raise InputError(f"{where}: `model` is missing (one of {', '.join(MODELS)})")
+    if model not in MODELS:
+        raise InputError(f"{where}: `model` must be one of {', '.join(MODELS)}; got {model!r}")
+    replicates = data.get("replicates", 1)
+    _check_value(where, "replicates", replicates, int)
+    if replicates < 1:
+        raise InputError(f"{where}: `replicates` must be >= 1; got {replicates}")
+    seed = data.get("seed", 1)
+    _check_value(where, "seed", seed, int)
+    grid = data.get("grid")
+    if not isinstance(grid, dict) or not grid:
+        raise InputError(f"{where}: the [grid] table is missing or empty")
+    allowed = GRID_KEYS[model]
+    for key, value in grid.items():
+        if key not in allowed:
+            raise InputError(
+                f"{where}: unknown [grid] key `{key}` for model {model}"
+                f"{_suggest(key, allowed)}; allowed: {', '.join(sorted(allowed))}"
+            )
+        values = value if isinstance(value, list) else [value]
+        if isinstance(value, list) and not value:
+            raise InputError(f"{where}: [grid] `{key}` is an empty list: the grid has no runs")
+        for v in values:
+            _check_value(where, f"grid.{key}", v, allowed[key])
+        if isinstance(value, list) and len(set(map(repr, value))) != len(value):
+            raise InputError(f"{where}: [grid] `{key}` repeats a value")
+    missing = [k for k in REQUIRED[model] if k not in grid]
+    if missing:
+        raise InputError(
+            f"{where}: [grid] needs {', '.join(f'`{k}`' for k in missing)} for model {model}"
+        )
+    analysis = data.get("analysis", {})
+    if not isinstance(analysis, dict):
+        raise InputError(f"{where}: [analysis] must be a table")
+    for key, value in analysis.items():
+        if key not in ANALYSIS_KEYS:
+            raise InputError(
+                f"{where}: unknown [analysis] key `{key}`{_suggest(key, ANALYSIS_KEYS)}; "
+                f"allowed: {', '.join(sorted(ANALYSIS_KEYS))}"
+            )
+        _check_value(where, f"analysis.{key}", value, ANALYSIS_KEYS[key])
+    if model == "bridge" and analysis.get("extract"):
+        raise InputError(
+            f"{where}: [analysis] `extract` is for cell models; bridges write interfaces"
+        )
+    name = data.get("name", Path(where).stem if where else "sweep")
+    _check_value(where, "name", name, str)
+    return SweepSpec(
+        model=model,
+        replicates=int(replicates),
+        seed=int(seed),
+        grid=dict(grid),
+        analysis=dict(analysis),
+        name=name,
+        source=str(where),
+    )
+
+
+def load_spec(path) -> SweepSpec:
+    """Read and validate a TOML sweep specification."""
+    import tomllib
+
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"{p}: no such file")
+    try:
+        data = tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as e:
+        raise InputError(f"{p}: not valid TOML ({e})") from None
+    except UnicodeDecodeError:
+        raise InputError(f"{p}: not a text file") from None
+    return parse_spec(data, str(p))

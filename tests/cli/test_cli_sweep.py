@@ -1,0 +1,221 @@
+"""``interfacelab sweep`` on a real dask.distributed LocalCluster (loopback, 2 workers):
+every run completes, the outputs equal the single commands' for the same seeds, a killed
+worker's run is retried from its checkpoint, a second invocation does no work, and bad
+specs give one clear line."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import threading
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+pytest.importorskip("distributed")
+
+BRIDGE = """
+model = "bridge"
+replicates = 2
+seed = 7
+[grid]
+potential = "combined"
+kt = 0.01
+gamma = [0.01, 0.02]
+cusp = 0.008
+length = 24
+samples = 500
+"""
+
+VORONOI = """
+model = "voronoi"
+replicates = 1
+seed = 3
+[grid]
+length = 6
+kt = 0.005
+gamma0 = 0.02
+steps = {steps}
+save_every = 200
+[analysis]
+t_min = 0
+"""
+
+
+def _write(tmp_path, name, text):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def _points(path):
+    with h5py.File(path, "r") as f:
+        return f["interfaces/points"][...]
+
+
+def test_bridge_sweep_matches_single_commands_and_resumes(cli, tmp_path):
+    spec = _write(tmp_path, "b.toml", BRIDGE)
+    out = tmp_path / "out"
+    res = cli.json("sweep", spec, "-o", out, "--workers", "2", "--no-progress")
+    assert res["runs"] == 4 and res["done"] == 4 and res["skipped"] == 0
+    assert res["failed"] == []
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert {r["status"] for r in manifest["runs"]} == {"done"}
+    assert len({r["seed"] for r in manifest["runs"]}) == 4  # seeds derived, distinct
+    run = manifest["runs"][0]
+    p = run["params"]
+    single = tmp_path / "single.h5"
+    cli(
+        "simulate",
+        "bridge",
+        "--potential",
+        p["potential"],
+        "--kt",
+        p["kt"],
+        "--gamma",
+        p["gamma"],
+        "--cusp",
+        p["cusp"],
+        "--length",
+        p["length"],
+        "--samples",
+        p["samples"],
+        "--seed",
+        run["seed"],
+        "-o",
+        single,
+    )
+    assert np.array_equal(_points(out / run["files"]["interfaces"]), _points(single))
+    assert (out / run["files"]["spectrum"]).is_file()
+    # a second invocation does no work
+    mtimes = {f: f.stat().st_mtime_ns for f in out.rglob("*.h5")}
+    again = cli.json("sweep", spec, "-o", out, "--workers", "2")
+    assert again["done"] == 0 and again["skipped"] == 4
+    assert again["wall_seconds"] < 2.0  # no cluster is started when nothing is left
+    assert {f: f.stat().st_mtime_ns for f in out.rglob("*.h5")} == mtimes
+    # the same folder with another spec is refused
+    other = _write(tmp_path, "c.toml", BRIDGE.replace("replicates = 2", "replicates = 3"))
+    cli.fails("sweep", other, "-o", out, match="another specification")
+
+
+def test_killed_worker_is_retried_from_its_checkpoint(cli, tmp_path):
+    """A worker is SIGKILLed while its Voronoi run is half done; the run is rescheduled,
+    resumes from its checkpoint and ends bitwise equal to the single command."""
+    from distributed import Client, LocalCluster
+
+    from interfacelab.sweep.runner import run_sweep
+    from interfacelab.sweep.spec import load_spec
+
+    spec = load_spec(_write(tmp_path, "v.toml", VORONOI.format(steps=30000)))
+    out = tmp_path / "vout"
+    (run,) = spec.runs()
+    sim = out / "runs" / run.run_id / "simulation.h5"
+    killed = {}
+
+    def killer(client):
+        deadline = time.time() + 120
+        while time.time() < deadline:  # wait for some frames, then kill the worker
+            if sim.exists():
+                try:
+                    with h5py.File(sim, "r", locking=False) as f:
+                        n = f["snapshots/time"].shape[0] if "snapshots/time" in f else 0
+                except OSError:
+                    n = 0
+                if n >= 20:
+                    break
+            time.sleep(0.2)
+        for worker, keys in client.processing().items():
+            if keys:
+                pid = client.run(os.getpid, workers=[worker])[worker]
+                os.kill(pid, signal.SIGKILL)
+                killed["pid"] = pid
+                return
+
+    with (
+        LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+            env={"NUMBA_NUM_THREADS": "1"},
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        t = threading.Thread(target=killer, args=(client,))
+        t.start()
+        res = run_sweep(spec, out, client=client, progress=False)
+        t.join()
+    assert "pid" in killed, "the run finished before a worker could be killed"
+    assert res["done"] == 1 and res["failed"] == []
+    done = json.loads((sim.parent / "done.json").read_text())
+    assert done["worker_pid"] != killed["pid"]
+    single = tmp_path / "single.h5"
+    cli(
+        "simulate",
+        "voronoi",
+        "--length",
+        6,
+        "--kt",
+        0.005,
+        "--gamma0",
+        0.02,
+        "--steps",
+        30000,
+        "--save-every",
+        200,
+        "--seed",
+        run.seed,
+        "-o",
+        single,
+    )
+    with h5py.File(sim, "r") as a, h5py.File(single, "r") as b:
+        assert a["snapshots/positions"].shape == b["snapshots/positions"].shape
+        assert np.array_equal(a["snapshots/positions"][-1], b["snapshots/positions"][-1])
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ('model = "voronoi"\nsteps = 3\n[grid]\nlength = 6', "unknown key `steps`"),
+        ('model = "voronoy"\n[grid]\nlength = 6', "`model` must be one of"),
+        (
+            'model = "bridge"\n[grid]\npotential = "cusp"\nkt = "hot"\nlength = 8\nsamples = 3',
+            "`grid.kt` must be a number",
+        ),
+        ('model = "bridge"\n[grid]\n', "[grid] table is missing or empty"),
+        (
+            'model = "bridge"\n[grid]\npotential = "cusp"\nkt = []\nlength = 8\nsamples = 3',
+            "empty list",
+        ),
+        (
+            'model = "bridge"\n[grid]\npotential = "cusp"\nkt = 0.1\nlength = 8\nsampels = 3',
+            "did you mean `samples`",
+        ),
+        ('model = "bridge"\nreplicates = 0\n[grid]\nkt = 1', "`replicates` must be >= 1"),
+        ('model = "bridge"\n[grid]\npotential = "cusp"\nkt = 0.1\nlength = 8', "needs `samples`"),
+        ("model = [", "not valid TOML"),
+    ],
+)
+def test_bad_specs(cli, tmp_path, text, match):
+    spec = _write(tmp_path, "bad.toml", text)
+    cli.fails("sweep", spec, "-o", tmp_path / "o", match=match)
+    assert not (tmp_path / "o").exists()
+
+
+def test_unreachable_scheduler_and_bad_options(cli, tmp_path):
+    spec = _write(tmp_path, "b.toml", BRIDGE)
+    cli.fails(
+        "sweep",
+        spec,
+        "-o",
+        tmp_path / "o",
+        "--scheduler",
+        "tcp://127.0.0.1:9",
+        match="cannot reach the Dask scheduler",
+    )
+    cli.fails("sweep", spec, "-o", tmp_path / "o", "--workers", "0", match="--workers")
+    cli.fails("sweep", tmp_path / "nope.toml", "-o", tmp_path / "o", match="no such file")
