@@ -847,9 +847,9 @@ def fit_cwt_file(
     qr = parse_q_range(q_range) if isinstance(q_range, str) or q_range is None else q_range
     kt = require_positive("kt", kt) if kt is not None else None
     gamma0 = require_positive("gamma0", gamma0) if gamma0 is not None else None
-    loaded = [load_spectrum_for_fit(p, t_min=t_min) for p in inputs]
+    names, loaded = _expand_fit_inputs(inputs, t_min)
     fits, results = [], []
-    for p, fi in zip(inputs, loaded, strict=True):
+    for p, fi in zip(names, loaded, strict=True):
         k_i = kt if kt is not None else fi.params.get("kt")
         g_i = gamma0 if gamma0 is not None else fi.params.get("gamma0")
         fit, out = _fit_one(
@@ -864,7 +864,7 @@ def fit_cwt_file(
         )
         fits.append(fit)
         results.append(out)
-    if len(inputs) == 1:
+    if len(loaded) == 1:
         fi, res = loaded[0], results[0]
         if plot is not None:
             _plot(
@@ -879,7 +879,26 @@ def fit_cwt_file(
             )
         res["plot"] = None if plot is None else str(plot)
         return res
-    return _joint_cwt(inputs, loaded, results, q2_max, qr, weighted, naive_errors, plot)
+    return _joint_cwt(names, loaded, results, q2_max, qr, weighted, naive_errors, plot)
+
+
+def _expand_fit_inputs(inputs, t_min) -> tuple[list[str], list[FitInput]]:
+    """Spectrum files as they are; a sweep folder as one replicate-averaged input per grid
+    point (:mod:`interfacelab.sweep.aggregate`)."""
+    from interfacelab.sweep.aggregate import group_fit_input, is_sweep_folder, sweep_groups
+
+    names, loaded = [], []
+    for p in inputs:
+        if Path(p).is_dir():
+            if not is_sweep_folder(p):
+                raise InputError(f"{p}: a folder, but not a sweep folder (no manifest.json)")
+            for g in sweep_groups(p):
+                names.append(g.label)
+                loaded.append(group_fit_input(g, t_min=t_min))
+        else:
+            names.append(str(p))
+            loaded.append(load_spectrum_for_fit(p, t_min=t_min))
+    return names, loaded
 
 
 def _joint_cwt(inputs, loaded, results, q2_max, qr, weighted, naive, plot) -> dict:
@@ -897,9 +916,8 @@ def _joint_cwt(inputs, loaded, results, q2_max, qr, weighted, naive, plot) -> di
         pooled_q.append(fi.q)
         pooled_y.append(factor * fi.mean)
         pooled_e.append(factor * err)
-        curves.append(
-            (f"{Path(p).stem} (L = {fi.length:.4g})", fi.q, factor * fi.mean, factor * err)
-        )
+        label = p if "=" in str(p) else f"{Path(p).stem} (L = {fi.length:.4g})"
+        curves.append((label, fi.q, factor * fi.mean, factor * err))
     q = np.concatenate(pooled_q)
     y = np.concatenate(pooled_y)
     e = np.concatenate(pooled_e)
@@ -1862,12 +1880,12 @@ def fit_sharpening_file(
     if plot is not None:
         check_output(plot, force=force, option="plot")
     qr = parse_q_range(q_range) if q_range is not None else SHARPENING_Q_RANGE
+    inputs, loaded = _expand_fit_inputs(inputs, t_min)
     if len(inputs) < 3:
         raise InputError(
             f"fit sharpening needs spectra at 3 or more values of gamma0/kT; got {len(inputs)} "
-            "file(s)"
+            "file(s) or grid point(s)"
         )
-    loaded = [load_spectrum_for_fit(p, t_min=t_min) for p in inputs]
     units = {fi.units for fi in loaded}
     if len(units) > 1:
         raise InputError(

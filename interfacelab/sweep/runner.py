@@ -182,7 +182,7 @@ def _client(scheduler: str | None, workers: int | None, stack):
 
     from distributed import Client, LocalCluster
 
-    logging.getLogger("distributed").setLevel(logging.ERROR)
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
     if scheduler is not None:
         try:
             return stack.enter_context(Client(scheduler, timeout=10))
@@ -201,7 +201,7 @@ def _client(scheduler: str | None, workers: int | None, stack):
             host="127.0.0.1",
             dashboard_address=None,
             env=env,
-            silence_logs=logging.ERROR,
+            silence_logs=logging.CRITICAL,
         )
     )
     return stack.enter_context(Client(cluster))

@@ -219,3 +219,42 @@ def test_unreachable_scheduler_and_bad_options(cli, tmp_path):
     )
     cli.fails("sweep", spec, "-o", tmp_path / "o", "--workers", "0", match="--workers")
     cli.fails("sweep", tmp_path / "nope.toml", "-o", tmp_path / "o", match="no such file")
+
+
+AGG = """
+model = "voronoi"
+replicates = 2
+seed = 5
+[grid]
+length = 6
+kt = 0.005
+gamma0 = [0.02, 0.08, 0.32]
+steps = 2000
+save_every = 200
+[analysis]
+t_min = 1
+"""
+
+
+def test_fits_over_a_sweep_folder(cli, tmp_path):
+    """fit cwt / fit sharpening on a sweep folder: replicates averaged per grid point."""
+    from interfacelab.pipeline import load_spectrum_for_fit
+    from interfacelab.sweep.aggregate import group_fit_input, sweep_groups
+
+    out = tmp_path / "agg"
+    cli("sweep", _write(tmp_path, "a.toml", AGG), "-o", out, "--workers", "2", "--no-progress")
+    groups = sweep_groups(out)
+    assert len(groups) == 3 and all(len(g.spectra) == 2 for g in groups)
+    g = groups[0]
+    avg = group_fit_input(g)
+    reps = [load_spectrum_for_fit(p) for p in g.spectra]
+    assert np.allclose(avg.mean, (reps[0].mean + reps[1].mean) / 2)
+    assert np.allclose(avg.err, np.hypot(reps[0].err, reps[1].err) / 2)
+    fit = cli.json("fit", "cwt", out, "--plot", tmp_path / "collapse.png")
+    assert len(fit["files"]) == 3 and fit["rescaled"] is True
+    assert all("2 replicates averaged" in " ".join(r["warnings"]) for r in fit["files"])
+    assert (tmp_path / "collapse.png").stat().st_size > 10_000
+    sh = cli.json("fit", "sharpening", out, "--q-range", "1,3.2", "--plot", tmp_path / "s.png")
+    assert [round(r["gamma0_over_kt"]) for r in sh["files"]] == [4, 16, 64]
+    assert "B1" in sh and "B2_ci" in sh
+    cli.fails("fit", "cwt", tmp_path, match="not a sweep folder")
