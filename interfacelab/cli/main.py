@@ -26,6 +26,7 @@ from interfacelab.cli import _common
 from interfacelab.cli import extract as _extract
 from interfacelab.cli import fit as _fit
 from interfacelab.cli import info as _info
+from interfacelab.cli import pipeline_command as _pipeline
 from interfacelab.cli import simulate as _simulate
 from interfacelab.cli import spectrum as _spectrum
 from interfacelab.cli import sweep as _sweep
@@ -119,6 +120,7 @@ app.command("export", no_args_is_help=True)(_extract.export)
 app.command("spectrum", no_args_is_help=True)(_spectrum.spectrum)
 app.add_typer(_fit.app, name="fit")
 app.command("info", no_args_is_help=True)(_info.info)
+app.command("pipeline")(_pipeline.pipeline)
 app.command("sweep", no_args_is_help=True)(_sweep.sweep)
 
 

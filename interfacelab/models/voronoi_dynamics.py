@@ -118,11 +118,27 @@ class ParticleDynamics:
             If coordinates or the energy become non-finite; callers keep the frames they
             saved before and stop.
         """
+        import numba
+
+        from interfacelab.models.voronoi import PARALLEL_MIN_CELLS
+
         step_fn = self._brownian_step if self.dynamics == "brownian" else self._md_step
-        for _ in range(int(n_steps)):
-            step_fn()
-            self.step += 1
-            self.time += self.dt
+        # Below PARALLEL_MIN_CELLS every parallel kernel (integrator, flip scan, T1 scan)
+        # runs on one thread: the threads' barriers cost more than they save there, and
+        # stall 20-100x when the other cores are busy (measured at 144 cells, 2 cores).
+        # Results do not depend on the thread count.
+        threads = numba.get_num_threads()
+        small = self.coordinates.shape[0] < PARALLEL_MIN_CELLS and threads > 1
+        if small:
+            numba.set_num_threads(1)
+        try:
+            for _ in range(int(n_steps)):
+                step_fn()
+                self.step += 1
+                self.time += self.dt
+        finally:
+            if small:
+                numba.set_num_threads(threads)
 
     def _brownian_step(self) -> None:
         from interfacelab.models._integrators import _brownian_move

@@ -1,0 +1,455 @@
+"""The whole job on an embedded default (``interfacelab pipeline``).
+
+simulate -> extract -> spectrum -> fit cwt (and fit bridge) in one call, on a small
+system with the paper's parameters, every intermediate file and the figures written to
+one folder.  It is a demonstration and a smoke test of the chain, not a measurement:
+at L = 12 and a run of a few thousand tau the low-q modes have not relaxed, and the
+result says so whenever ``fit cwt`` does not find the fitted modes equilibrated.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from interfacelab.errors import InputError, require_positive
+from interfacelab.io.atomic import atomic_path, check_output
+
+MODELS = ("voronoi", "vertex", "bridge")
+
+#: Total time steps of the default run, chosen for about 30 s on one core (measured on a
+#: 2-core machine, see the command's help): t = steps * dt = 3000 tau at dt = 0.01.
+DEFAULT_STEPS = {"voronoi": 300_000, "vertex": 300_000}
+#: Time step of the cell models (the paper's).
+DT = 0.01
+#: A frame is saved every this many steps (fewer for short runs: at least ~20 frames).
+SAVE_EVERY = 500
+#: Fraction of the run dropped as burn-in before the spectrum (``t_min``).
+BURN_IN = 0.2
+#: Default box side of the cell models and length of the bridges.
+DEFAULT_LENGTH = {"voronoi": 12.0, "vertex": 12.0, "bridge": 100}
+DEFAULT_KT = {"voronoi": 0.005, "vertex": 0.005, "bridge": 0.01}
+DEFAULT_GAMMA0 = 0.02
+#: The paper's combined bridge potential: eps(s) = c|s| + (gamma/2) s^2.
+BRIDGE_GAMMA = 0.01
+BRIDGE_CUSP = 0.008
+DEFAULT_SAMPLES = 20_000
+#: CWT fit window: q^2 < 5 (the fit cwt default) for cells; the lattice walk of the bridge
+#: follows Var(s)/q^2 only at small q (docs/tutorial.md, section 5).
+DEFAULT_Q2_MAX = {"voronoi": 5.0, "vertex": 5.0, "bridge": 0.5}
+
+FILES = {
+    "voronoi": ("simulation", "interfaces", "spectrum", "spectrum_plot", "fit", "fit_plot"),
+    "bridge": ("interfaces", "spectrum", "spectrum_plot", "fit", "fit_plot", "fit_bridge"),
+}
+FILES["vertex"] = FILES["voronoi"]
+FILE_NAMES = {
+    "simulation": "simulation.h5",
+    "interfaces": "interfaces.h5",
+    "spectrum": "spectrum.h5",
+    "spectrum_plot": "spectrum.png",
+    "fit": "fit.json",
+    "fit_plot": "fit.png",
+    "fit_bridge": "fit_bridge.json",
+}
+
+
+def _plain(value):
+    """JSON types: NaN and infinities become None, numpy arrays and scalars lists/numbers."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
+        return _plain(value.tolist())
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, (str, int, bool)) or value is None:
+        return value
+    return str(value)
+
+
+def _write_json(path: Path, obj: dict, force: bool) -> None:
+    with atomic_path(path, force=force) as tmp:
+        tmp.write_text(json.dumps(_plain(obj), indent=1) + "\n")
+
+
+def _whole(name: str, value, minimum: int) -> int:
+    try:
+        v = int(value)
+        ok = v == value
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok:
+        raise InputError(f"--{name} must be a whole number; got {value!r}", option=name)
+    if v < minimum:
+        raise InputError(f"--{name} must be >= {minimum}; got {v}", option=name)
+    return v
+
+
+def _check_options(model, length, steps, samples, kt, gamma0, tension_convention, q2_max):
+    if model not in MODELS:
+        raise InputError(
+            f"--model must be one of {', '.join(MODELS)}; got {model!r}", option="model"
+        )
+    if tension_convention not in ("single", "cellgpu"):
+        raise InputError(
+            f"--tension-convention must be single or cellgpu; got {tension_convention!r}",
+            option="tension_convention",
+        )
+    if tension_convention != "single" and model != "voronoi":
+        raise InputError(
+            f"--tension-convention {tension_convention} is a Voronoi option; the {model} "
+            "model counts gamma0 once",
+            option="tension_convention",
+        )
+    length = DEFAULT_LENGTH[model] if length is None else length
+    if model == "bridge":
+        length = _whole("length", length, 2)
+        if steps is not None:
+            raise InputError(
+                "--steps is not used by the bridge model (exact sampling); use --samples",
+                option="steps",
+            )
+        if gamma0 is not None:
+            raise InputError(
+                f"--gamma0 is not used by the bridge model (the paper's combined potential, "
+                f"gamma = {BRIDGE_GAMMA:g}, c = {BRIDGE_CUSP:g})",
+                option="gamma0",
+            )
+        samples = _whole("samples", DEFAULT_SAMPLES if samples is None else samples, 3)
+    else:
+        length = require_positive("length", length)
+        if round(length * length) < 16:
+            raise InputError(
+                f"--length must be >= 4 (N = round(L^2) >= 16 cells); got {length:g}",
+                option="length",
+            )
+        if samples is not None:
+            raise InputError(
+                f"--samples is a bridge option; the {model} model takes --steps",
+                option="samples",
+            )
+        steps = _whole("steps", DEFAULT_STEPS[model] if steps is None else steps, 100)
+        gamma0 = require_positive(
+            "gamma0", DEFAULT_GAMMA0 if gamma0 is None else gamma0, strict=False
+        )
+    kt = require_positive("kt", DEFAULT_KT[model] if kt is None else kt)
+    q2_max = require_positive("q2_max", DEFAULT_Q2_MAX[model] if q2_max is None else q2_max)
+    return length, steps, samples, kt, gamma0, q2_max
+
+
+class _Threads:
+    """Run with ``n`` Numba threads, restoring the previous number afterwards."""
+
+    def __init__(self, n: int | None):
+        self.n = n
+        self.old = None
+
+    def __enter__(self):
+        if self.n is None:
+            return self
+        import numba
+
+        top = numba.config.NUMBA_NUM_THREADS
+        if not 1 <= int(self.n) <= top:
+            raise InputError(f"--threads must lie in 1..{top}; got {self.n}", option="threads")
+        self.old = numba.get_num_threads()
+        numba.set_num_threads(int(self.n))
+        return self
+
+    def __exit__(self, *exc):
+        if self.old is not None:
+            import numba
+
+            numba.set_num_threads(self.old)
+
+
+def _no_resume_hint(e: InputError) -> InputError:
+    """A simulation stopped midway suggests --resume, which the pipeline does not take."""
+    msg = str(e)
+    cut = msg.find("; continue with the same command")
+    if cut < 0:
+        return e
+    return InputError(msg[:cut] + "; rerun the pipeline with --force to start again")
+
+
+def run_pipeline(
+    out_dir="out/pipeline",
+    *,
+    model: str = "voronoi",
+    length: float | None = None,
+    steps: int | None = None,
+    samples: int | None = None,
+    seed: int = 1,
+    kt: float | None = None,
+    gamma0: float | None = None,
+    tension_convention: str = "single",
+    q2_max: float | None = None,
+    threads: int | None = 1,
+    force: bool = False,
+    progress: bool | None = None,
+    log: Callable[[str], None] | None = None,
+    command_line: str | None = None,
+) -> dict:
+    """simulate -> extract -> spectrum -> fit cwt (bridge: simulate -> spectrum -> fit cwt
+    and fit bridge), writing every file into ``out_dir``; returns the JSON-ready summary.
+
+    Cell models (``voronoi``, ``vertex``): an L x L box (default L = 12, 144 cells), kT =
+    0.005, gamma0 = 0.02, dt = 0.01, Brownian dynamics, frames every 500 steps (fewer for
+    short runs), the first 20% of the run dropped (``t_min``) before the spectrum, and the
+    CWT fit over q^2 < 5.  ``bridge``: S = 20000 exact samples of the paper's combined
+    potential (kT = 0.01, gamma = 0.01, c = 0.008) of length 100, fitted over q^2 < 0.5.
+
+    ``threads`` Numba threads are used (default 1: a small system runs fastest on one,
+    and much slower on threads that compete for cores); None leaves the setting alone.
+    ``log`` receives one line per stage (the CLI writes them to stderr).  Every output
+    is checked before any work and refused if it exists, unless ``force``.
+    """
+    length, steps, samples, kt, gamma0, q2_max = _check_options(
+        model, length, steps, samples, kt, gamma0, tension_convention, q2_max
+    )
+    seed = _whole("seed", seed, 0)
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"{out}: exists and is not a folder", option="output")
+    files = {key: out / FILE_NAMES[key] for key in FILES[model]}
+    for path in files.values():
+        check_output(path, force=force, option="output")
+    say = log or (lambda line: None)
+    out.mkdir(parents=True, exist_ok=True)
+    t_start = time.perf_counter()
+    stages: dict[str, float] = {}
+
+    def stage(name, fn, *args, **kwargs):
+        t0 = time.perf_counter()
+        try:
+            res = fn(*args, **kwargs)
+        except InputError as e:
+            raise _no_resume_hint(e) from None
+        stages[name] = time.perf_counter() - t0
+        return res
+
+    with _Threads(threads):
+        if model == "bridge":
+            res = _bridge(
+                files, length, samples, kt, seed, q2_max, force, progress, say, command_line, stage
+            )
+        else:
+            res = _cells(
+                files,
+                model,
+                length,
+                steps,
+                kt,
+                gamma0,
+                tension_convention,
+                seed,
+                q2_max,
+                force,
+                progress,
+                say,
+                command_line,
+                stage,
+            )
+    res.update(
+        output=str(out),
+        files={k: str(v) for k, v in files.items()},
+        model=model,
+        length=length,
+        seed=seed,
+        kt=kt,
+        q2_max=q2_max,
+        threads=threads,
+        stage_seconds=stages,
+        wall_seconds=time.perf_counter() - t_start,
+    )
+    return _plain(res)
+
+
+def _fit_summary(fit: dict) -> dict:
+    return {
+        "A": fit.get("A"),
+        "A_ci": fit.get("A_ci"),
+        "kt_over_gamma_eff": fit["kt_over_gamma_eff"],
+        "kt_over_gamma_eff_ci": fit["kt_over_gamma_eff_ci"],
+        "n_modes": fit["n_modes"],
+        "equilibrated": fit["equilibrated"],
+        "stationary_from": fit.get("stationary_from"),
+        "warnings": list(fit["warnings"]),
+    }
+
+
+def _cells(
+    files,
+    model,
+    length,
+    steps,
+    kt,
+    gamma0,
+    convention,
+    seed,
+    q2_max,
+    force,
+    progress,
+    say,
+    command_line,
+    stage,
+) -> dict:
+    from interfacelab.pipeline import (
+        extract_snapshot_file,
+        fit_cwt_file,
+        simulate_vertex_file,
+        simulate_voronoi_file,
+        spectrum_file,
+    )
+
+    save_every = min(SAVE_EVERY, max(1, steps // 20))
+    n_saves = steps // save_every
+    burn_step = math.ceil(BURN_IN * n_saves) * save_every
+    t_min = burn_step * DT
+    n_cells = int(round(length * length))
+    say(
+        f"simulate {model}: L = {length:g} ({n_cells} cells), kT = {kt:g}, gamma0 = {gamma0:g}, "
+        f"{steps} steps (t = {steps * DT:g} tau), a frame every {save_every} -> "
+        f"{files['simulation']}"
+    )
+    common = dict(
+        length=length,
+        kt=kt,
+        gamma0=gamma0,
+        dt=DT,
+        steps=steps,
+        save_every=save_every,
+        seed=seed,
+        force=force,
+        progress=progress,
+        command_line=command_line,
+    )
+    if model == "voronoi":
+        sim = stage(
+            "simulate",
+            simulate_voronoi_file,
+            files["simulation"],
+            tension_convention=convention,
+            **common,
+        )
+    else:
+        sim = stage("simulate", simulate_vertex_file, files["simulation"], **common)
+    say(f"extract -> {files['interfaces']}")
+    ex = stage(
+        "extract",
+        extract_snapshot_file,
+        files["simulation"],
+        files["interfaces"],
+        force=force,
+        progress=progress,
+        command_line=command_line,
+    )
+    say(f"spectrum of the frames with t >= {t_min:g} tau -> {files['spectrum']}")
+    # A hair below the frame time, so float round-off in the stored times drops no frame.
+    spec = stage(
+        "spectrum",
+        spectrum_file,
+        files["interfaces"],
+        files["spectrum"],
+        t_min=t_min * (1 - 1e-9) if t_min > 0 else None,
+        plot=files["spectrum_plot"],
+        force=force,
+        command_line=command_line,
+    )
+    say(f"fit cwt over q^2 < {q2_max:g} -> {files['fit']}")
+    fit = stage(
+        "fit", fit_cwt_file, files["spectrum"], q2_max=q2_max, plot=files["fit_plot"], force=force
+    )
+    _write_json(files["fit"], fit, force)
+    res = _fit_summary(fit)
+    res.update(
+        steps=sim["steps"],
+        dt=DT,
+        time=sim["steps"] * DT,
+        save_every=save_every,
+        gamma0=gamma0,
+        tension_convention=convention if model == "voronoi" else "single",
+        n_cells=sim["n_cells"],
+        frames=sim["frames"],
+        t_min=t_min,
+        frames_used=spec["n_frames"],
+        n_interfaces=spec["n_interfaces"],
+        short_edge_fraction=ex.get("short_edge_fraction_mean"),
+        cell_steps_per_second=sim.get("cell_steps_per_second"),
+    )
+    return res
+
+
+def _bridge(
+    files, length, samples, kt, seed, q2_max, force, progress, say, command_line, stage
+) -> dict:
+    from interfacelab.pipeline import (
+        fit_bridge_file,
+        fit_cwt_file,
+        simulate_bridge_file,
+        spectrum_file,
+    )
+
+    say(
+        f"simulate bridge: {samples} exact samples, combined potential (kT = {kt:g}, "
+        f"gamma = {BRIDGE_GAMMA:g}, c = {BRIDGE_CUSP:g}), L = {length} -> {files['interfaces']}"
+    )
+    stage(
+        "simulate",
+        simulate_bridge_file,
+        files["interfaces"],
+        potential="combined",
+        kt=kt,
+        gamma=BRIDGE_GAMMA,
+        cusp=BRIDGE_CUSP,
+        length=length,
+        samples=samples,
+        method="exact",
+        seed=seed,
+        force=force,
+        progress=progress,
+        command_line=command_line,
+    )
+    say(f"spectrum -> {files['spectrum']}")
+    spec = stage(
+        "spectrum",
+        spectrum_file,
+        files["interfaces"],
+        files["spectrum"],
+        plot=files["spectrum_plot"],
+        force=force,
+        command_line=command_line,
+    )
+    say(f"fit cwt over q^2 < {q2_max:g} -> {files['fit']}; fit bridge -> {files['fit_bridge']}")
+    fit = stage(
+        "fit", fit_cwt_file, files["spectrum"], q2_max=q2_max, plot=files["fit_plot"], force=force
+    )
+    br = stage("fit_bridge", fit_bridge_file, files["interfaces"])
+    _write_json(files["fit"], fit, force)
+    _write_json(files["fit_bridge"], br, force)
+    res = _fit_summary(fit)
+    lo, hi = br["gamma_eff_ci"]
+    res.update(
+        samples=samples,
+        steps=None,
+        potential="combined",
+        gamma=BRIDGE_GAMMA,
+        cusp=BRIDGE_CUSP,
+        gamma0=None,
+        n_interfaces=spec["n_interfaces"],
+        gamma_eff=br["gamma_eff"],
+        gamma_eff_ci=br["gamma_eff_ci"],
+        prediction=br["prediction"],
+        prediction_paper=br["prediction_paper"],
+        prediction_in_ci=(
+            None
+            if br["prediction"] is None or lo is None or hi is None
+            else bool(lo <= br["prediction"] <= hi)
+        ),
+    )
+    return res
