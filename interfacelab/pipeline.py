@@ -882,6 +882,12 @@ def fit_cwt_file(
     return _joint_cwt(names, loaded, results, q2_max, qr, weighted, naive_errors, plot)
 
 
+def json_key(value) -> str:
+    import json
+
+    return json.dumps(value, sort_keys=True)
+
+
 def _expand_fit_inputs(inputs, t_min) -> tuple[list[str], list[FitInput]]:
     """Spectrum files as they are; a sweep folder as one replicate-averaged input per grid
     point (:mod:`interfacelab.sweep.aggregate`)."""
@@ -909,6 +915,33 @@ def _joint_cwt(inputs, loaded, results, q2_max, qr, weighted, naive, plot) -> di
             "fit cwt: the files have different units (" + ", ".join(sorted(units)) + ") and "
             "no kT and gamma0 to rescale them; give files of one kind"
         )
+    if not rescale:
+        physical = ("kt", "gamma", "cusp", "potential", "gamma0", "tension_convention")
+        differ = [k for k in physical if len({json_key(fi.params.get(k)) for fi in loaded}) > 1]
+        if differ:
+            nan = None
+            return {
+                "kt_over_gamma_eff": nan,
+                "kt_over_gamma_eff_ci": nan,
+                "A": nan,
+                "A_ci": nan,
+                "q2_max": results[0]["q2_max"],
+                "q_range": results[0]["q_range"],
+                "n_modes": 0,
+                "n_interfaces": sum(r["n_interfaces"] for r in results),
+                "weighted": results[0]["weighted"],
+                "rescaled": False,
+                "joint": False,
+                "dominant_modes": [],
+                "equilibrated": None,
+                "files": results,
+                "warnings": [
+                    "no joint fit: the inputs differ in "
+                    + ", ".join(differ)
+                    + " and have no kT and gamma0 to rescale their spectra onto one curve"
+                ],
+                "plot": None,
+            }
     pooled_q, pooled_y, pooled_e, curves = [], [], [], []
     for p, fi, r in zip(inputs, loaded, results, strict=True):
         factor = fi.length * (r["gamma0"] / r["kt"] if rescale else 1.0)
@@ -954,6 +987,7 @@ def _joint_cwt(inputs, loaded, results, q2_max, qr, weighted, naive, plot) -> di
     if rescale:
         joint["A"], joint["A_ci"] = joint["kt_over_gamma_eff"], joint["kt_over_gamma_eff_ci"]
     joint["rescaled"] = rescale
+    joint["joint"] = True
     joint["equilibrated"] = (
         None
         if any(r["equilibrated"] is None for r in results)

@@ -83,6 +83,10 @@ def cwt(
             f"{fmt_ci(r['kt_over_gamma_eff_ci'])}{a} ({r['n_modes']} modes)"
         )
     what = "joint: " if "files" in res else ""
+    if res.get("joint") is False:
+        emit(res, as_json, lines)
+        warn(res["warnings"], as_json)
+        return
     if "files" in res and res.get("rescaled"):
         lines.append(
             f"{what}A = gamma0/gamma_eff = {fmt(res['A'])}  95% CI {fmt_ci(res['A_ci'])}  "

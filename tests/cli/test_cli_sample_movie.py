@@ -38,3 +38,19 @@ def test_sample_movie_end_to_end(cli, tmp_path):
     lo, hi = fit["kt_over_gamma_eff_ci"]
     assert lo <= truth <= hi
     assert fit["kt_over_gamma_eff"] == pytest.approx(truth, rel=0.15)
+
+
+def test_tutorial_sweep_section(cli, tmp_path):
+    """docs/tutorial.md section 9: the bundled bridge sweep, twice, then fit cwt on it."""
+    pytest.importorskip("distributed")
+    spec = ROOT / "samples" / "sweep_bridges.toml"
+    out = tmp_path / "sweep"
+    first = cli.json("sweep", spec, "-o", out, "--workers", "2", "--no-progress")
+    assert first["runs"] == 4 and first["done"] == 4 and first["failed"] == []
+    second = cli.json("sweep", spec, "-o", out, "--workers", "2")
+    assert second["done"] == 0 and second["skipped"] == 4
+    fit = cli.json("fit", "cwt", out, "--q2-max", "0.5")
+    assert len(fit["files"]) == 2
+    for r in fit["files"]:
+        lo, hi = r["kt_over_gamma_eff_ci"]
+        assert 0 < lo < hi
