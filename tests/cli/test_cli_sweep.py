@@ -258,3 +258,25 @@ def test_fits_over_a_sweep_folder(cli, tmp_path):
     assert [round(r["gamma0_over_kt"]) for r in sh["files"]] == [4, 16, 64]
     assert "B1" in sh and "B2_ci" in sh
     cli.fails("fit", "cwt", tmp_path, match="not a sweep folder")
+
+
+def test_failed_runs_are_reported_with_their_parameters(cli, tmp_path):
+    spec = _write(
+        tmp_path,
+        "f.toml",
+        BRIDGE.replace('potential = "combined"', 'potential = ["combined", "quartic"]')
+        .replace("gamma = [0.01, 0.02]", "gamma = 0.01")
+        .replace("replicates = 2", "replicates = 1"),
+    )
+    out = tmp_path / "fout"
+    r = cli("sweep", spec, "-o", out, "--workers", "2", "--retries", "0", "--json", code=1)
+    res = json.loads(r.stdout)
+    assert res["runs"] == 2 and res["done"] == 1 and len(res["failed"]) == 1
+    bad = res["failed"][0]
+    assert bad["params"]["potential"] == "quartic" and "potential" in bad["error"]
+    assert "quartic" in r.stderr  # reported on stderr as it happens
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert sorted(e["status"] for e in manifest["runs"]) == ["done", "failed"]
+    # a second invocation retries only the failed run
+    again = cli("sweep", spec, "-o", out, "--workers", "2", "--retries", "0", "--json", code=1)
+    assert json.loads(again.stdout)["skipped"] == 1
