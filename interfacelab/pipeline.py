@@ -1891,7 +1891,7 @@ def _parse_range(spec: str | None, option: str) -> tuple[float, float] | None:
 
 #: Default q window of ``fit sharpening``: about single-cell wavelengths (2 to 3 cells), our
 #: reading of the dotted box of the paper's Fig. varyinggamma (the paper gives no numbers).
-SHARPENING_Q_RANGE = (2.0, 3.2)
+SHARPENING_Q_RANGE = (2.0, 3.1)
 
 
 def fit_sharpening_file(

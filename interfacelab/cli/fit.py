@@ -191,7 +191,7 @@ def sharpening(
         str | None,
         typer.Option(
             metavar="QMIN,QMAX",
-            help="q window of A = gamma0/gamma_eff (default 2,3.2: single-cell wavelengths, "
+            help="q window of A = gamma0/gamma_eff (default 2,3.1: single-cell wavelengths, "
             "the paper's Fig. 5 inset).",
         ),
     ] = None,
