@@ -21,14 +21,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from interfacelab.analysis._least_squares import frozen as _frozen
+from interfacelab.analysis._least_squares import inverse_normal as _inverse_normal
+from interfacelab.analysis._least_squares import num as _num
 from interfacelab.errors import InputError
 
 __all__ = ["SharpeningFit", "fit_sharpening"]
-
-
-def _num(v) -> float | None:
-    v = float(v)
-    return v if math.isfinite(v) else None
 
 
 @dataclass(frozen=True, eq=False)
@@ -101,24 +99,6 @@ def _as_1d(name: str, a, k: int | None) -> np.ndarray:
         bad = v[~(np.isfinite(v) & (v > 0))][0]
         raise InputError(f"`{name}` must be finite and > 0 everywhere; got {bad!r}")
     return v
-
-
-def _inverse_normal(j: np.ndarray) -> np.ndarray:
-    """``(J^T J)^-1`` by SVD of the column-scaled ``J``; NaN when ``J`` is rank deficient."""
-    d = np.sqrt(np.sum(j * j, axis=0))
-    if not np.all(np.isfinite(d) & (d > 0)):
-        return np.full((j.shape[1],) * 2, np.nan)
-    _, s, vt = np.linalg.svd(j / d, full_matrices=False)
-    if not s[-1] > 1e-10 * s[0]:
-        return np.full((j.shape[1],) * 2, np.nan)
-    v = vt.T / s
-    return (v @ v.T) / np.outer(d, d)
-
-
-def _frozen(a) -> np.ndarray:
-    a = np.array(a, dtype=np.float64)
-    a.setflags(write=False)
-    return a
 
 
 def _failed(msg: str, n: int) -> SharpeningFit:

@@ -36,6 +36,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from interfacelab.analysis._least_squares import frozen as _frozen
+from interfacelab.analysis._least_squares import inverse_normal as _inverse_normal
+from interfacelab.analysis._least_squares import num as _num
 from interfacelab.errors import InputError, require_positive
 
 __all__ = ["XiFit", "PowerLawFit", "fit_xi", "fit_power_law", "equilibration_time"]
@@ -44,37 +47,12 @@ UNRESOLVED = "xi not resolved: the spectrum is CWT-like over the range (xi >> 1/
 FLAT = "xi not resolved from below: the spectrum is flat over the range (xi << 1/q_max)"
 
 
-def _num(v) -> float | None:
-    if v is None:
-        return None
-    v = float(v)
-    return v if math.isfinite(v) else None
-
-
 def _pair(p) -> list:
     return [_num(p[0]), _num(p[1])]
 
 
 def _matrix(m: np.ndarray) -> list:
     return [[_num(v) for v in row] for row in np.asarray(m)]
-
-
-def _inverse_normal(j: np.ndarray) -> np.ndarray:
-    """``(J^T J)^-1`` by SVD of the column-scaled ``J``; NaN when ``J`` is rank deficient."""
-    d = np.sqrt(np.sum(j * j, axis=0))
-    if not np.all(np.isfinite(d) & (d > 0)):
-        return np.full((j.shape[1],) * 2, np.nan)
-    _, s, vt = np.linalg.svd(j / d, full_matrices=False)
-    if not s[-1] > 1e-10 * s[0]:
-        return np.full((j.shape[1],) * 2, np.nan)
-    v = vt.T / s
-    return (v @ v.T) / np.outer(d, d)
-
-
-def _frozen(a) -> np.ndarray:
-    a = np.array(a, dtype=np.float64)
-    a.setflags(write=False)
-    return a
 
 
 @dataclass(frozen=True, eq=False)

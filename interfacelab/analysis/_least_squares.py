@@ -1,0 +1,34 @@
+"""Small helpers shared by the nonlinear fits (:mod:`.fit_xi`, :mod:`.fit_sharpening`)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def num(v) -> float | None:
+    """``float(v)``, or None for None, NaN or infinity (JSON-ready)."""
+    if v is None:
+        return None
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def inverse_normal(j: np.ndarray) -> np.ndarray:
+    """``(J^T J)^-1`` by SVD of the column-scaled ``J``; NaN when ``J`` is rank deficient."""
+    d = np.sqrt(np.sum(j * j, axis=0))
+    if not np.all(np.isfinite(d) & (d > 0)):
+        return np.full((j.shape[1],) * 2, np.nan)
+    _, s, vt = np.linalg.svd(j / d, full_matrices=False)
+    if not s[-1] > 1e-10 * s[0]:
+        return np.full((j.shape[1],) * 2, np.nan)
+    v = vt.T / s
+    return (v @ v.T) / np.outer(d, d)
+
+
+def frozen(a) -> np.ndarray:
+    """A read-only float64 copy of ``a``."""
+    a = np.array(a, dtype=np.float64)
+    a.setflags(write=False)
+    return a
