@@ -35,11 +35,11 @@ model = "voronoi"
 replicates = 1
 seed = 3
 [grid]
-length = 6
+length = {length}
 kt = 0.005
 gamma0 = 0.02
 steps = {steps}
-save_every = 200
+save_every = 500
 [analysis]
 t_min = 0
 """
@@ -109,7 +109,7 @@ def test_killed_worker_is_retried_from_its_checkpoint(cli, tmp_path):
     from interfacelab.sweep.runner import run_sweep
     from interfacelab.sweep.spec import load_spec
 
-    spec = load_spec(_write(tmp_path, "v.toml", VORONOI.format(steps=30000)))
+    spec = load_spec(_write(tmp_path, "v.toml", VORONOI.format(steps=200000, length=8)))
     out = tmp_path / "vout"
     (run,) = spec.runs()
     sim = out / "runs" / run.run_id / "simulation.h5"
@@ -158,15 +158,15 @@ def test_killed_worker_is_retried_from_its_checkpoint(cli, tmp_path):
         "simulate",
         "voronoi",
         "--length",
-        6,
+        8,
         "--kt",
         0.005,
         "--gamma0",
         0.02,
         "--steps",
-        30000,
+        200000,
         "--save-every",
-        200,
+        500,
         "--seed",
         run.seed,
         "-o",
