@@ -15,6 +15,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from interfacelab._json import jsonable
 from interfacelab.errors import InputError, require_positive
 from interfacelab.io.atomic import atomic_path, check_output
 
@@ -57,24 +58,9 @@ FILE_NAMES = {
 }
 
 
-def _plain(value):
-    """JSON types: NaN and infinities become None, numpy arrays and scalars lists/numbers."""
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
-        return _plain(value.tolist())
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, (str, int, bool)) or value is None:
-        return value
-    return str(value)
-
-
 def _write_json(path: Path, obj: dict, force: bool) -> None:
     with atomic_path(path, force=force) as tmp:
-        tmp.write_text(json.dumps(_plain(obj), indent=1) + "\n")
+        tmp.write_text(json.dumps(jsonable(obj), indent=1) + "\n")
 
 
 def _whole(name: str, value, minimum: int) -> int:
@@ -267,7 +253,7 @@ def run_pipeline(
         stage_seconds=stages,
         wall_seconds=time.perf_counter() - t_start,
     )
-    return _plain(res)
+    return jsonable(res)
 
 
 def _fit_summary(fit: dict) -> dict:

@@ -1,10 +1,12 @@
-"""Small helpers shared by the nonlinear fits (:mod:`.fit_xi`, :mod:`.fit_sharpening`)."""
+"""Small helpers shared by the fits (:mod:`.fit_cwt`, :mod:`.fit_xi`, :mod:`.fit_sharpening`)."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
+
+from interfacelab.errors import InputError
 
 
 def num(v) -> float | None:
@@ -32,3 +34,16 @@ def frozen(a) -> np.ndarray:
     a = np.array(a, dtype=np.float64)
     a.setflags(write=False)
     return a
+
+
+def as_1d(name: str, a, k: int | None = None, like: str = "q") -> np.ndarray:
+    """``a`` as a 1-D float64 array (of length ``k``, that of ``like``, when given)."""
+    try:
+        v = np.asarray(a, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"`{name}` must be a real 1-D array; got {type(a).__name__}") from None
+    if v.ndim != 1:
+        raise InputError(f"`{name}` must be 1-D; got shape {v.shape}")
+    if k is not None and v.shape[0] != k:
+        raise InputError(f"`{name}` must have the length of `{like}` ({k}); got {v.shape[0]}")
+    return v

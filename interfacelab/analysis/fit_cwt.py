@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from interfacelab.analysis._least_squares import as_1d as _as_1d
 from interfacelab.errors import InputError, require_positive
 
 __all__ = ["CWTFit", "fit_cwt"]
@@ -121,18 +122,6 @@ class CWTFit:
             "q_min": float(self.q_min),
             "dominant_modes": self.dominant_modes(),
         }
-
-
-def _as_1d(name: str, a, k: int | None) -> np.ndarray:
-    try:
-        v = np.asarray(a, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(f"`{name}` must be a real 1-D array; got {type(a).__name__}") from None
-    if v.ndim != 1:
-        raise InputError(f"`{name}` must be 1-D; got shape {v.shape}")
-    if k is not None and v.shape[0] != k:
-        raise InputError(f"`{name}` must have the length of `q` ({k}); got {v.shape[0]}")
-    return v
 
 
 def _failed(msg, q2_max, n_modes, weighted, scale, q_min=0.0) -> CWTFit:

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from interfacelab.analysis._least_squares import as_1d
 from interfacelab.analysis._least_squares import frozen as _frozen
 from interfacelab.analysis._least_squares import inverse_normal as _inverse_normal
 from interfacelab.analysis._least_squares import num as _num
@@ -86,15 +87,8 @@ class SharpeningFit:
         }
 
 
-def _as_1d(name: str, a, k: int | None) -> np.ndarray:
-    try:
-        v = np.asarray(a, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(f"`{name}` must be a real 1-D array; got {type(a).__name__}") from None
-    if v.ndim != 1:
-        raise InputError(f"`{name}` must be 1-D; got shape {v.shape}")
-    if k is not None and v.shape[0] != k:
-        raise InputError(f"`{name}` must have the length of `x` ({k}); got {v.shape[0]}")
+def _positive_1d(name: str, a, k: int | None) -> np.ndarray:
+    v = as_1d(name, a, k, like="x")
     if not np.all(np.isfinite(v) & (v > 0)):
         bad = v[~(np.isfinite(v) & (v > 0))][0]
         raise InputError(f"`{name}` must be finite and > 0 everywhere; got {bad!r}")
@@ -162,10 +156,10 @@ def fit_sharpening(x, A, A_err, *, confidence: float = 0.95) -> SharpeningFit:
     >>> round(fit.B1, 9), round(fit.B2, 9)
     (0.093, 1.565)
     """
-    xv = _as_1d("x", x, None)
+    xv = _positive_1d("x", x, None)
     n = xv.shape[0]
-    av = _as_1d("A", A, n)
-    ev = _as_1d("A_err", A_err, n)
+    av = _positive_1d("A", A, n)
+    ev = _positive_1d("A_err", A_err, n)
     try:
         confidence = float(confidence)
     except (TypeError, ValueError):

@@ -36,6 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from interfacelab.analysis._least_squares import as_1d as _as_1d
 from interfacelab.analysis._least_squares import frozen as _frozen
 from interfacelab.analysis._least_squares import inverse_normal as _inverse_normal
 from interfacelab.analysis._least_squares import num as _num
@@ -180,18 +181,6 @@ class PowerLawFit:
             "success": bool(self.success),
             "message": str(self.message),
         }
-
-
-def _as_1d(name: str, a, k: int | None, like: str) -> np.ndarray:
-    try:
-        v = np.asarray(a, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InputError(f"`{name}` must be a real 1-D array; got {type(a).__name__}") from None
-    if v.ndim != 1:
-        raise InputError(f"`{name}` must be 1-D; got shape {v.shape}")
-    if k is not None and v.shape[0] != k:
-        raise InputError(f"`{name}` must have the length of `{like}` ({k}); got {v.shape[0]}")
-    return v
 
 
 def _check_confidence(confidence) -> float:

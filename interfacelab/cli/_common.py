@@ -13,6 +13,8 @@ from typing import Any
 
 import typer
 
+from interfacelab._json import jsonable  # noqa: F401 (re-exported for the commands)
+
 #: The command line being run, set by the top-level group before dispatch.
 COMMAND_LINE: str | None = None
 
@@ -22,21 +24,6 @@ def command_line() -> str:
     if COMMAND_LINE is not None:
         return COMMAND_LINE
     return shlex.join(["interfacelab", *sys.argv[1:]])
-
-
-def jsonable(value: Any) -> Any:
-    """Plain JSON types: NaN and infinities become null, numpy scalars Python numbers."""
-    if isinstance(value, dict):
-        return {str(k): jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [jsonable(v) for v in value]
-    if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
-        return jsonable(value.tolist())
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, (str, int, bool)) or value is None:
-        return value
-    return str(value)
 
 
 def emit(result: dict, as_json: bool, lines: list[str]) -> None:
