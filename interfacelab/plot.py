@@ -12,7 +12,14 @@ import numpy as np
 
 from interfacelab.errors import InputError
 
-__all__ = ["plot_collapse", "plot_sharpening", "plot_spectrum", "plot_windows", "plot_xi"]
+__all__ = [
+    "plot_collapse",
+    "plot_gap_width",
+    "plot_sharpening",
+    "plot_spectrum",
+    "plot_windows",
+    "plot_xi",
+]
 
 
 def _figure():
@@ -23,6 +30,89 @@ def _figure():
     fig = Figure(figsize=(5.5, 4.2), layout="constrained")
     FigureCanvasAgg(fig)
     return fig
+
+
+_UNIT_TEX = {"um": r"\mu\mathrm{m}", "px": r"\mathrm{px}", "cell": r"\mathrm{cell}"}
+_UNIT_TEXT = {"um": "\u00b5m", "px": "px", "cell": "cell"}
+
+
+def unit_text(units: str | None) -> str:
+    """Plain-text form of a length unit for titles and legends: ``"um"`` -> ``"µm"``."""
+    if not units:
+        return ""
+    return _UNIT_TEXT.get(str(units), str(units))
+
+
+def _unit_tex(units: str | None) -> str:
+    # Mathtext form of a length unit, to raise to a power: r"\mu\mathrm{m}".
+    if not units:
+        return ""
+    return _UNIT_TEX.get(str(units), r"\mathrm{" + str(units) + "}")
+
+
+def _time_label(time_units: str | None, symbol: str = "t") -> str:
+    tu = "" if time_units is None else str(time_units)
+    if tu in ("", "frame", "frames"):
+        return "frame" if tu else symbol
+    return f"{symbol} ({unit_text(tu)})"
+
+
+def plot_gap_width(path, time, width, *, units: str, time_units: str, title=None) -> Path:
+    """Gap width between two sheet fronts against time (scratch assays); writes a PNG.
+
+    Parameters
+    ----------
+    path : str or Path
+        Output PNG file (written at 150 dpi).
+    time : (F,) array_like of float64
+        Frame times [``time_units``] (frame indices when ``time_units`` is ``"frame"`` or ``""``).
+    width : (F,) array_like of float64
+        Mean gap width per frame [``units``]; NaN where it was not measured (one front or none).
+    units : {"px", "um", "cell"}
+        Length unit of ``width``.
+    time_units : str
+        Unit of ``time``: e.g. ``"s"``, ``"h"``, ``"frame"`` or ``""``.
+    title : str, optional
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    t = np.asarray(time, dtype=np.float64)
+    w = np.asarray(width, dtype=np.float64)
+    if t.ndim != 1 or w.shape != t.shape:
+        raise InputError(
+            f"`time` and `width` must be 1-D of equal length; got {t.shape} and {w.shape}"
+        )
+    fig = _figure()
+    ax = fig.add_subplot()
+    ok = np.isfinite(t) & np.isfinite(w)
+    # The line breaks at unmeasured frames (NaN), so no width is drawn where none was measured.
+    ax.plot(t, w, "o-", ms=4, lw=1.0, color="C0", label="measured")
+    missing = np.isfinite(t) & ~np.isfinite(w)
+    if missing.any():
+        # Frames without two fronts: ticks on the time axis, so a gap in the curve is explained.
+        ax.plot(
+            t[missing],
+            np.zeros(int(missing.sum())),
+            "x",
+            color="0.5",
+            ms=5,
+            transform=ax.get_xaxis_transform(),
+            clip_on=False,
+            label=f"not measured ({int(missing.sum())} frame{'s' if missing.sum() > 1 else ''})",
+        )
+    if ok.any():
+        ax.set_ylim(bottom=0.0, top=1.08 * float(np.max(w[ok])))
+    ax.set_xlabel(_time_label(time_units))
+    ax.set_ylabel(f"gap width ({unit_text(units)})" if units else "gap width")
+    ax.legend(fontsize=8, frameon=False)
+    if title:
+        ax.set_title(title, fontsize=10)
+    out = Path(path)
+    fig.savefig(out, dpi=150)
+    return out
 
 
 def plot_spectrum(
