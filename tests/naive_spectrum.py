@@ -52,7 +52,7 @@ def naive_spectrum(points, offsets, periods, n_points=None, detrend=None, span=N
         length = hi - lo
     n = int(round(length)) if n_points is None else int(n_points)
     if detrend is None:
-        detrend = "none" if periodic else "linear"
+        detrend = "none" if periodic else "chord"
     j = np.arange(n)
     yq = j * length / n if periodic else lo + (j + 0.5) * length / n
     samples = np.empty((len(lines), n))
@@ -62,6 +62,10 @@ def naive_spectrum(points, offsets, periods, n_points=None, detrend=None, span=N
         s = resample_one(line[:, 0], line[:, 1], length if periodic else None, yq)
         samples[i] = s
         h = s - s.mean()
+        if detrend == "chord" and not periodic:
+            ends = resample_one(line[:, 0], line[:, 1], None, np.array([lo, hi]))
+            h = s - (ends[0] + (ends[1] - ends[0]) * (yq - lo) / length)
+            h = h - h.mean()
         if detrend == "linear":
             coef = np.polyfit(yq, h, 1)
             h = h - np.polyval(coef, yq)

@@ -3,8 +3,8 @@
 Each interface is a polyline of ``(y, x)`` points, the interface running along ``y`` and
 fluctuating in ``x``.  It is interpolated with shape-preserving piecewise cubic Hermite
 interpolation (PCHIP, as MATLAB / Octave ``interp1(y, x, yq, 'pchip')``) onto ``n`` evenly
-spaced points, its mean (and, for open interfaces, a least-squares line) is removed, and its
-discrete Fourier transform gives ``|h_k|^2 = |FFT(h)_k / n|^2`` for ``k = 1 .. n // 2`` and
+spaced points, its mean (and, for open interfaces, the chord through its two end points) is
+removed, and its discrete Fourier transform gives ``|h_k|^2 = |FFT(h)_k / n|^2`` for ``k = 1 .. n // 2`` and
 ``q = 2 pi k / L``.  See ``docs/spectrum.md`` for the method and its conventions.
 
 References
@@ -25,14 +25,16 @@ from interfacelab.errors import InputError
 
 __all__ = [
     "Spectrum",
+    "WindowCoverage",
     "average_spectrum",
     "compute_spectrum",
     "parseval_w2",
     "pchip_interpolate",
     "resample_interfaces",
+    "window_coverage",
 ]
 
-_DETRENDS = ("none", "linear")
+_DETRENDS = ("none", "chord", "linear")
 
 # Below this many polylines the serial kernel is used: starting the thread pool costs more than
 # it saves, and OpenMP worker threads that spin after a parallel region slow down the numpy work
@@ -60,12 +62,18 @@ class Spectrum:
     periodic : bool
         Whether the interfaces were interpolated periodically.
     detrend : str
-        ``"none"`` or ``"linear"``.
+        ``"none"``, ``"chord"`` (open interfaces' default: the straight line through the
+        profile at the two ends of the window is subtracted) or ``"linear"`` (least-squares
+        line; biased high for open segments, kept to reproduce old results).
     span : tuple of float or None
         Open interfaces: the window ``(y_lo, y_hi)`` that was sampled; ``None`` if periodic.
     n_reordered : int
         Polylines whose points were not strictly increasing in y and were sorted (points with
         equal y merged by averaging x).
+    extent : (M, 2) ndarray of float64
+        Each polyline's own y range ``(min y, max y)`` [length]; for open interfaces, what the
+        common window ``span`` leaves out of each one is ``extent[:, 1] - extent[:, 0] -
+        length``.
     """
 
     q: np.ndarray
@@ -77,6 +85,7 @@ class Spectrum:
     detrend: str
     span: tuple[float, float] | None
     n_reordered: int
+    extent: np.ndarray | None = None
 
 
 # ----------------------------------------------------------------------------------------
@@ -203,9 +212,11 @@ def _check_n_points(n_points, length: float) -> int:
 
 def _check_detrend(detrend, periodic: bool) -> str:
     if detrend is None:
-        return "none" if periodic else "linear"
+        return "none" if periodic else "chord"
     if detrend not in _DETRENDS:
-        raise InputError(f"`detrend` must be 'none' or 'linear'; got {detrend!r}", option="detrend")
+        raise InputError(
+            f"`detrend` must be 'none', 'chord' or 'linear'; got {detrend!r}", option="detrend"
+        )
     return str(detrend)
 
 
@@ -282,10 +293,12 @@ def _grid(periodic: bool, lo: float, length: float, n: int) -> np.ndarray:
     return lo + (j + 0.5) * length / n
 
 
-def _validate(points, offsets, periods, n_points, span):
+def _validate(points, offsets, periods, n_points, span, extent=None):
     p = _as_points(points)
     o = _as_offsets(offsets, p.shape[0])
     ymin, ymax = _scan(p, o)
+    if extent is not None:
+        extent.append(np.column_stack([ymin, ymax]))
     period = _common_period(periods, o.shape[0] - 1)
     if period is not None:
         if span is not None:
@@ -377,9 +390,15 @@ def compute_spectrum(
         or all open.
     n_points : int, optional
         Number of samples ``n`` (>= 4).  Default ``round(L)``.
-    detrend : {"none", "linear"}, optional
-        Removed before the FFT, after the mean.  Default ``"none"`` for periodic interfaces and
-        ``"linear"`` for open ones ("linear" on periodic ones is allowed but unusual).
+    detrend : {"none", "chord", "linear"}, optional
+        Removed before the FFT.  Default ``"none"`` for periodic interfaces and ``"chord"`` for
+        open ones: the line through the profile's values at the two ends of the window,
+        ``h(y_lo)`` and ``h(y_hi)``, is subtracted, so the periodic extension seen by the DFT
+        is continuous and the expected spectrum of a capillary-wave segment is exactly the
+        CWT spectrum of period ``L`` (docs/spectrum.md).  ``"linear"`` subtracts the
+        least-squares line instead; it leaves the ends apart and biases open spectra high
+        (``L <|h_k|^2> q^2`` by about +20% at large k for capillary waves).  On periodic
+        interfaces ``"chord"`` equals ``"none"`` (the ends coincide).
     span : (float, float), optional
         Open interfaces only: window ``(y_lo, y_hi)``; default the intersection of y ranges.
 
@@ -403,19 +422,30 @@ def compute_spectrum(
     >>> round(float(sp.hk2[0, 1]), 12), round(float(sp.w2[0]), 12)  # |h_2|^2 = (0.5/2)^2
     (0.0625, 0.125)
     """
-    p, o, period, lo, length, window, n = _validate(points, offsets, periods, n_points, span)
+    ext: list = []
+    p, o, period, lo, length, window, n = _validate(
+        points, offsets, periods, n_points, span, extent=ext
+    )
     periodic = period is not None
     detrend = _check_detrend(detrend, periodic)
     yq = _grid(periodic, lo, length, n)
-    h, n_reordered = _sample_polylines(p, o, period, yq)
-    _remove_trend(h, yq, detrend)
+    if detrend == "chord" and not periodic:
+        # the profile at the window's two ends, which every polyline covers
+        ends_q = np.array([window[0], window[1]])
+        h_all, n_reordered = _sample_polylines(p, o, period, np.concatenate([yq, ends_q]))
+        h = np.ascontiguousarray(h_all[:, :n])
+        _subtract_chord(h, yq, h_all[:, n], h_all[:, n + 1], lo, length)
+    else:
+        h, n_reordered = _sample_polylines(p, o, period, yq)
+        _remove_trend(h, yq, detrend)
     f = np.fft.rfft(h, axis=1)[:, 1 : n // 2 + 1]
     hk2 = f.real**2
     hk2 += f.imag**2
     hk2 /= float(n) * n  # |FFT(h)_k / n|^2
     w2 = np.einsum("ij,ij->i", h, h) / n
     q = 2.0 * np.pi * np.arange(1, n // 2 + 1) / length
-    for a in (q, hk2, w2):
+    extent = ext[0]
+    for a in (q, hk2, w2, extent):
         a.setflags(write=False)
     return Spectrum(
         q=q,
@@ -427,11 +457,30 @@ def compute_spectrum(
         detrend=detrend,
         span=window,
         n_reordered=n_reordered,
+        extent=extent,
     )
 
 
+def _subtract_chord(
+    h: np.ndarray, yq: np.ndarray, h_lo: np.ndarray, h_hi: np.ndarray, lo: float, length: float
+) -> None:
+    """In place: subtract from every row the chord through ``(lo, h_lo)`` and ``(lo + L, h_hi)``,
+    then the row mean.
+
+    The residual vanishes at both ends of the window, so its periodic extension of period ``L``
+    is continuous: no jump leaks power into the modes (the bridge convention).
+    """
+    t = (yq - lo) / length
+    h -= h_lo[:, None]
+    h -= (h_hi - h_lo)[:, None] * t[None, :]
+    h -= h.mean(axis=1, keepdims=True)
+
+
 def _remove_trend(h: np.ndarray, yq: np.ndarray, detrend: str) -> None:
-    """In place: subtract the row means and, for ``"linear"``, the least-squares line in ``yq``."""
+    """In place: subtract the row means and, for ``"linear"``, the least-squares line in ``yq``.
+
+    ``"chord"`` on periodic rows is the mean alone (their ends coincide).
+    """
     h -= h.mean(axis=1, keepdims=True)
     if detrend == "linear":
         t = yq - yq.mean()
@@ -545,3 +594,109 @@ def pchip_interpolate(y, x, yq) -> np.ndarray:
     outside = ~((flat >= yy[0]) & (flat <= yy[-1]))
     out[outside] = np.nan
     return out.reshape(qq.shape)
+
+
+@dataclass(frozen=True)
+class WindowCoverage:
+    """How much of each open interface the common window keeps (see :func:`window_coverage`).
+
+    Attributes
+    ----------
+    kept : (F,) ndarray of float64
+        Per frame, the smallest fraction ``L / (max y - min y)`` over its polylines: 1 when the
+        window is the frame's whole span [dimensionless].
+    frame_span : (F,) ndarray of float64
+        Per frame, the longest own span of its polylines [length].
+    suggested_t_min : float or None
+        A first time from which the frames share a window at least 25% longer and keep more
+        data in all (frames times window length), or None.
+    suggested_length : float or None
+        The window length those frames share [length].
+    warning : str or None
+        One line saying what was dropped and why, when a frame loses more than 10% of its span.
+    """
+
+    kept: np.ndarray
+    frame_span: np.ndarray
+    suggested_t_min: float | None
+    suggested_length: float | None
+    warning: str | None
+
+
+def window_coverage(
+    extent, frame, length: float, *, frame_labels=None, times=None, units: str = ""
+) -> WindowCoverage:
+    """Report what the common window of open interfaces cuts from each frame.
+
+    Open interfaces are all sampled over one window, the intersection of their y ranges, so
+    that every row has the same ``q = 2 pi k / L``.  A contact line that grows through a movie
+    is then cut, in every frame, to the first frame's span.  This says so, with numbers.
+
+    Parameters
+    ----------
+    extent : (M, 2) array_like of float64
+        ``Spectrum.extent``: each polyline's own ``(min y, max y)`` [length].
+    frame : (M,) array_like of int
+        Frame index of each polyline (``0 .. F - 1``).
+    length : float
+        The common window's length ``L`` [length].
+    frame_labels : (F,) array_like of int, optional
+        Frame labels for the message (default the indices).
+    times : (F,) array_like of float64, optional
+        Frame times; with them a ``--t-min`` that keeps more data is suggested.
+    units : str
+        Length units, for the message.
+
+    Returns
+    -------
+    WindowCoverage
+    """
+    ext = np.asarray(extent, dtype=np.float64).reshape(-1, 2)
+    fr = np.asarray(frame, dtype=np.int64)
+    n_frames = int(fr.max()) + 1 if fr.size else 0
+    if frame_labels is not None:
+        n_frames = max(n_frames, len(frame_labels))
+    own = ext[:, 1] - ext[:, 0]
+    kept = np.ones(n_frames)
+    span = np.zeros(n_frames)
+    np.minimum.at(kept, fr, np.minimum(1.0, length / np.maximum(own, 1e-300)))
+    np.maximum.at(span, fr, own)
+    present = np.zeros(n_frames, dtype=bool)
+    present[fr] = True
+    kept[~present] = np.nan
+    span[~present] = np.nan
+    labels = np.arange(n_frames) if frame_labels is None else np.asarray(frame_labels)
+    cut = present & (kept < 0.9)
+    sug_t = sug_len = None
+    if times is not None and cut.any():
+        t = np.asarray(times, dtype=np.float64)[fr]  # per polyline
+        best = length * fr.size
+        for t0 in np.unique(t):
+            sel = t >= t0
+            lo, hi = float(ext[sel, 0].max()), float(ext[sel, 1].min())
+            if hi - lo >= 1.25 * length and (hi - lo) * np.count_nonzero(sel) > best:
+                best = (hi - lo) * np.count_nonzero(sel)
+                sug_t, sug_len = float(t0), hi - lo
+    warning = None
+    if cut.any():
+        worst = int(np.nanargmin(kept))
+        u = f" {units}" if units else ""
+        warning = (
+            f"open interfaces are all cut to one common window of L = {length:.4g}{u} (the "
+            f"intersection of their y ranges, so that every frame has the same q = 2 pi k / L): "
+            f"{int(cut.sum())} of {int(present.sum())} frames lose more than 10% of their own "
+            f"span, frame {labels[worst]} keeps {100 * kept[worst]:.0f}% of its "
+            f"{span[worst]:.4g}{u}"
+        )
+        if sug_t is not None:
+            warning += (
+                f"; frames from t = {sug_t:g} on share a window of {sug_len:.4g}{u} "
+                f"(--t-min {sug_t:g})"
+            )
+    return WindowCoverage(
+        kept=kept,
+        frame_span=span,
+        suggested_t_min=sug_t,
+        suggested_length=sug_len,
+        warning=warning,
+    )

@@ -13,6 +13,7 @@ from interfacelab.cli._common import FORCE_HELP, JSON_HELP, command_line, emit, 
 
 class Detrend(StrEnum):
     none = "none"
+    chord = "chord"
     linear = "linear"
 
 
@@ -26,7 +27,9 @@ def spectrum(
     detrend: Annotated[
         Detrend | None,
         typer.Option(
-            help="Detrending before the FFT (default: linear for open, none for periodic)."
+            help="Detrending before the FFT (default: chord for open, none for periodic). "
+            "chord subtracts the line through the profile's two ends (unbiased for open "
+            "segments); linear, the least-squares line, biases open spectra high."
         ),
     ] = None,
     window: Annotated[

@@ -56,7 +56,9 @@ def test_spectrum_matches_octave(case):
     periodic = case == "periodic"
     # periodic case: default n = round(24.5) = 25, rounded half up as in Octave
     kw = {} if periodic else {"n_points": n}
-    sp = compute_spectrum(pts, offs, periods, **kw)
+    # the Octave reference detrends open profiles by least squares (the old default)
+    detrend = None if periodic else "linear"
+    sp = compute_spectrum(pts, offs, periods, detrend=detrend, **kw)
     samples, yq, length = resample_interfaces(pts, offs, periods, **kw)
     assert sp.n_points == n and sp.periodic == periodic
     assert sp.detrend == ("none" if periodic else "linear")
@@ -91,10 +93,11 @@ def test_single_cosine_mode_exact():
 def test_open_linear_trend_is_removed():
     y = np.sort(np.random.default_rng(0).uniform(0, 20, 30))
     y[0], y[-1] = 0.0, 20.0
-    sp = compute_spectrum(np.column_stack([y, 3.0 + 0.7 * y]), [0, 30], [np.nan])
-    assert sp.detrend == "linear" and sp.length == 20.0 and sp.n_points == 20
-    np.testing.assert_allclose(sp.hk2, 0.0, atol=1e-25)
-    assert sp.w2[0] < 1e-25
+    for detrend in (None, "linear"):
+        sp = compute_spectrum(np.column_stack([y, 3.0 + 0.7 * y]), [0, 30], [np.nan], detrend=detrend)
+        assert sp.detrend == (detrend or "chord") and sp.length == 20.0 and sp.n_points == 20
+        np.testing.assert_allclose(sp.hk2, 0.0, atol=1e-25)
+        assert sp.w2[0] < 1e-25
     # without detrending the ramp dominates
     sp_none = compute_spectrum(
         np.column_stack([y, 3.0 + 0.7 * y]), [0, 30], [np.nan], detrend="none"
