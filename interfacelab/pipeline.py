@@ -477,6 +477,21 @@ def spectrum_file(
     data, meta = read_interfaces(input)
     data = _select_t_min(data, t_min, str(input))
     spec, mean, err = _spectrum_of(data, n_points=n_points, detrend=detrend)
+    span_warnings, span_kept = [], None
+    if not spec.periodic:
+        from interfacelab.analysis.spectrum import window_coverage
+
+        cover = window_coverage(
+            spec.extent,
+            data.frame,
+            spec.length,
+            frame_labels=data.frame_label,
+            times=data.time,
+            units=data.units,
+        )
+        span_kept = _none_nan(cover.kept)
+        if cover.warning:
+            span_warnings.append(cover.warning)
     row_time = data.time[data.frame]
     windows = None
     if window is not None:
@@ -525,6 +540,8 @@ def spectrum_file(
         attrs["window"] = float(window)
     if spec.span is not None:
         attrs["span"] = [float(spec.span[0]), float(spec.span[1])]
+    if span_warnings:
+        attrs["warnings"] = list(span_warnings)  # read back by fit cwt and printed there
     extra = {"hk2_err_naive": stats.err_naive}
     if stats.correlated:
         extra.update(tau_int=stats.tau_int, n_eff=stats.n_eff, drift_z=stats.drift_z)
@@ -584,7 +601,9 @@ def spectrum_file(
         "verdicts": list(stats.verdicts),
         "equilibrated": stats.equilibrated,
         "stationary_from": stats.stationary_from,
-        "warnings": stats.warnings(spec.q),
+        "warnings": stats.warnings(spec.q) + span_warnings,
+        "span": None if spec.span is None else [float(spec.span[0]), float(spec.span[1])],
+        "span_kept": span_kept,
         "w2": w2_mean,
         "w2_err": w2_err if np.isfinite(w2_err) else None,
         "n_interfaces": int(spec.hk2.shape[0]),

@@ -161,7 +161,7 @@ def test_stack_in_um_and_spectrum_fit(cli, inputs, tmp_path):
     assert meta.parameters["frame_interval_s"] == pytest.approx(2.0)
 
     spec = cli.json("spectrum", out, "-o", tmp_path / "s.h5")
-    assert spec["periodic"] is False and spec["detrend"] == "linear"
+    assert spec["periodic"] is False and spec["detrend"] == "chord"
     assert spec["n_interfaces"] == N_FRAMES and spec["units"] == "um"
     assert spec["length"] == pytest.approx(np.ptp(along), rel=0.05)  # open: L = the span
     np.testing.assert_allclose(spec["q"][0], 2 * np.pi / spec["length"], rtol=1e-9)

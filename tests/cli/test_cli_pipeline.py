@@ -170,5 +170,26 @@ def test_open_interfaces_are_detrended(cli, tmp_path):
     (tmp_path / "o.csv").write_text("\n".join(rows) + "\n")
     cli("extract", tmp_path / "o.csv", "-o", tmp_path / "o.h5")
     sp = cli.json("spectrum", tmp_path / "o.h5", "-o", tmp_path / "s.h5")
-    assert sp["detrend"] == "linear" and sp["periodic"] is False
+    assert sp["detrend"] == "chord" and sp["periodic"] is False
     assert sp["w2"] < 0.2  # the tilt (variance ~ 8) is gone
+    old = cli.json("spectrum", tmp_path / "o.h5", "-o", tmp_path / "l.h5", "--detrend", "linear")
+    assert old["detrend"] == "linear" and old["w2"] < 0.2
+
+
+def test_growing_open_interfaces_are_not_cut_silently(cli, tmp_path):
+    # a contact line that grows through a movie: 55 px in the first frame, 197 px in the last
+    rows = ["frame,interface,y,x"]
+    rng = np.random.default_rng(5)
+    for f, span in enumerate([55, 90, 130, 170, 197]):
+        y = np.arange(100 - span / 2, 100 + span / 2 + 0.5, 1.0)
+        x = np.cumsum(rng.normal(size=y.size))
+        rows += [f"{f},0,{a!r},{b!r}" for a, b in zip(y.tolist(), x.tolist(), strict=True)]
+    (tmp_path / "g.csv").write_text("\n".join(rows) + "\n")
+    cli("extract", tmp_path / "g.csv", "-o", tmp_path / "g.h5")
+    r = cli("spectrum", tmp_path / "g.h5", "-o", tmp_path / "s.h5")
+    assert "lose more than 10% of their own span" in r.stderr
+    assert "frame 4 keeps 28% of its 197 px" in r.stderr
+    sp = cli.json("spectrum", tmp_path / "g.h5", "-o", tmp_path / "s2.h5")
+    assert sp["length"] == pytest.approx(55.0, abs=1.0)
+    assert sp["span_kept"][-1] == pytest.approx(55 / 197, abs=0.01)
+    assert any("common window" in w for w in sp["warnings"])
