@@ -47,3 +47,35 @@ def as_1d(name: str, a, k: int | None = None, like: str = "q") -> np.ndarray:
     if k is not None and v.shape[0] != k:
         raise InputError(f"`{name}` must have the length of `{like}` ({k}); got {v.shape[0]}")
     return v
+
+
+def positive_interval(value: float, err: float, crit: float) -> tuple[float, float]:
+    """Interval of a positive quantity, symmetric in its logarithm.
+
+    ``value * exp(-+ crit * err / value)``: the delta-method standard error of ``ln value`` is
+    ``err / value``.  For ``err << value`` it is the Wald interval ``value -+ crit * err`` to
+    first order; for large relative errors it stays above 0 (a Wald interval would cross it).
+
+    Parameters
+    ----------
+    value : float
+        Estimate, > 0 (otherwise NaN bounds are returned).
+    err : float
+        Its standard error (``inf`` gives ``(0, inf)``).
+    crit : float
+        Critical value (a Student-t or normal quantile).
+
+    Returns
+    -------
+    (float, float)
+        ``(lo, hi)`` with ``0 < lo <= value <= hi`` for finite ``err``.
+    """
+    value, err = float(value), float(err)
+    if not (math.isfinite(value) and value > 0 and err >= 0):
+        return (math.nan, math.nan)
+    if not math.isfinite(err):
+        return (0.0, math.inf)
+    s = crit * err / value
+    if s > 700.0:  # exp overflows; the bounds are 0+ and inf to double precision
+        return (value * math.exp(-700.0), math.inf)
+    return (value * math.exp(-s), value * math.exp(s))

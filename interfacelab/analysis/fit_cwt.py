@@ -11,13 +11,16 @@ Weighted fit (default)
     Instead each mode keeps its relative error ``r_k = hk2_err_k / hk2_k`` (for a scale family
     the sample CV is independent of the sample mean) and its error bar is taken from the fitted
     model, ``sigma_k = model_k r_k``; the weights are iterated from the fitted model until ``B``
-    converges.  The confidence interval uses the heteroscedasticity-robust (sandwich, HC1)
-    variance with Student t, ``K - 1`` degrees of freedom, because the weights are themselves
-    estimates.  See ``docs/spectrum.md`` for the derivation and the measured coverage.
+    converges.  The standard error is the heteroscedasticity-robust sandwich estimate with the
+    small-sample leverage correction (HC3), because the weights are themselves estimates; the
+    interval is symmetric in ``ln B`` (``B exp(-+ t se / B)``, Student t with ``K - 1`` degrees
+    of freedom), so it never reaches 0.  See ``docs/spectrum.md`` for the derivation and the
+    measured coverage.
 Unweighted fit (``weighted=False``)
-    Ordinary least squares of ``L hk2`` against ``1 / q^2`` with the residual-based Student-t
-    interval, as MATLAB's ``fit`` reports it.  That interval is too narrow when the low-q modes
-    dominate (they have the largest values and the largest scatter).
+    Ordinary least squares of ``L hk2`` against ``1 / q^2`` with the residual-based standard
+    error that MATLAB's ``fit`` reports (the interval is again taken symmetric in ``ln B``).
+    That interval is too narrow when the low-q modes dominate (they have the largest values and
+    the largest scatter).
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from interfacelab.analysis._least_squares import as_1d as _as_1d
+from interfacelab.analysis._least_squares import positive_interval
 from interfacelab.errors import InputError, require_positive
 
 __all__ = ["CWTFit", "fit_cwt"]
@@ -45,7 +49,8 @@ class CWTFit:
     kt_over_gamma_eff : float
         Fitted ``B = kT / gamma_eff`` [length]; NaN only when ``success`` is False.
     kt_over_gamma_eff_ci : (float, float)
-        Confidence interval of ``B`` at level ``confidence``.
+        Confidence interval of ``B`` at level ``confidence``, ``B exp(-+ t se / B)``: both ends
+        > 0.
     kt_over_gamma_eff_err : float
         Standard error of ``B``.
     A, A_ci : float or None, (float, float) or None
@@ -278,8 +283,13 @@ def fit_cwt(
             "may deviate from B/q^2 in the fit range, or hk2_err is too small (correlated frames)"
         )
     err = math.sqrt(var)
-    half = float(student_t.ppf(0.5 + confidence / 2.0, n_modes - 1)) * err
-    ci = (b - half, b + half)
+    ci = positive_interval(
+        b, err, float(student_t.ppf(0.5 + confidence / 2.0, n_modes - 1))
+    )
+    if not math.isfinite(err):
+        notes.append(
+            "one mode carries the whole fit (leverage 1): no finite interval from the scatter"
+        )
     success = bool(converged and math.isfinite(b) and math.isfinite(err) and b > 0)
     if not converged:
         notes.insert(0, f"weights did not converge in {_MAX_ITER} iterations")
@@ -315,8 +325,8 @@ def _ordinary(x: np.ndarray, y: np.ndarray) -> tuple[float, float, int, bool]:
 def _weighted(x: np.ndarray, y: np.ndarray, r: np.ndarray):
     """WLS of y = B x with sigma_k = B x_k r_k, weights iterated from the model.
 
-    Returns B, its sandwich (HC1) variance, the number of iterations, convergence and the
-    final weights.
+    Returns B, its sandwich variance with the small-sample (HC3) leverage correction, the
+    number of iterations, convergence and the final weights.
     """
     b = float(np.sum(x * y) / np.sum(x * x))  # start from OLS
     converged = False
@@ -329,8 +339,10 @@ def _weighted(x: np.ndarray, y: np.ndarray, r: np.ndarray):
         b_new = float(np.sum(w * x * y) / np.sum(w * x * x))
         converged = abs(b_new - b) <= _RTOL * abs(b_new)
         b = b_new
-    m = x.shape[0]
     swxx = float(np.sum(w * x * x))
     resid = y - b * x
-    var = float(np.sum((w * x * resid) ** 2) / swxx**2) * m / (m - 1)
+    lev = w * x * x / swxx  # leverage of each mode (its share of the information)
+    if np.any(lev >= 1.0 - 1e-12):
+        return b, math.inf, iterations, converged, w
+    var = float(np.sum((w * x * resid / (1.0 - lev)) ** 2) / swxx**2)
     return b, var, iterations, converged, w

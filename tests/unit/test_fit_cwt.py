@@ -48,12 +48,15 @@ def test_weighted_estimate_is_relative_error_weighted_mean():
     w = (hk2[sel] / err[sel]) ** 2  # 1 / relative error^2
     b = np.sum(w * b_k) / np.sum(w)
     assert fit.kt_over_gamma_eff == pytest.approx(b, rel=1e-12)
-    # sandwich (HC1) variance, Student t with K - 1 degrees of freedom
+    # sandwich variance with the HC3 leverage correction (leverage = each mode's weight share),
+    # interval symmetric in ln B with Student t, K - 1 degrees of freedom
     k = sel.sum()
-    var = np.sum(w**2 * (b_k - b) ** 2) / np.sum(w) ** 2 * k / (k - 1)
+    lev = w / np.sum(w)
+    var = np.sum(w**2 * (b_k - b) ** 2 / (1 - lev) ** 2) / np.sum(w) ** 2
     assert fit.kt_over_gamma_eff_err == pytest.approx(np.sqrt(var), rel=1e-10)
-    half = stats.t.ppf(0.975, k - 1) * np.sqrt(var)
-    assert fit.kt_over_gamma_eff_ci == pytest.approx((b - half, b + half), rel=1e-10)
+    s = stats.t.ppf(0.975, k - 1) * np.sqrt(var) / b
+    assert fit.kt_over_gamma_eff_ci == pytest.approx((b * np.exp(-s), b * np.exp(s)), rel=1e-10)
+    assert np.allclose(fit.mode_share, lev, rtol=1e-10)
     chi2 = np.sum(w * (b_k - b) ** 2) / b**2 / (k - 1)
     assert fit.chi2_reduced == pytest.approx(chi2, rel=1e-10)
     assert 1 <= fit.iterations <= 3
@@ -76,8 +79,11 @@ def test_unweighted_matches_ols_and_curve_fit():
     popt, pcov = curve_fit(lambda xx, b: b * xx, x, y, p0=[0.1])  # residual-scaled, like MATLAB fit
     assert fit.kt_over_gamma_eff == pytest.approx(popt[0], rel=1e-8)
     assert fit.kt_over_gamma_eff_err == pytest.approx(np.sqrt(pcov[0, 0]), rel=1e-6)
-    half = stats.t.ppf(0.95, sel.sum() - 1) * np.sqrt(pcov[0, 0])
-    assert fit.kt_over_gamma_eff_ci == pytest.approx((popt[0] - half, popt[0] + half), rel=1e-6)
+    # MATLAB's standard error, the interval taken symmetric in ln B
+    s = stats.t.ppf(0.95, sel.sum() - 1) * np.sqrt(pcov[0, 0]) / popt[0]
+    assert fit.kt_over_gamma_eff_ci == pytest.approx(
+        (popt[0] * np.exp(-s), popt[0] * np.exp(s)), rel=1e-6
+    )
     assert not fit.weighted and fit.iterations == 1 and fit.success
 
 
