@@ -1,3 +1,3 @@
 """Package version, kept in one place (read by pyproject.toml)."""
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
