@@ -6,8 +6,11 @@ eq:varianceHarmonic, <Var> = kT L / (3 gamma_eff)).  The samples are independent
 the uncertainty of <Var> follows from its sample-to-sample spread: with
 q_i = mean_y (h_i(y) - hbar(y))^2, <Var> = S / (S - 1) mean_i q_i exactly, and its
 delete-one jackknife standard error is S / (S - 1) std(q) / sqrt(S) x (S - 1) / (S - 2)
-(closed form, no resampling).  A Student-t interval (S - 1 degrees of freedom) on
-<Var> is mapped to gamma_eff through the monotone map V -> kT L / (3 V).
+(closed form, no resampling).  The interval is a Student-t interval (S - 1 degrees of
+freedom) on ln <Var>, with standard error err(<Var>) / <Var> (delta method), mapped to
+gamma_eff through the monotone map V -> kT L / (3 V): it is symmetric in ln gamma_eff and
+both ends are positive and finite however few the samples (a t interval on <Var> itself
+would reach <Var> = 0, gamma_eff = inf).
 """
 
 import math
@@ -16,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
+from interfacelab.analysis._least_squares import positive_interval
 from interfacelab.analysis.bridge_theory import (
     check_bridge_parameters,
     predict_gamma_eff,
@@ -35,8 +39,8 @@ class BridgeFit:
     gamma_eff : float
         kT L / (3 <Var>) (energy per length).
     gamma_eff_ci : tuple of float
-        (lo, hi) confidence interval of gamma_eff; hi is inf when the interval on
-        <Var> reaches 0 (too few samples), and it is (0, inf) for S = 2.
+        (lo, hi) confidence interval of gamma_eff, symmetric in ln gamma_eff (both ends > 0);
+        (0, inf) for S = 2.
     variance_mean : float
         <Var>, the across-sample variance (ddof=1) averaged over y = 0 ... L-1 (length^2).
     variance_mean_err : float
@@ -72,7 +76,7 @@ class BridgeFit:
     profile_max_abs_z : float
         max over y >= 1 of |variance_profile - profile_expected| / se.
     message : str
-        "ok", or why the interval is one-sided.
+        "ok", or why there is no interval (S = 2).
     """
 
     gamma_eff: float
@@ -221,20 +225,15 @@ def fit_bridge(
     if n_samples >= 3:
         variance_mean_err = _jackknife_error(q)
         t = float(stats.t.ppf(0.5 + 0.5 * confidence, n_samples - 1))
-        v_lo = variance_mean - t * variance_mean_err
-        v_hi = variance_mean + t * variance_mean_err
+        # symmetric in ln <Var> = -ln gamma_eff + const: both ends > 0 and finite
+        gamma_eff_ci = positive_interval(
+            gamma_eff, gamma_eff * variance_mean_err / variance_mean, t
+        )
     else:
         # two centred samples are mirror images: their spread says nothing
-        variance_mean_err = v_hi = math.inf
-        v_lo = 0.0
+        variance_mean_err = math.inf
+        gamma_eff_ci = (0.0, math.inf)
         message = "no interval from 2 samples: gamma_eff_ci needs >= 3"
-    if v_lo > 0.0:
-        gamma_hi = kt * length / (3.0 * v_lo)
-    else:
-        gamma_hi = math.inf
-        if message == "ok":
-            message = "upper bound of gamma_eff_ci unbounded: too few samples"
-    gamma_eff_ci = (kt * length / (3.0 * v_hi), gamma_hi)
 
     slope_var = variance_mean * 6.0 * length / (length * length - 1.0)
     y = np.arange(length, dtype=np.float64)

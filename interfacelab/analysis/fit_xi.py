@@ -18,8 +18,9 @@ Statistics (both fits)
     trusted when the scatter is consistent with them, and inflated when the points scatter more
     than they allow (model mismatch, or errors underestimated because frames are correlated),
     but never shrunk.  Intervals are Student t with ``n - 2`` degrees of freedom: Wald
-    intervals, except for ``xi``, whose interval is the profile (``Delta chi^2``) interval of
-    ``xi^-2`` with the same critical value ``t^2 max(1, chi2_reduced)`` (see :func:`fit_xi`).
+    intervals (for the positive ``A`` and ``B`` in their logarithms, so they stay above 0),
+    except for ``xi``, whose interval is the profile (``Delta chi^2``) interval of ``xi^-2``
+    with the same critical value ``t^2 max(1, chi2_reduced)`` (see :func:`fit_xi`).
     The measured coverage on synthetic data is in ``tests/unit/test_fit_xi.py``.
 
     ``sigma`` is used as given.  An averaged ``|h_k|^2`` is close to Gamma distributed, so a
@@ -40,6 +41,7 @@ from interfacelab.analysis._least_squares import as_1d as _as_1d
 from interfacelab.analysis._least_squares import frozen as _frozen
 from interfacelab.analysis._least_squares import inverse_normal as _inverse_normal
 from interfacelab.analysis._least_squares import num as _num
+from interfacelab.analysis._least_squares import positive_interval
 from interfacelab.errors import InputError, require_positive
 
 __all__ = ["XiFit", "PowerLawFit", "fit_xi", "fit_power_law", "equilibration_time"]
@@ -67,7 +69,8 @@ class XiFit:
         ``gamma0 L / kT``, ``kT / gamma_eff`` [length] for ``L <|h_k|^2>``.  NaN only when
         ``success`` is False.
     A_ci : (float, float)
-        Confidence interval of ``A`` at level ``confidence`` (Student t, ``n_modes - 2`` dof).
+        Confidence interval of ``A`` at level ``confidence`` (Student t, ``n_modes - 2`` dof),
+        symmetric in ``ln A``: both ends > 0.
     xi : float
         Correlation length [length]; ``inf`` when the best fit is the pure ``A / q^2`` law.
     xi_ci : (float, float)
@@ -279,7 +282,8 @@ def fit_xi(q, y, y_err, *, q_range=None, confidence: float = 0.95) -> XiFit:
 
     The covariance of ``(A, u)`` is ``(J^T W J)^-1`` with ``W = diag(y_err^-2)``, scaled by
     ``s = max(1, chi2_reduced)``, and mapped to ``(A, xi)`` by the delta method.  The interval of
-    ``A`` is ``A +- t sigma_A`` with Student t at ``n_modes - 2`` degrees of freedom.  The
+    ``A`` is symmetric in ``ln A``, ``A exp(-+ t sigma_A / A)`` with Student t at ``n_modes - 2``
+    degrees of freedom, so it stays above 0 (``A +- t sigma_A`` to first order).  The
     interval of ``u`` is ``{u >= 0 : chi2_min(u) - chi2_min <= t^2 s}`` with ``chi2_min(u)``
     minimised over ``A`` (in closed form, ``A`` enters linearly); it equals ``u +- t sigma_u``
     where the model is linear in ``u`` and stays right where it is not: for ``xi << 1 / q_max``
@@ -399,7 +403,7 @@ def fit_xi(q, y, y_err, *, q_range=None, confidence: float = 0.95) -> XiFit:
         cov = np.array([[cov_au[0, 0], np.nan], [np.nan, np.inf]])
     return XiFit(
         A=a,
-        A_ci=(a - tq * sa, a + tq * sa),
+        A_ci=positive_interval(a, sa, tq),
         xi=xi,
         xi_ci=xi_ci,
         cov=_frozen(cov),

@@ -6,6 +6,7 @@ import math
 import numba
 import numpy as np
 import pytest
+from scipy import stats
 
 from interfacelab.analysis.fit_bridge import BridgeFit, fit_bridge
 from interfacelab.errors import InputError
@@ -221,14 +222,17 @@ def test_fit_to_dict_is_json_ready():
         fit.gamma_eff = 1.0
 
 
-def test_fit_few_samples_unbounded_interval():
+def test_fit_few_samples_interval_stays_positive_and_finite():
     rng = np.random.default_rng(0)
     h = np.zeros((3, 6))
     h[:, 1:] = rng.normal(size=(3, 5))
     fit = fit_bridge(h, kt=1.0, confidence=0.999)
-    assert 0 < fit.gamma_eff_ci[0] < fit.gamma_eff and fit.gamma_eff_ci[1] == math.inf
-    assert "unbounded" in fit.message
-    assert fit.to_dict()["gamma_eff_ci"][1] is None
+    lo, hi = fit.gamma_eff_ci
+    # t interval on ln <Var>: symmetric in ln gamma_eff, never 0 or inf
+    assert 0 < lo < fit.gamma_eff < hi < math.inf and fit.message == "ok"
+    assert math.log(hi / fit.gamma_eff) == pytest.approx(math.log(fit.gamma_eff / lo))
+    s = stats.t.ppf(0.9995, 2) * fit.variance_mean_err / fit.variance_mean
+    assert hi == pytest.approx(fit.gamma_eff * math.exp(s), rel=1e-12)
     two = fit_bridge(h[:2], kt=1.0)
     assert two.gamma_eff_ci == (0.0, math.inf) and "needs >= 3" in two.message
     assert two.variance_mean_err == math.inf and math.isfinite(two.gamma_eff)

@@ -62,7 +62,8 @@ def test_exact_model_data_recovers_a_and_xi(xi):
     assert (fit.xi_ci[1] == math.inf) == (xi > 20)
     assert fit.cov.shape == (2, 2) and not fit.cov.flags.writeable
     # chi2 = 0 < 1: the error bars are used unscaled, so the width is the error-bar width.
-    assert fit.A_ci[1] - fit.A_ci[0] == pytest.approx(2 * stats.t.ppf(0.975, 48) * fit.A_err)
+    s = stats.t.ppf(0.975, 48) * fit.A_err / fit.A
+    assert fit.A_ci[1] - fit.A_ci[0] == pytest.approx(2 * fit.A * np.sinh(s))
 
 
 def _profile_chi2(u, y, e):
@@ -82,9 +83,9 @@ def test_xi_interval_is_the_profile_interval_of_u():
     crit = stats.t.ppf(0.95, 48) ** 2 * max(1.0, fit.chi2_reduced)
     for end in fit.xi_ci:
         assert _profile_chi2(end**-2.0, y, e) - chi2_min == pytest.approx(crit, rel=1e-6)
-    # A: Wald interval from the scaled covariance.
-    half = stats.t.ppf(0.95, 48) * fit.A_err
-    assert fit.A_ci == pytest.approx((fit.A - half, fit.A + half), rel=1e-12)
+    # A: interval symmetric in ln A from the scaled covariance.
+    s = stats.t.ppf(0.95, 48) * fit.A_err / fit.A
+    assert fit.A_ci == pytest.approx((fit.A * np.exp(-s), fit.A * np.exp(s)), rel=1e-12)
     # cov: (J^T W J)^-1 in (A, u), scaled, and xi_err = sigma_u |dxi/du| = sigma_u xi^3 / 2.
     cov_au = np.linalg.inv(_jtj(fit.A, fit.xi**-2, e)) * max(1.0, fit.chi2_reduced)
     assert fit.A_err == pytest.approx(math.sqrt(cov_au[0, 0]), rel=1e-6)
