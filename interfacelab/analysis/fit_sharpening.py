@@ -11,7 +11,8 @@ term ``2 gamma`` in ``gamma_eff``, eq:harmonicAndCuspSurfaceTension), with const
 
 Statistics as in :mod:`interfacelab.analysis.fit_xi`: weighted least squares with
 ``sigma = A_err``, covariance ``(J^T W J)^-1`` scaled by ``max(1, chi2_reduced)``, Student-t
-intervals with ``n - 2`` degrees of freedom.
+intervals with ``n - 2`` degrees of freedom, taken in ``ln B1`` and ``ln B2`` (when
+positive) so that they never reach 0.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from interfacelab.analysis._least_squares import as_1d
 from interfacelab.analysis._least_squares import frozen as _frozen
 from interfacelab.analysis._least_squares import inverse_normal as _inverse_normal
 from interfacelab.analysis._least_squares import num as _num
+from interfacelab.analysis._least_squares import positive_interval
 from interfacelab.errors import InputError
 
 __all__ = ["SharpeningFit", "fit_sharpening"]
@@ -39,13 +41,13 @@ class SharpeningFit:
     B1 : float
         Cusp coefficient (>= 0, dimensionless); NaN only when ``success`` is False.
     B1_ci : (float, float)
-        Confidence interval of ``B1`` (Student t, ``n_points - 2`` dof), its lower end clipped
-        at 0.  When ``B1 = 0`` (at its bound) the interval is ``(0, sqrt(b_hi))`` with ``b_hi``
-        the upper end of the interval on ``B1^2``.
+        Confidence interval of ``B1`` (Student t, ``n_points - 2`` dof), symmetric in
+        ``ln B1`` (both ends > 0).  When ``B1 = 0`` (at its bound) the interval is
+        ``(0, sqrt(b_hi))`` with ``b_hi`` the upper end of the Wald interval on ``B1^2``.
     B2 : float
         Harmonic coefficient (dimensionless; ``1 / B2`` is ``A`` at ``x -> 0``).
     B2_ci : (float, float)
-        Confidence interval of ``B2``.
+        Confidence interval of ``B2``, symmetric in ``ln B2`` when ``B2 > 0`` (Wald otherwise).
     cov : (2, 2) ndarray
         Covariance of ``(B1, B2)``, scaled by ``max(1, chi2_reduced)``.  At ``B1 = 0`` the
         ``B1`` variance is ``inf`` and the cross terms NaN.
@@ -230,13 +232,15 @@ def fit_sharpening(x, A, A_err, *, confidence: float = 0.95) -> SharpeningFit:
         notes.append("the fitted 1/A is not positive at every x (B2 < 0)")
     tq = float(student_t.ppf(0.5 + confidence / 2.0, dof))
     s_b, s_b2 = math.sqrt(cov_b[0, 0]), math.sqrt(cov_b[1, 1])
-    b2_ci = (b2 - tq * s_b2, b2 + tq * s_b2)
+    # positive parameters: intervals symmetric in the logarithm, so they never reach 0
+    b2_ci = positive_interval(b2, s_b2, tq) if b2 > 0 else (b2 - tq * s_b2, b2 + tq * s_b2)
     if b > 0:
         b1 = math.sqrt(b)
         tr = np.array([[0.5 / b1, 0.0], [0.0, 1.0]])
         cov = tr @ cov_b @ tr.T
-        half = tq * math.sqrt(cov[0, 0])
-        b1_ci = (max(b1 - half, 0.0), b1 + half)
+        # ln B1 = ln(b) / 2: the interval of B1 is the square root of that of b
+        lo, hi = positive_interval(b, s_b, tq)
+        b1_ci = (math.sqrt(lo), math.sqrt(hi))
     else:
         b1 = 0.0
         cov = np.array([[np.inf, np.nan], [np.nan, cov_b[1, 1]]])

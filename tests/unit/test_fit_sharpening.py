@@ -39,7 +39,10 @@ def test_exact_data_recovers_b1_b2():
     j = np.column_stack((-2 * B1 * X * m2, -m2)) / (0.05 * A)[:, None]
     assert np.allclose(fit.cov, np.linalg.inv(j.T @ j), rtol=1e-5)
     tq = stats.t.ppf(0.975, 6)
-    assert fit.B2_ci[1] - fit.B2_ci[0] == pytest.approx(2 * tq * math.sqrt(fit.cov[1, 1]))
+    s2 = tq * math.sqrt(fit.cov[1, 1]) / fit.B2  # intervals symmetric in the logarithm
+    assert fit.B2_ci == pytest.approx((fit.B2 * math.exp(-s2), fit.B2 * math.exp(s2)))
+    s1 = tq * math.sqrt(fit.cov[0, 0]) / fit.B1
+    assert fit.B1_ci == pytest.approx((fit.B1 * math.exp(-s1), fit.B1 * math.exp(s1)))
     d = json.loads(json.dumps(fit.to_dict(), allow_nan=False))
     assert d["B1"] == pytest.approx(B1) and d["n_points"] == 8 and d["success"] is True
 
