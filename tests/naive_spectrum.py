@@ -54,7 +54,12 @@ def naive_spectrum(points, offsets, periods, n_points=None, detrend=None, span=N
     if detrend is None:
         detrend = "none" if periodic else "chord"
     j = np.arange(n)
-    yq = j * length / n if periodic else lo + (j + 0.5) * length / n
+    if periodic:
+        yq = j * length / n
+    elif detrend == "chord":
+        yq = lo + j * length / n  # the chord-subtracted profile is one period
+    else:
+        yq = lo + (j + 0.5) * length / n
     samples = np.empty((len(lines), n))
     hk2 = np.empty((len(lines), n // 2))
     w2 = np.empty(len(lines))

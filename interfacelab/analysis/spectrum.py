@@ -428,14 +428,18 @@ def compute_spectrum(
     )
     periodic = period is not None
     detrend = _check_detrend(detrend, periodic)
-    yq = _grid(periodic, lo, length, n)
     if detrend == "chord" and not periodic:
-        # the profile at the window's two ends, which every polyline covers
-        ends_q = np.array([window[0], window[1]])
-        h_all, n_reordered = _sample_polylines(p, o, period, np.concatenate([yq, ends_q]))
+        # The chord-subtracted profile vanishes at both ends: it is one period of a continuous
+        # periodic function, sampled as periodic ones are, at y_lo + j L / n (the sample at
+        # y_hi would repeat the one at y_lo).  Points traced on a grid of the same spacing
+        # are then sampled at their nodes, without interpolation.
+        yq = _grid(True, lo, length, n) + lo
+        h_all, n_reordered = _sample_polylines(p, o, period, np.append(yq, window[1]))
+        h_lo, h_hi = h_all[:, 0].copy(), h_all[:, n].copy()
         h = np.ascontiguousarray(h_all[:, :n])
-        _subtract_chord(h, yq, h_all[:, n], h_all[:, n + 1], lo, length)
+        _subtract_chord(h, yq, h_lo, h_hi, lo, length)
     else:
+        yq = _grid(periodic, lo, length, n)
         h, n_reordered = _sample_polylines(p, o, period, yq)
         _remove_trend(h, yq, detrend)
     f = np.fft.rfft(h, axis=1)[:, 1 : n // 2 + 1]

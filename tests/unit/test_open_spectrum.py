@@ -16,9 +16,12 @@ from interfacelab.analysis.spectrum import compute_spectrum, window_coverage
 from tests.naive_spectrum import naive_spectrum
 
 
-def _walk_segments(rng, m, length, n, diffusion):
-    """Random walks sampled exactly at the window ends and the n midpoint samples."""
-    y = np.concatenate([[0.0], (np.arange(n) + 0.5) * length / n, [length]])
+def _walk_segments(rng, m, length, n, diffusion, midpoints=False):
+    """Random walks given exactly where the spectrum samples them: at y = j L / n and the far
+    end L (chord), or at both ends and the midpoints (j + 1/2) L / n (least squares)."""
+    y = np.arange(n + 1) * length / n
+    if midpoints:
+        y = np.concatenate([[0.0], (np.arange(n) + 0.5) * length / n, [length]])
     dy = np.diff(y)
     steps = rng.normal(size=(m, y.size - 1)) * np.sqrt(diffusion * dy)
     x = np.concatenate([np.zeros((m, 1)), np.cumsum(steps, axis=1)], axis=1)
@@ -52,7 +55,7 @@ def test_chord_spectrum_of_open_walks_is_exact_cwt():
 def test_least_squares_detrend_is_biased_high():
     rng = np.random.default_rng(12)
     m, length, n, d = 3000, 64.0, 64, 0.7
-    pts, offs = _walk_segments(rng, m, length, n, d)
+    pts, offs = _walk_segments(rng, m, length, n, d, midpoints=True)
     sp = compute_spectrum(pts, offs, np.full(m, np.nan), detrend="linear")
     ratio = sp.hk2.mean(axis=0) / _exact(length, n, d)
     # the ends left apart by the least-squares line leak a J^2/L floor into L|h_k|^2 q^2,
