@@ -585,7 +585,8 @@ def spectrum_file(
                 kt=meta.parameters.get("kt"),
                 gamma0=meta.parameters.get("gamma0"),
                 time_units=data.time_units,
-                title=f"spectra in time windows of {window:g} {data.time_units}",
+                title=f"spectra in time windows of {window:g} {data.time_units}".rstrip(),
+                units=data.units,
             )
         else:
             _plot(plot, spec.q, mean, stats.err, spec.length, meta.parameters, None, data.units)
@@ -626,11 +627,12 @@ def spectrum_file(
     return res
 
 
-def _plot(path, q, mean, err, length, params, fit, units) -> None:
-    from interfacelab.plot import plot_spectrum
+def _plot(path, q, mean, err, length, params, fit, units, summary=None) -> None:
+    """The spectrum's figure; with ``fit`` (and its JSON dictionary ``summary``) a fit plot,
+    titled with the fitted value and carrying the fit's verdicts."""
+    from interfacelab.plot import plot_spectrum, unit_text
 
-    kt = params.get("kt")
-    gamma0 = params.get("gamma0")
+    u = unit_text(units)
     plot_spectrum(
         path,
         q,
@@ -638,9 +640,11 @@ def _plot(path, q, mean, err, length, params, fit, units) -> None:
         err,
         length,
         fit=fit,
-        kt=kt,
-        gamma0=gamma0,
-        title=f"interfacial spectrum, L = {length:g} {units}",
+        kt=params.get("kt"),
+        gamma0=params.get("gamma0"),
+        title=None if fit is not None else f"interfacial spectrum, L = {length:.5g} {u}".rstrip(),
+        units=units,
+        summary=summary,
     )
 
 
@@ -890,11 +894,12 @@ def fit_cwt_file(
                 plot,
                 fi.q,
                 fi.mean,
-                fi.err,
+                fi.err_naive if naive_errors else fi.err,
                 fi.length,
                 {"kt": res["kt"], "gamma0": res["gamma0"]},
                 fits[0],
                 fi.units,
+                summary=res,
             )
         res["plot"] = None if plot is None else str(plot)
         return res
@@ -1016,7 +1021,14 @@ def _joint_cwt(inputs, loaded, results, q2_max, qr, weighted, naive, plot) -> di
     if plot is not None:
         from interfacelab.plot import plot_collapse
 
-        plot_collapse(plot, curves, fit=fit, q_window=qr)
+        plot_collapse(
+            plot,
+            curves,
+            fit=fit,
+            q_window=qr,
+            units=next(iter(units)) if len(units) == 1 else None,
+            rescaled=rescale,
+        )
     joint["plot"] = None if plot is None else str(plot)
     return joint
 
@@ -1861,6 +1873,8 @@ def fit_xi_file(
             kt=kt,
             gamma0=gamma0,
             time_units=s.attrs.get("time_units", ""),
+            units=s.attrs.get("units"),
+            q_range=qr,
         )
     return {
         "input": str(input),
@@ -1987,7 +2001,9 @@ def fit_sharpening_file(
         sef = [
             np.nan if r["short_edge_fraction"] is None else r["short_edge_fraction"] for r in rows
         ]
-        plot_sharpening(plot, x, a, e, fit, short_edges=sef)
+        plot_sharpening(
+            plot, x, a, e, fit, short_edges=sef, units=next(iter(units)), q_range=qr
+        )
     res = fit.to_dict()
     res.update(
         q_range=[float(qr[0]), float(qr[1])],
