@@ -207,13 +207,15 @@ def extract_images_file(
     threshold: list[float] | None = None,
     threshold_method: str = "otsu",
     min_area: float | None = None,
-    n_interfaces: int = 1,
+    n_interfaces: int | str | None = None,
     pixel_size: float | None = None,
     cell_size: float | None = None,
     units: str | None = None,
     overlay=None,
     kt: float | None = None,
     gamma0: float | None = None,
+    psf: float | None = None,
+    gap_plot=None,
     force: bool = False,
     command_line: str | None = None,
     progress: bool | None = None,
@@ -222,8 +224,14 @@ def extract_images_file(
 
     See :mod:`interfacelab.extract.segment` for the modes, :mod:`interfacelab.extract.boundary`
     for tracing and the overhang rule, :mod:`interfacelab.io.frames` for the readers.
+    ``n_interfaces`` None means ``"auto"`` (the fronts that span the field) in sheet mode
+    and 1 otherwise.  ``psf`` (pixels) is recorded as the parameter ``psf_px``; the edge
+    width measured from the frames as ``edge_width_px``.  ``gap_plot`` (PNG): the gap
+    width between two sheet fronts against time.  If no frame has an interface the command
+    fails, but the overlay (with each frame's diagnostic) is still written.
     """
     from contextlib import ExitStack
+    from dataclasses import replace
 
     from interfacelab.errors import require_positive
     from interfacelab.extract.boundary import TraceParams
@@ -255,8 +263,14 @@ def extract_images_file(
         require_positive("pixel_size", pixel_size)
     if cell_size is not None:
         require_positive("cell_size", cell_size)
-    trace_params = TraceParams(axis=axis, n_interfaces=n_interfaces)
+    if psf is not None:
+        psf = require_positive("psf", psf)
+    trace_params = TraceParams(axis=axis, n_interfaces=n_interfaces or 1)
     region = parse_roi(roi)
+    if gap_plot is not None:
+        if Path(gap_plot).suffix.lower() != ".png":
+            raise InputError(f"{gap_plot}: --gap-plot must end in .png", option="gap_plot")
+        check_output(gap_plot, force=force, option="gap_plot")
     if overlay is not None:
         from interfacelab.io.overlay import OVERLAY_SUFFIXES
 
@@ -281,6 +295,8 @@ def extract_images_file(
                 )
             mode = "two-channel" if source.n_channels == 2 else "sheet"
         seg_params = seg_params_for(mode)
+        if n_interfaces is None:  # the fronts that span the field, in sheet mode
+            trace_params = replace(trace_params, n_interfaces="auto" if mode == "sheet" else 1)
         need = seg_params.n_channels
         if source.n_channels < need:
             raise InputError(
@@ -320,11 +336,15 @@ def extract_images_file(
             )
         data = result.data
         if data.n_polylines == 0:
-            first = result.warnings[0] if result.warnings else "no interface"
-            reason = first.split("no interface (", 1)[-1].rstrip(")")
+            first = result.missing[0] if result.missing else 0
+            reason = result.reasons.get(first, "no interface")
+            shown = ""
+            if writer is not None:
+                writer.close()  # the diagnostic overlay is what the user needs now
+                shown = f"; diagnostic overlay: {overlay}"
             raise InputError(
                 f"{where}: no interface found in any of the {data.n_frames} frame(s) "
-                f"(frame {result.missing[0] if result.missing else 0}: {reason})"
+                f"(frame {first}: {reason}){shown}"
             )
         params: dict = {
             "source": "images",
@@ -333,7 +353,11 @@ def extract_images_file(
             "threshold_method": threshold_method,
             "axis": result.axis,
             "px_per_unit": 1.0 / scale,
+            "edge_width_px": float(result.edge_width_px),
+            "interfaces": str(trace_params.n_interfaces),
         }
+        if psf is not None:
+            params["psf_px"] = float(psf)
         if threshold:
             params["threshold"] = [float(t) for t in threshold]
         if px_um is not None:
@@ -358,6 +382,18 @@ def extract_images_file(
     lengths = data.frame_data["length"]
     overhangs = data.frame_data["n_overhangs"]
     found = data.frame_data["found"]
+    gaps = data.frame_data["gap_width"]
+    if gap_plot is not None:
+        from interfacelab.plot import plot_gap_width
+
+        plot_gap_width(
+            gap_plot,
+            data.time,
+            gaps,
+            units=data.units,
+            time_units=data.time_units,
+            title=f"gap between the two fronts, {Path(inputs[0]).name}",
+        )
     return {
         "output": str(output),
         "frames": data.n_frames,
@@ -377,6 +413,16 @@ def extract_images_file(
         "time_units": data.time_units,
         "warnings": result.warnings,
         "overlay": str(overlay) if overlay is not None else None,
+        "n_interfaces": str(trace_params.n_interfaces),
+        "coverage": data.frame_data["coverage"],
+        "dropped_fraction": data.frame_data["dropped_fraction"],
+        "edge_width": data.frame_data["edge_width"],
+        "edge_width_px": result.edge_width_px,
+        "sigma_px": float(seg_params.sigma),
+        "psf_px": psf,
+        "gap_width": gaps,
+        "gap_width_units": data.units,
+        "gap_plot": str(gap_plot) if gap_plot is not None else None,
         "wall_seconds": time.perf_counter() - t0,
     }
 

@@ -52,6 +52,23 @@ def _numbers(spec: str | None, option: str, kind=float) -> list | None:
         ) from None
 
 
+def _interfaces(spec: str | None) -> int | str | None:
+    """``--interfaces``: ``auto`` or a positive integer (None: the mode's default)."""
+    from interfacelab.errors import InputError
+
+    if spec is None or spec.strip().lower() == "auto":
+        return None if spec is None else "auto"
+    try:
+        n = int(spec)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise InputError(
+            f"--interfaces must be 'auto' or an integer >= 1; got {spec!r}", option="interfaces"
+        )
+    return n
+
+
 def extract(
     inputs: Annotated[
         list[Path],
@@ -112,7 +129,8 @@ def extract(
     axis: Annotated[
         Axis,
         typer.Option(
-            help="Images: the interface runs along y (vertical) or x; auto: principal axis.",
+            help="Images: the interface runs along y (vertical) or x; auto: the axis along "
+            "which the first traced frame's contours are single-valued (by length).",
             rich_help_panel=IMAGES,
         ),
     ] = Axis.auto,
@@ -155,12 +173,14 @@ def extract(
         ),
     ] = None,
     interfaces: Annotated[
-        int,
+        str | None,
         typer.Option(
-            help="Images: interfaces per frame (the longest boundaries; 2 for a scratch).",
+            metavar="auto|N",
+            help="Images: interfaces per frame: N longest boundaries, or auto: every "
+            "front that spans the field (default auto in sheet mode, 1 otherwise).",
             rich_help_panel=IMAGES,
         ),
-    ] = 1,
+    ] = None,
     pixel_size: Annotated[
         float | None,
         typer.Option(
@@ -180,7 +200,26 @@ def extract(
         Path | None,
         typer.Option(
             metavar="PNG|MP4",
-            help="Images: draw the traced interfaces and the classes over the frames.",
+            help="Images: draw the stored profiles (strong), the traced contours (faint) "
+            "and the classes over the frames; failed frames show their signal map and "
+            "histogram with the threshold. Written also when every frame fails.",
+            rich_help_panel=IMAGES,
+        ),
+    ] = None,
+    psf: Annotated[
+        float | None,
+        typer.Option(
+            metavar="PX",
+            help="Images: the optics' PSF (Gaussian sigma, pixels), if known; recorded for "
+            "fit cwt's default range (the edge width is measured from the frames anyway).",
+            rich_help_panel=IMAGES,
+        ),
+    ] = None,
+    gap_plot: Annotated[
+        Path | None,
+        typer.Option(
+            metavar="PNG",
+            help="Images, sheet mode: plot the gap width between two fronts against time.",
             rich_help_panel=IMAGES,
         ),
     ] = None,
@@ -222,13 +261,15 @@ def extract(
             threshold=_numbers(threshold, "threshold"),
             threshold_method=threshold_method.value,
             min_area=min_area,
-            n_interfaces=interfaces,
+            n_interfaces=_interfaces(interfaces),
             pixel_size=pixel_size,
             cell_size=cell_size,
             units=units.value if units is not None else None,
             overlay=overlay,
             kt=kt,
             gamma0=gamma0,
+            psf=psf,
+            gap_plot=gap_plot,
             force=force,
             progress=progress,
             as_json=as_json,
@@ -300,17 +341,37 @@ def _extract_images(inputs, output, *, mode, as_json, **options) -> None:
         f"mean length {fmt(res['mean_length'], 4)} {res['units']}, "
         f"{res['overhangs_total']} overhangs"
     ]
+    lines.append(
+        f"edge width {fmt(res['edge_width_px'], 3)} px (median over frames; smoothing "
+        f"sigma {fmt(res['sigma_px'], 3)} px"
+        + (f", PSF {fmt(res['psf_px'], 3)} px)" if res["psf_px"] is not None else ")")
+    )
+    gaps = [float(g) for g in res["gap_width"]]
+    measured = [g for g in gaps if g == g]  # not NaN
+    if measured:
+        shown = ", ".join(fmt(g, 4) for g in gaps[:12]) + (" ..." if len(gaps) > 12 else "")
+        lines.append(f"gap width ({res['gap_width_units']}) per frame: {shown}")
+        if len(gaps) > 12:
+            lines.append(
+                f"gap width: first {fmt(measured[0], 4)}, last {fmt(measured[-1], 4)}, "
+                f"min {fmt(min(measured), 4)}, max {fmt(max(measured), 4)}"
+            )
     if missing:
         shown = ", ".join(str(m) for m in missing[:10]) + (" ..." if len(missing) > 10 else "")
         lines.append(f"missing frames (no interface): {shown}")
+    if res["gap_plot"]:
+        lines.append(f"gap plot: {res['gap_plot']}")
     if res["overlay"]:
         lines.append(f"overlay: {res['overlay']}")
     emit(res, as_json, lines)
     if not as_json:
         import sys
 
-        for w in res["warnings"][:20]:
+        warnings = res["warnings"]
+        for w in warnings[:20]:
             sys.stderr.write(f"warning: {w}\n")
+        if len(warnings) > 20:
+            sys.stderr.write(f"warning: ... and {len(warnings) - 20} more (all in --json)\n")
 
 
 def export(

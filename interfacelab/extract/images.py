@@ -6,6 +6,13 @@ the memory of a few frames.  A frame where no interface is found (a population a
 two populations not yet in contact, a frame that could not be decoded) is kept as a
 *missing* frame with the reason, never silently dropped: it is a frame of the output with
 no polylines, flagged in ``frame_data/found``.
+
+Per frame it also records how much of each traced contour the stored single-valued
+profile represents (``coverage``, ``dropped_fraction``; a warning where the overhang rule
+drops more than :data:`MAX_DROPPED` of a contour or the profile spans less than
+:data:`MIN_COVERAGE` of it), the blur width of the boundary field across the stored lines
+(``edge_width``, pixels) and, in sheet mode with two fronts, the width of the gap between
+them (``gap_width``, output units).
 """
 
 from __future__ import annotations
@@ -17,14 +24,33 @@ import numpy as np
 from interfacelab.data import InterfaceData, offsets_from_counts
 from interfacelab.errors import InputError
 from interfacelab.extract.boundary import (
+    Profile,
     TraceParams,
-    choose_axis,
+    arc_length,
+    edge_width,
+    gap_width,
+    piece_axis,
+    profile_rows_cols,
     single_valued_profile,
     trace_boundaries,
 )
 from interfacelab.extract.segment import SegmentationParams, segment_frame
 
-__all__ = ["ImageExtraction", "Roi", "extract_image_frames", "parse_roi"]
+__all__ = [
+    "MAX_DROPPED",
+    "MIN_COVERAGE",
+    "ImageExtraction",
+    "Roi",
+    "extract_image_frames",
+    "measure_edge_width",
+    "parse_roi",
+]
+
+#: A frame is warned about where the overhang rule drops more than this fraction of a
+#: traced contour's arc length ...
+MAX_DROPPED = 0.10
+#: ... or where the stored profile spans less than this fraction of the contour's extent.
+MIN_COVERAGE = 0.90
 
 
 @dataclass(frozen=True)
@@ -75,9 +101,15 @@ class ImageExtraction:
     axis : str
         The interface direction used (``"x"`` or ``"y"``).
     warnings : list of str
-        One line per problem (missing frames, undecodable frames).
+        One line per problem (missing frames, undecodable frames, profiles that cover
+        too little of their contour, interfaces whose own axis differs from the file's).
     missing : list of int
         Labels of the frames without an interface.
+    reasons : dict of int to str
+        Why each missing frame has no interface, by label.
+    edge_width_px : float
+        Median over the frames with an interface of ``frame_data["edge_width"]`` (NaN
+        if none could be measured).
     """
 
     data: InterfaceData
@@ -85,6 +117,93 @@ class ImageExtraction:
     axis: str
     warnings: list = field(default_factory=list)
     missing: list = field(default_factory=list)
+    reasons: dict = field(default_factory=dict)
+    edge_width_px: float = float("nan")
+
+
+def measure_edge_width(fld: np.ndarray, lines: list[np.ndarray], sigma: float) -> float:
+    """:func:`~interfacelab.extract.boundary.edge_width` with cuts long enough for the edge.
+
+    The cuts start at ``max(8, 4 sigma + 4)`` px and are lengthened to four widths plus
+    4 px when the first fit says the edge is wider (at most twice).
+
+    Parameters
+    ----------
+    fld : (H, W) float ndarray
+        Boundary field.
+    lines : list of (m, 2) float ndarray
+        ``(row, col)`` pixel coordinates of the stored profiles.
+    sigma : float
+        Smoothing scale of the segmentation, pixels.
+
+    Returns
+    -------
+    float
+        Pixels, NaN where it cannot be measured.
+    """
+    radius = max(8.0, 4.0 * float(sigma) + 4.0)
+    s = np.nan
+    for _ in range(3):
+        s = edge_width(fld, lines, radius=radius)
+        if not np.isfinite(s):
+            s = edge_width(fld, lines, radius=2.0 * radius) if radius < 64 else np.nan
+            if not np.isfinite(s):
+                return float("nan")
+        if 4.0 * s + 4.0 <= radius * 1.05:
+            return float(s)
+        radius = 4.0 * s + 4.0
+    return float(s)
+
+
+def _signal_names(seg, n: int) -> list[str]:
+    if seg.pair == (1, 0):
+        return ["local contrast s/m"][:n] + [f"signal {i}" for i in range(1, n)]
+    if n == 1:
+        return ["label intensity"]
+    names = ["dye A", "dye B", "footprint contrast s/m"]
+    return names[:n] + [f"signal {i}" for i in range(len(names), n)]
+
+
+def _diagnostic(seg) -> dict:
+    """Keyword arguments of ``overlay.add`` that show why a frame failed."""
+    signals = getattr(seg, "signals", None)
+    if signals:
+        thresholds = tuple(seg.thresholds)
+        names = _signal_names(seg, len(signals))
+    else:  # segmentation without its signals: the boundary field, traced at 0.5
+        signals, thresholds, names = (seg.field,), (0.5,), ["boundary field"]
+    suggested = tuple(getattr(seg, "suggested", ()) or ())
+    n = len(signals)
+    suggested = tuple(float(v) for v in suggested[:n]) + (float("nan"),) * (n - len(suggested))
+    return {
+        "signals": tuple(signals),
+        "thresholds": tuple(float(t) for t in thresholds[:n]),
+        "suggested": suggested,
+        "signal_names": tuple(names),
+    }
+
+
+@dataclass
+class _Frame:
+    """What one frame contributed (lists per interface, padded when the file is built)."""
+
+    lengths: list = field(default_factory=list)
+    coverage: list = field(default_factory=list)
+    dropped: list = field(default_factory=list)
+
+
+def _coverage_warning(label, j, p: Profile, axis: str, own: str) -> str | None:
+    bad = p.dropped_fraction > MAX_DROPPED or p.coverage < MIN_COVERAGE
+    if not bad and own == axis:
+        return None
+    text = (
+        f"frame {label}: interface {j}: the stored profile along {axis} drops "
+        f"{p.dropped_fraction:.0%} of the traced contour's length and spans "
+        f"{p.coverage:.0%} of its extent ({p.span:.0f} of {p.extent:.0f} px)"
+    )
+    if own != axis:
+        text += f"; this contour runs along {own}, the file's axis is {axis}"
+    return text
 
 
 def extract_image_frames(
@@ -98,7 +217,7 @@ def extract_image_frames(
     progress=None,
     overlay=None,
 ) -> ImageExtraction:
-    """Trace the interface in every frame of ``source``.
+    """Trace the interface(s) in every frame of ``source``.
 
     Parameters
     ----------
@@ -115,22 +234,33 @@ def extract_image_frames(
     progress : Progress, optional
         Advanced once per frame.
     overlay : OverlayWriter, optional
-        Receives every frame with its classes and traced pieces.
+        Receives every frame with its classes, the stored profiles, the raw traced
+        contours and, for a frame without an interface, its segmentation signals.
 
     Returns
     -------
     ImageExtraction
+
+    Notes
+    -----
+    With ``trace_params.axis == "auto"`` the file's axis is decided at the first frame
+    with an interface, by the length-weighted majority of its contours' own axes
+    (:func:`~interfacelab.extract.boundary.piece_axis`), and kept for the run (one
+    ``orientation`` per file).  A later contour whose own axis differs is still stored
+    along the file's axis, with a warning.
     """
-    n_max = int(trace_params.n_interfaces)
+    n_fixed = None if trace_params.auto else int(trace_params.n_interfaces)
     y0, x0 = (roi.y0, roi.x0) if roi is not None else (0, 0)
     axis = None if trace_params.axis == "auto" else trace_params.axis
-    labels, warnings, missing = [], [], []
+    labels, warnings, missing, reasons = [], [], [], {}
     pts, counts, frame_idx, iface = [], [], [], []
-    found, n_over, depth, lengths, thresholds, fractions = [], [], [], [], [], []
+    found, n_over, depth, thresholds, fractions = [], [], [], [], []
+    per_frame: list[_Frame] = []
+    widths, gaps = [], []
     n_thr = seg_params.n_channels
     for k, (label, frame) in enumerate(source):
         labels.append(int(label))
-        row_len = np.full(n_max, np.nan)
+        rec = _Frame()
         thr = np.full(n_thr, np.nan)
         frac = np.full(3, np.nan)
         over, deep, reason, pieces = 0, 0.0, None, []
@@ -148,41 +278,68 @@ def extract_image_frames(
                 pieces = trace_boundaries(seg, trace_params, seg_params.sigma)
                 if not pieces:
                     reason = _no_boundary(seg.pair)
+        own_axes = [piece_axis(p, trace_params.fold_tol) for p in pieces]
+        if pieces and axis is None:
+            weight = {"x": 0.0, "y": 0.0}
+            for p, a in zip(pieces, own_axes, strict=True):
+                weight[a] += arc_length(p)
+            axis = "y" if weight["y"] >= weight["x"] else "x"
+        width, gap = np.nan, np.nan
+        drawn, raw = [], []
         if pieces:
-            if axis is None:
-                axis = choose_axis(pieces)
             col = 1 if axis == "y" else 0  # interfaces numbered by mean height, low first
-            pieces.sort(key=lambda p: float(np.mean(p[:, col])))
-            profiles = [single_valued_profile(p, axis, trace_params.fold_tol) for p in pieces]
-            profiles = [p for p in profiles if p.along.size >= 4]
+            order = sorted(range(len(pieces)), key=lambda i: float(np.mean(pieces[i][:, col])))
+            profiles = []
+            for i in order:
+                p = single_valued_profile(pieces[i], axis, trace_params.fold_tol)
+                if p.along.size >= 4:
+                    profiles.append((p, own_axes[i], pieces[i]))
             off_along, off_h = (y0, x0) if axis == "y" else (x0, y0)
-            for j, p in enumerate(profiles):
+            for j, (p, own, piece) in enumerate(profiles):
                 pts.append(np.column_stack([(p.along + off_along), (p.height + off_h)]) * scale)
                 counts.append(p.along.size)
                 frame_idx.append(k)
                 iface.append(j)
-                row_len[j] = p.length * scale
+                rec.lengths.append(p.length * scale)
+                rec.coverage.append(p.coverage)
+                rec.dropped.append(p.dropped_fraction)
                 over += p.n_overhangs
                 deep = max(deep, p.max_depth)
+                text = _coverage_warning(label, j, p, axis, own)
+                if text is not None:
+                    warnings.append(text)
+                drawn.append(profile_rows_cols(p, axis))
+                raw.append(piece)
             if not profiles:
                 reason = _no_boundary(seg.pair)
+            else:
+                width = measure_edge_width(seg.field, drawn, seg_params.sigma)
+                if seg.pair == (1, 0) and len(profiles) == 2:
+                    gap = gap_width(profiles[0][0], profiles[1][0], classes=seg.classes, axis=axis)
+                    gap *= scale
         if reason is not None:
             missing.append(int(label))
+            reasons[int(label)] = reason
             warnings.append(f"frame {label}: no interface ({reason})")
         found.append(reason is None)
         n_over.append(over)
         depth.append(deep * scale)
-        lengths.append(row_len)
+        per_frame.append(rec)
         thresholds.append(thr)
         fractions.append(frac)
+        widths.append(width)
+        gaps.append(gap)
         if overlay is not None:
             img = frame if frame is not None else np.zeros((8, 8), np.uint8)
+            extra = _diagnostic(seg) if (reason is not None and seg is not None) else {}
             overlay.add(
                 int(label),
                 img,
                 seg.classes if seg is not None else None,
-                pieces,
+                drawn,
                 note=None if reason is None else f"no interface: {reason}",
+                raw=raw,
+                **extra,
             )
         if progress is not None:
             progress.advance()
@@ -190,12 +347,25 @@ def extract_image_frames(
     n_frames = len(labels)
     if n_frames == 0:
         raise InputError("no frames were read")
+    n_max = n_fixed or max([1] + [len(r.lengths) for r in per_frame])
+
+    def padded(name: str) -> np.ndarray:
+        out = np.full((n_frames, n_max), np.nan)
+        for i, r in enumerate(per_frame):
+            vals = getattr(r, name)
+            out[i, : len(vals)] = vals
+        return out
+
     points = np.concatenate(pts) if pts else np.zeros((0, 2))
     frame_data = {
         "found": np.asarray(found, dtype=bool),
         "n_overhangs": np.asarray(n_over, dtype=np.int64),
         "max_overhang_depth": np.asarray(depth, dtype=np.float64),
-        "length": np.asarray(lengths, dtype=np.float64).reshape(n_frames, n_max),
+        "length": padded("lengths"),
+        "coverage": padded("coverage"),
+        "dropped_fraction": padded("dropped"),
+        "edge_width": np.asarray(widths, dtype=np.float64),
+        "gap_width": np.asarray(gaps, dtype=np.float64),
         "threshold": np.asarray(thresholds, dtype=np.float64).reshape(n_frames, n_thr),
         "class_fraction": np.asarray(fractions, dtype=np.float64).reshape(n_frames, 3),
     }
@@ -214,8 +384,15 @@ def extract_image_frames(
         source="images",
         frame_data=frame_data,
     )
+    ok = np.isfinite(frame_data["edge_width"])
     return ImageExtraction(
-        data=data, frame_data=frame_data, axis=axis or "y", warnings=warnings, missing=missing
+        data=data,
+        frame_data=frame_data,
+        axis=axis or "y",
+        warnings=warnings,
+        missing=missing,
+        reasons=reasons,
+        edge_width_px=float(np.median(frame_data["edge_width"][ok])) if ok.any() else np.nan,
     )
 
 

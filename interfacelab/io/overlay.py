@@ -2,9 +2,17 @@
 
 ``interfacelab extract --overlay out.png|out.mp4`` writes one of these so that a user sees at
 a glance what was measured: each frame is contrast-stretched to 8-bit RGB, the segmentation
-classes are tinted faintly over it, and the traced interfaces are drawn as anti-aliased lines
-(interface 0 yellow, interface 1 red, any other white), with the frame label in the top-left
+classes are tinted faintly over it, and the stored (single-valued) profiles are drawn as
+strong anti-aliased lines (interface 0 yellow, interface 1 red, any other white) over the
+raw traced contours, drawn thin and faint in the same colours, so that what the overhang
+rule dropped shows as faint line without a strong one; the frame label is in the top-left
 corner.
+
+A frame without an interface can carry its *diagnostic*: the smoothed signal maps the
+segmentation thresholded (:meth:`OverlayWriter.add` ``signals``), drawn beside the frame in
+false colour with the class boundary at the threshold used, and under them the histogram
+of each signal with the threshold used (red) and a suggested one (green, dashed) marked,
+under the reason the frame failed.
 
 Outputs
 -------
@@ -50,6 +58,11 @@ _INTERFACE_COLOURS = ((255, 255, 0), (255, 0, 0))  # interface 0 yellow, 1 red
 _OTHER_COLOUR = (255, 255, 255)
 _CLASS_TINTS = {1: (255, 140, 0), 2: (0, 200, 255)}  # class A orange, class B cyan
 _TINT_ALPHA = 0.25
+_RAW_ALPHA = 0.55  # opacity of the raw traced contours under the stored profiles
+_USED_COLOUR = (255, 60, 60)  # histogram: threshold used
+_SUGGESTED_COLOUR = (60, 230, 60)  # histogram: suggested threshold
+_HIST_BINS = 96
+_OUTLINE = ((-1, -1), (-1, 1), (1, -1), (1, 1), (0, -1), (0, 1), (-1, 0), (1, 0))
 _PERCENTILES = (0.5, 99.5)
 _SAMPLE_PIXELS = 1 << 18  # about this many pixels are used for the percentiles
 _SHIFT = 4  # sub-pixel bits of cv2 drawing coordinates (1/16 px)
@@ -179,6 +192,11 @@ class OverlayWriter:
         polylines: Sequence[np.ndarray],
         *,
         note: str | None = None,
+        raw: Sequence[np.ndarray] | None = None,
+        signals: Sequence[np.ndarray] | None = None,
+        thresholds: Sequence[float] | None = None,
+        suggested: Sequence[float] | None = None,
+        signal_names: Sequence[str] | None = None,
     ) -> None:
         """Render one frame and add it to the output.
 
@@ -196,9 +214,22 @@ class OverlayWriter:
         polylines : sequence of ndarray, each shape (m, 2)
             Interface ``i`` as ``(row, col)`` pixel coordinates, origin at the centre of the
             top-left pixel, sub-pixel.  Non-finite rows split a line.  Interface 0 is drawn
-            yellow, 1 red, others white.
+            yellow, 1 red, others white.  These are what was measured (the stored
+            profiles), drawn strongly.
         note : str, optional
-            Second line of text under the label, e.g. ``"no interface found"``.
+            Text under the label, e.g. ``"no interface: ..."`` (wrapped to the width).
+        raw : sequence of ndarray, each shape (m, 2), optional
+            The raw traced contours, ``(row, col)``, drawn thin and faint in the colour of
+            the polyline of the same index (under it).
+        signals : sequence of ndarray, each shape (H, W), optional
+            Diagnostic: the signal maps that were thresholded (e.g. local contrast).  Given,
+            the frame is drawn with one false-colour panel per signal beside it and a
+            histogram of each signal under it.
+        thresholds, suggested : sequence of float, optional
+            Per signal, the threshold used and a suggested one (NaN: none), marked on the
+            histograms and (used) as a white contour on the maps.
+        signal_names : sequence of str, optional
+            Per signal, the name written over its panel.
 
         Raises
         ------
@@ -213,13 +244,21 @@ class OverlayWriter:
         if self._count >= self._n_frames:
             raise ValueError(f"{self._path}: more than n_frames={self._n_frames} frames added")
         position = self._count
+        extra = {
+            "note": note,
+            "raw": raw,
+            "signals": signals,
+            "thresholds": thresholds,
+            "suggested": suggested,
+            "signal_names": signal_names,
+        }
         if self._suffix == ".png":
             if position in self._chosen:  # other frames are not rendered at all
                 self._tiles[position] = render_frame(
-                    label, image, classes, polylines, note=note, max_side=self._render_side
+                    label, image, classes, polylines, max_side=self._render_side, **extra
                 )
         else:
-            rgb = render_frame(label, image, classes, polylines, note=note, max_side=self._max_side)
+            rgb = render_frame(label, image, classes, polylines, max_side=self._max_side, **extra)
             self._write_video_frame(rgb)
         self._count += 1  # a frame that failed to render does not count
 
@@ -313,6 +352,11 @@ def render_frame(
     *,
     note: str | None = None,
     max_side: int = 1600,
+    raw: Sequence[np.ndarray] | None = None,
+    signals: Sequence[np.ndarray] | None = None,
+    thresholds: Sequence[float] | None = None,
+    suggested: Sequence[float] | None = None,
+    signal_names: Sequence[str] | None = None,
 ) -> np.ndarray:
     """Render one overlay frame; see :meth:`OverlayWriter.add` for the parameters.
 
@@ -320,8 +364,37 @@ def render_frame(
     -------
     ndarray of uint8, shape (h, w, 3)
         RGB; ``(h, w) == (H, W)`` unless the frame was downscaled so that ``max(h, w) ==
-        max_side``.
+        max_side``.  With ``signals`` (a diagnostic), a composite: the frame and one panel
+        per signal side by side (longer side of the row at most ``max_side``), the reason
+        and the histograms under them.
     """
+    img = _as_image(image)
+    height, width = img.shape[:2]
+    if classes is not None and np.shape(classes) != (height, width):
+        raise ValueError(f"classes must have shape {(height, width)}; got {np.shape(classes)}")
+    if signals:
+        return _render_diagnostic(
+            label,
+            img,
+            classes,
+            polylines,
+            raw,
+            note=note,
+            max_side=max_side,
+            signals=signals,
+            thresholds=thresholds,
+            suggested=suggested,
+            names=signal_names,
+        )
+    rgb, sy, sx = _render_image(img, classes, max_side)
+    _draw_lines(rgb, polylines, raw, sy, sx)
+    lines = [f"frame {label}"] + (_wrap(note, rgb.shape[1]) if note else [])
+    _draw_text(rgb, lines)
+    return rgb
+
+
+def _as_image(image: np.ndarray) -> np.ndarray:
+    """``image`` as (H, W, C), checked."""
     img = np.asarray(image)
     if img.ndim == 2:
         img = img[:, :, None]
@@ -331,12 +404,20 @@ def render_frame(
         img = img.astype(np.uint8)
     if not (np.issubdtype(img.dtype, np.integer) or np.issubdtype(img.dtype, np.floating)):
         raise ValueError(f"image must be integer or real; got dtype {img.dtype}")
-    height, width = img.shape[:2]
-    scale = min(1.0, max_side / max(height, width))
-    size = (height, width)
-    if scale < 1.0:
-        size = (max(1, round(height * scale)), max(1, round(width * scale)))
+    return img
 
+
+def _render_size(height: int, width: int, max_side: int) -> tuple[int, int]:
+    scale = min(1.0, max_side / max(height, width))
+    if scale < 1.0:
+        return max(1, round(height * scale)), max(1, round(width * scale))
+    return height, width
+
+
+def _render_image(img: np.ndarray, classes, max_side: int):
+    """The (H, W, C) frame stretched to RGB and tinted; returns it and the scale (sy, sx)."""
+    height, width = img.shape[:2]
+    size = _render_size(height, width, max_side)
     n_ch = img.shape[2]
     chans = [_stretch(img[:, :, c], size) for c in range(min(n_ch, 3))]
     if n_ch == 1:
@@ -345,22 +426,160 @@ def render_frame(
         rgb = np.stack([chans[1], chans[0], chans[1]], axis=-1)
     else:
         rgb = np.stack(chans, axis=-1)
-
     if classes is not None:
-        cls = np.asarray(classes)
-        if cls.shape != (height, width):
-            raise ValueError(f"classes must have shape {(height, width)}; got {cls.shape}")
-        _tint(rgb, cls, size)
+        _tint(rgb, np.asarray(classes), size)
+    return rgb, size[0] / height, size[1] / width
 
-    thickness = max(1, round(max(size) / 700))
-    sy, sx = size[0] / height, size[1] / width
+
+def _draw_lines(rgb, polylines, raw, sy: float, sx: float) -> None:
+    """Raw contours thin and faint, then the stored profiles strong, in place."""
+    strong = max(2, round(max(rgb.shape[:2]) / 500))
+    if raw:
+        layer = rgb.copy()
+        for i, line in enumerate(raw):
+            _draw_polyline(layer, line, sy, sx, _colour(i), 1)
+        cv2.addWeighted(layer, _RAW_ALPHA, rgb, 1.0 - _RAW_ALPHA, 0.0, dst=rgb)
     for i, line in enumerate(polylines):
-        colour = _INTERFACE_COLOURS[i] if i < len(_INTERFACE_COLOURS) else _OTHER_COLOUR
-        _draw_polyline(rgb, line, sy, sx, colour, thickness)
+        _draw_polyline(rgb, line, sy, sx, _colour(i), strong)
 
-    lines = [f"frame {label}"] + ([note] if note else [])
-    _draw_text(rgb, lines)
+
+def _colour(i: int) -> tuple[int, int, int]:
+    return _INTERFACE_COLOURS[i] if i < len(_INTERFACE_COLOURS) else _OTHER_COLOUR
+
+
+def _render_diagnostic(
+    label, img, classes, polylines, raw, *, note, max_side, signals, thresholds, suggested, names
+) -> np.ndarray:
+    """Frame | signal maps side by side, the reason and a histogram per signal under them."""
+    height, width = img.shape[:2]
+    n = len(signals)
+    thresholds = list(thresholds or []) + [math.nan] * n
+    suggested = list(suggested or []) + [math.nan] * n
+    names = list(names or []) + [f"signal {i}" for i in range(len(names or []), n)]
+    panel_side = max(16, (max_side - n * _MONTAGE_GAP) // (n + 1) if width >= height else max_side)
+    if width < height:  # a portrait row: limit the row's width, not each panel's height
+        panel_side = max(16, round(height / width * (max_side - n * _MONTAGE_GAP) / (n + 1)))
+    frame_rgb, sy, sx = _render_image(img, classes, panel_side)
+    _draw_lines(frame_rgb, polylines, raw, sy, sx)
+    _draw_text(frame_rgb, [f"frame {label}"])
+    ph, pw = frame_rgb.shape[:2]
+    panels = [frame_rgb]
+    for i, sig in enumerate(signals):
+        sig = np.asarray(sig, dtype=np.float32)
+        if sig.shape != (height, width):
+            raise ValueError(f"signals must have shape {(height, width)}; got {sig.shape}")
+        panels.append(_signal_panel(sig, (ph, pw), thresholds[i], names[i]))
+    hist_h = max(60, ph // 3)
+    text = np.zeros((hist_h, pw, 3), np.uint8)
+    text[:] = _MONTAGE_BACKGROUND
+    _draw_text(text, _wrap(note or "no interface", pw), scale_for=max(ph, pw))
+    strip = [text] + [
+        _histogram_panel(sig, (hist_h, pw), thresholds[i], suggested[i])
+        for i, sig in enumerate(signals)
+    ]
+    gap = _MONTAGE_GAP
+    out = np.empty((ph + gap + hist_h, (n + 1) * pw + n * gap, 3), np.uint8)
+    out[:] = _MONTAGE_BACKGROUND
+    for j, (top, bottom) in enumerate(zip(panels, strip, strict=True)):
+        x0 = j * (pw + gap)
+        out[:ph, x0 : x0 + pw] = top
+        out[ph + gap :, x0 : x0 + pw] = bottom
+    return out
+
+
+def _finite_sample(sig: np.ndarray) -> np.ndarray:
+    h, w = sig.shape
+    step = max(1, math.ceil(math.sqrt(h * w / _SAMPLE_PIXELS)))
+    sample = sig[::step, ::step].ravel()
+    return sample[np.isfinite(sample)]
+
+
+def _signal_panel(sig: np.ndarray, size: tuple[int, int], threshold: float, name: str):
+    """False-colour map of one signal, its class boundary at ``threshold`` in white."""
+    sample = _finite_sample(sig)
+    lo, hi = (float(v) for v in np.percentile(sample, _PERCENTILES)) if sample.size else (0, 1)
+    if not hi > lo:
+        hi = lo + 1.0
+    small = cv2.resize(sig, (size[1], size[0]), interpolation=cv2.INTER_AREA)
+    small = np.nan_to_num(small, nan=lo, posinf=hi, neginf=lo)
+    grey = np.clip((small - lo) * (255.0 / (hi - lo)) + 0.5, 0, 255).astype(np.uint8)
+    rgb = np.ascontiguousarray(cv2.applyColorMap(grey, cv2.COLORMAP_VIRIDIS)[:, :, ::-1])
+    if np.isfinite(threshold):
+        mask = (small > threshold).astype(np.uint8)
+        contours, _ = cv2.findContours(mask, cv2.RETR_LIST, cv2.CHAIN_APPROX_NONE)
+        cv2.drawContours(rgb, contours, -1, (255, 255, 255), 1, cv2.LINE_AA)
+    _draw_text(rgb, [name])
     return rgb
+
+
+def _histogram_panel(sig, size: tuple[int, int], threshold: float, suggested: float):
+    """Histogram (square-root counts) of a signal with the used and suggested thresholds."""
+    h, w = size
+    out = np.zeros((h, w, 3), np.uint8)
+    out[:] = (25, 25, 25)
+    sample = _finite_sample(np.asarray(sig, dtype=np.float32))
+    if sample.size == 0:
+        _draw_text(out, ["no finite values"])
+        return out
+    lo, hi = (float(v) for v in np.percentile(sample, _PERCENTILES))
+    marks = [v for v in (threshold, suggested) if np.isfinite(v)]
+    lo, hi = min([lo, *marks]), max([hi, *marks])
+    tiny = 1e-6 * max(1.0, abs(lo), abs(hi))
+    pad = 0.04 * (hi - lo) if hi - lo > tiny else 0.05 * max(1.0, abs(lo))
+    lo, hi = lo - pad, hi + pad
+    counts, _ = np.histogram(sample, bins=_HIST_BINS, range=(lo, hi))
+    font = cv2.FONT_HERSHEY_SIMPLEX
+    fs = max(0.3, min(1.0, w / 900))
+    (_, th), _ = cv2.getTextSize("0", font, fs, 1)
+    top, bottom = 2 * th + 8, h - th - 6  # room for the legend above, the range below
+    if bottom - top < 8:
+        top, bottom = 2, h - 2
+    peak = math.sqrt(float(counts.max())) or 1.0
+    x_of = lambda v: round((v - lo) / (hi - lo) * (w - 1))  # noqa: E731
+    for b, c in enumerate(counts):
+        if c == 0:
+            continue
+        x0, x1 = round(b * w / _HIST_BINS), max(round((b + 1) * w / _HIST_BINS) - 1, 0)
+        y = bottom - round(math.sqrt(float(c)) / peak * (bottom - top))
+        cv2.rectangle(out, (x0, y), (x1, bottom), (190, 190, 190), -1)
+    if np.isfinite(threshold):
+        x = x_of(threshold)
+        cv2.line(out, (x, top), (x, bottom), _USED_COLOUR, 2)
+    if np.isfinite(suggested):
+        x = x_of(suggested)
+        for y in range(top, bottom, 8):
+            cv2.line(out, (x, y), (x, min(y + 4, bottom)), _SUGGESTED_COLOUR, 2)
+    legend = [(f"used {threshold:.4g}", _USED_COLOUR)] if np.isfinite(threshold) else []
+    if np.isfinite(suggested):
+        legend.append((f"suggested {suggested:.4g}", _SUGGESTED_COLOUR))
+    x = 4
+    for text, colour in legend:
+        cv2.putText(out, text, (x, th + 4), font, fs, colour, 1, cv2.LINE_AA)
+        x += cv2.getTextSize(text, font, fs, 1)[0][0] + 12
+    for text, org in ((f"{lo:.3g}", 2), (f"{hi:.3g}", None)):
+        tw = cv2.getTextSize(text, font, fs, 1)[0][0]
+        cv2.putText(out, text, (org if org is not None else w - tw - 2, h - 4), font, fs,
+                    (230, 230, 230), 1, cv2.LINE_AA)
+    return out
+
+
+def _wrap(text: str, width_px: int) -> list[str]:
+    """``text`` split into lines that fit ``width_px`` in :func:`_draw_text`'s font."""
+    scale = min(2.0, max(0.35, width_px / 1200))
+    thick = max(1, round(scale * 1.5))
+    margin = max(2, round(6 * scale))
+    words, lines, cur = text.split(), [], ""
+    for word in words:
+        trial = f"{cur} {word}".strip()
+        tw = cv2.getTextSize(trial, cv2.FONT_HERSHEY_SIMPLEX, scale, thick)[0][0]
+        if cur and tw > width_px - 2 * margin:
+            lines.append(cur)
+            cur = word
+        else:
+            cur = trial
+    if cur:
+        lines.append(cur)
+    return lines
 
 
 def _stretch(channel: np.ndarray, size: tuple[int, int]) -> np.ndarray:
@@ -439,11 +658,14 @@ def _draw_polyline(
             cv2.circle(rgb, centre, thickness << _SHIFT, colour, -1, cv2.LINE_AA, _SHIFT)
 
 
-def _draw_text(rgb: np.ndarray, lines: list[str]) -> None:
-    """Write ``lines`` in the top-left corner of ``rgb``, white with a black outline."""
+def _draw_text(rgb: np.ndarray, lines: list[str], scale_for: int | None = None) -> None:
+    """Write ``lines`` in the top-left corner of ``rgb``, white with a black outline.
+
+    The font scales with ``max(h, w)`` of ``rgb``, or with ``scale_for`` pixels.
+    """
     h, w = rgb.shape[:2]
     font = cv2.FONT_HERSHEY_SIMPLEX
-    scale = min(2.0, max(0.35, max(h, w) / 1200))
+    scale = min(2.0, max(0.35, (scale_for or max(h, w)) / 1200))
     thick = max(1, round(scale * 1.5))
     margin = max(2, round(6 * scale))
     y = margin
@@ -452,7 +674,9 @@ def _draw_text(rgb: np.ndarray, lines: list[str]) -> None:
         (_, th), base = cv2.getTextSize(text, font, scale, thick)
         y += th
         org = (margin, y)
-        cv2.putText(rgb, text, org, font, scale, (0, 0, 0), thick + 2, cv2.LINE_AA)
+        for dx, dy in _OUTLINE:  # an outline of the same stroke: the same glyph advances
+            at = (org[0] + dx * thick, org[1] + dy * thick)
+            cv2.putText(rgb, text, at, font, scale, (0, 0, 0), thick, cv2.LINE_AA)
         cv2.putText(rgb, text, org, font, scale, (255, 255, 255), thick, cv2.LINE_AA)
         y += base + margin // 2
 

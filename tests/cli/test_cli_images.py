@@ -159,6 +159,13 @@ def test_stack_in_um_and_spectrum_fit(cli, inputs, tmp_path):
     assert length.min() > along.max() - along.min()  # arc length exceeds the span
     assert meta.parameters["px_per_unit"] == pytest.approx(2.0)
     assert meta.parameters["frame_interval_s"] == pytest.approx(2.0)
+    # edge width: PSF 1.5 px and smoothing 1 px, sqrt(1.5^2 + 1^2) = 1.80 px (measured 1.8x)
+    assert meta.parameters["edge_width_px"] == pytest.approx(1.80, abs=0.15)
+    assert res["edge_width_px"] == pytest.approx(meta.parameters["edge_width_px"])
+    assert np.all(np.abs(data.frame_data["edge_width"] - 1.80) < 0.2)
+    assert "psf_px" not in meta.parameters and res["psf_px"] is None
+    assert res["coverage"] == [[1.0]] * N_FRAMES and res["dropped_fraction"][0][0] < 0.05
+    assert res["gap_width"] == [None] * N_FRAMES and res["gap_width_units"] == "um"
 
     spec = cli.json("spectrum", out, "-o", tmp_path / "s.h5")
     assert spec["periodic"] is False and spec["detrend"] == "chord"
@@ -167,7 +174,8 @@ def test_stack_in_um_and_spectrum_fit(cli, inputs, tmp_path):
     np.testing.assert_allclose(spec["q"][0], 2 * np.pi / spec["length"], rtol=1e-9)
     assert len(spec["q"]) > 4 and all(np.isfinite(spec["hk2"]))
     fit = cli.json("fit", "cwt", tmp_path / "s.h5")
-    assert fit["success"] and fit["n_modes"] > 4 and fit["n_interfaces"] == N_FRAMES
+    # the default range starts at the blur's wavelength: few modes on a 128-row frame
+    assert fit["success"] and fit["n_modes"] >= 3 and fit["n_interfaces"] == N_FRAMES
     assert fit["length"] == pytest.approx(spec["length"])
     assert np.isfinite(fit["kt_over_gamma_eff"]) and fit["kt_over_gamma_eff"] > 0
     assert fit["kt"] == 1.0 and fit["gamma0"] == 2.0 and np.isfinite(fit["A"])
@@ -355,7 +363,7 @@ def test_no_interface_at_all_fails(cli, tmp_path):
     assert "population B" in err
     blank = tmp_path / "blank.png"
     cv2.imwrite(str(blank), np.full((H, W), 128, np.uint8))
-    cli.fails(
+    err2 = cli.fails(
         "extract",
         blank,
         "--mode",
@@ -366,7 +374,10 @@ def test_no_interface_at_all_fails(cli, tmp_path):
         tmp_path / "ov.png",
         match="no interface found",
     )
-    assert outputs(tmp_path) == ["blank.png", "one.tif"]
+    # the command fails, but the diagnostic overlay is written and named in the message
+    assert outputs(tmp_path) == ["blank.png", "one.tif", "ov.png"]
+    assert "diagnostic overlay" in err2 and str(tmp_path / "ov.png") in err2
+    assert err2.count("(") == err2.count(")")  # the message's parentheses are closed
 
 
 # ----------------------------------------------------------------------------- options
@@ -507,8 +518,13 @@ def test_scratch_has_two_fronts_numbered_left_to_right(cli, tmp_path):
     assert means[0] == pytest.approx(35.0, abs=2.0)
     assert means[1] == pytest.approx(85.0, abs=2.0)
     assert np.isfinite(data.frame_data["length"][0]).all()
-    one = cli.json("extract", src, "--mode", "sheet", "-o", tmp_path / "one.h5")
-    assert one["interfaces"] == 1
+    # sheet mode's default, --interfaces auto: both fronts span the field
+    auto = cli.json("extract", src, "--mode", "sheet", "-o", tmp_path / "auto.h5")
+    assert auto["interfaces"] == 2 and auto["n_interfaces"] == "auto"
+    assert auto["gap_width"][0] == pytest.approx(50.0, abs=2.0) and auto["gap_width_units"] == "px"
+    one = cli.json("extract", src, "--mode", "sheet", "--interfaces", "1", "-o", tmp_path / "1.h5")
+    assert one["interfaces"] == 1 and one["gap_width"] == [None]
+    cli.fails("extract", src, "--interfaces", "two", "-o", tmp_path / "x.h5", match="--interfaces")
     cli.fails("extract", src, "--interfaces", "0", "-o", tmp_path / "x.h5", match="--interfaces")
 
 
