@@ -744,11 +744,27 @@ def _from_statistics(q, stats, length, n_rows, params, units, computed, attrs=No
 
 def load_spectrum_for_fit(input, *, t_min: float | None = None) -> FitInput:
     """The mean spectrum of a spectrum file, or of an interfaces file computed on the fly,
-    with correlation-aware errors (recomputed from the rows when ``t_min`` is given)."""
+    with correlation-aware errors (recomputed from the rows when ``t_min`` is given); the
+    spectrum command's warnings (attr ``warnings``) become the input's notes."""
     import json
 
     from interfacelab.analysis.time_series import spectrum_statistics
     from interfacelab.io.hdf5 import read_interfaces, read_meta, read_spectrum
+
+    def _stored_warnings(attrs: dict) -> list:
+        w = attrs.get("warnings")
+        if isinstance(w, bytes):
+            w = w.decode()
+        if isinstance(w, str):
+            try:
+                w = json.loads(w)
+            except ValueError:
+                pass
+        if w is None:
+            return []
+        if isinstance(w, str):
+            return [w]
+        return [x.decode() if isinstance(x, bytes) else str(x) for x in np.atleast_1d(w)]
 
     meta = read_meta(input)
     if "spectrum" in meta.groups:
@@ -760,9 +776,11 @@ def load_spectrum_for_fit(input, *, t_min: float | None = None) -> FitInput:
                 raise InputError(f"--t-min {t_min:g} leaves no spectrum rows of {input}")
             times, frame = np.unique(s.time[rows], return_inverse=True)
             stats = spectrum_statistics(s.hk2[rows], frame, times)
-            return _from_statistics(
+            fi = _from_statistics(
                 s.q, stats, s.length, rows.sum(), meta.parameters, units, False, s.attrs, s.extra
             )
+            fi.notes = _stored_warnings(s.attrs) + fi.notes
+            return fi
         verdicts = s.attrs.get("verdicts", "[]")
         verdicts = tuple(json.loads(verdicts)) if isinstance(verdicts, str) else tuple(verdicts)
         stat_from = s.attrs.get("stationary_from")
@@ -789,6 +807,7 @@ def load_spectrum_for_fit(input, *, t_min: float | None = None) -> FitInput:
             tau_int=s.extra.get("tau_int", np.full(k, np.nan)),
             attrs=s.attrs,
             extra=s.extra,
+            notes=_stored_warnings(s.attrs),
         )
     if "interfaces" in meta.groups:
         data, _ = read_interfaces(input)
@@ -814,27 +833,41 @@ def parse_q_range(spec: str | None) -> tuple[float, float] | None:
     return lo, hi
 
 
-def _fit_one(fi: FitInput, where, *, q2_max, q_range, weighted, naive, kt, gamma0):
-    from interfacelab.analysis.fit_cwt import fit_cwt
+def _fit_one(
+    fi: FitInput, where, *, q2_max, q_range, weighted, naive, kt, gamma0, fit_range=None
+):
+    """CWT fit of one input; ``q2_max``/``q_range`` None: the file's default window
+    (:func:`~interfacelab.analysis.fit_cwt.default_fit_range`), or ``fit_range`` when given."""
+    from interfacelab.analysis.fit_cwt import (
+        CHI2_P_WARN,
+        DOMINANT_SHARE,
+        choose_fit_range,
+        fit_cwt,
+    )
 
-    q_min = 0.0
-    if q_range is not None:
-        q_min, q2_max = q_range[0], q_range[1] ** 2 * (1 + 1e-12)
+    rng = fit_range or choose_fit_range(
+        fi.units,
+        fi.params,
+        length=fi.length,
+        n_points=fi.attrs.get("n_points"),
+        q2_max=q2_max,
+        q_range=q_range,
+    )
     err = fi.err_naive if naive else fi.err
     fit = fit_cwt(
         fi.q,
         fi.mean,
         err,
         fi.length,
-        q2_max=q2_max,
+        q2_max=rng.q2_max,
         weighted=weighted,
         kt=kt,
         gamma0=gamma0,
-        q_min=q_min,
+        q_min=rng.q_min,
     )
     if not fit.success:
         raise InputError(
-            f"{where}: CWT fit failed: {fit.message}",
+            f"{where}: CWT fit failed: {fit.message} (window: {rng.rule})",
             option="q_range" if q_range is not None else "q2_max",
         )
     in_fit = np.isin(fi.q, fit.mode_q)
@@ -864,6 +897,26 @@ def _fit_one(fi: FitInput, where, *, q2_max, q_range, weighted, naive, kt, gamma
         )
     if equilibrated is None:
         warnings.append("equilibration not judged (too few or unequally spaced frames)")
+    p_chi2 = fit.chi2_p_value
+    if p_chi2 < CHI2_P_WARN:
+        warnings.insert(
+            0,
+            f"poor fit: chi2_reduced = {fit.chi2_reduced:.3g} with {fit.n_modes - 1} dof, "
+            f"p = {p_chi2:.2g}: the modes scatter more than their errors allow (the spectrum "
+            "departs from B/q^2 in the window, e.g. blur or sharpening, or frames are "
+            "correlated); the interval comes from the scatter",
+        )
+    for d in fit.dominant_modes():
+        if d["share"] > DOMINANT_SHARE:
+            warnings.insert(
+                0,
+                f"one mode dominates: q = {d['q']:.4g} holds {100 * d['share']:.0f}% of the "
+                "fit's information, so kT/gamma_eff rests mostly on it",
+            )
+    warnings += [n for n in fit.notes if not n.startswith("chi2_reduced")]
+    in_range = [v for v, m in zip(fi.verdicts, in_fit, strict=True) if m]
+    counts = {v: in_range.count(v) for v in dict.fromkeys(in_range)}
+    q_lowest = float(np.min(fi.q[np.isfinite(fi.q) & (fi.q > 0)]))
     out = fit.to_dict()
     out.update(
         input=str(where),
@@ -880,8 +933,12 @@ def _fit_one(fi: FitInput, where, *, q2_max, q_range, weighted, naive, kt, gamma
             for q, v, m in zip(fi.q, fi.verdicts, in_fit, strict=True)
             if m
         ],
-        warnings=warnings + list(fi.notes),
-        q_range=None if q_range is None else [float(q_range[0]), float(q_range[1])],
+        verdict_counts=counts,
+        units=fi.units,
+        warnings=list(fi.notes) + warnings,
+        q_range=[float(v) for v in rng.q_range(q_lowest)],
+        wavelength_range=[float(v) for v in rng.wavelength_range(q_lowest)],
+        range_rule=rng.rule,
     )
     return fit, out
 
@@ -889,7 +946,7 @@ def _fit_one(fi: FitInput, where, *, q2_max, q_range, weighted, naive, kt, gamma
 def fit_cwt_file(
     input,
     *,
-    q2_max: float = 5.0,
+    q2_max: float | None = None,
     q_range: str | tuple | None = None,
     weighted: bool = True,
     naive_errors: bool = False,
@@ -906,13 +963,18 @@ def fit_cwt_file(
     (or ``L |h_k|^2`` when gamma0/kT are unknown) are pooled into one joint fit, whose keys
     are the top level of the result; ``--plot`` then draws their collapse (paper Fig.
     large_scale).
+
+    Without ``q2_max`` and ``q_range`` each file is fitted over its default window
+    (:func:`~interfacelab.analysis.fit_cwt.default_fit_range`: ``q^2 < 5`` in cell units,
+    for images wavelengths from the resolution limit up to the span); the result reports it
+    (``q2_max``, ``q_range``, ``wavelength_range``, ``range_rule``).
     """
     from interfacelab.errors import require_positive
 
     inputs = list(input) if isinstance(input, (list, tuple)) else [input]
     if plot is not None:
         check_output(plot, force=force, option="plot")
-    q2_max = require_positive("q2_max", q2_max)
+    q2_max = require_positive("q2_max", q2_max) if q2_max is not None else None
     qr = parse_q_range(q_range) if isinstance(q_range, str) or q_range is None else q_range
     kt = require_positive("kt", kt) if kt is not None else None
     gamma0 = require_positive("gamma0", gamma0) if gamma0 is not None else None
@@ -997,6 +1059,8 @@ def _joint_cwt(inputs, loaded, results, q2_max, qr, weighted, naive, plot) -> di
                 "A_ci": nan,
                 "q2_max": results[0]["q2_max"],
                 "q_range": results[0]["q_range"],
+                "wavelength_range": results[0]["wavelength_range"],
+                "range_rule": results[0]["range_rule"],
                 "n_modes": 0,
                 "n_interfaces": sum(r["n_interfaces"] for r in results),
                 "weighted": results[0]["weighted"],
@@ -1040,6 +1104,17 @@ def _joint_cwt(inputs, loaded, results, q2_max, qr, weighted, naive, plot) -> di
         stationary_from=None,
         tau_int=np.concatenate([fi.tau_int for fi in loaded]),
     )
+    joint_range = None
+    if q2_max is None and qr is None:
+        from interfacelab.analysis.fit_cwt import FitRange
+
+        narrow = min(results, key=lambda r: r["q2_max"])
+        joint_range = FitRange(
+            0.0,
+            narrow["q2_max"],
+            f"joint: the narrowest default window of the files, that of {narrow['input']} "
+            f"({narrow['range_rule']})",
+        )
     fit, joint = _fit_one(
         pooled,
         "the pooled spectra",
@@ -1049,6 +1124,7 @@ def _joint_cwt(inputs, loaded, results, q2_max, qr, weighted, naive, plot) -> di
         naive=False,
         kt=None,
         gamma0=None,
+        fit_range=joint_range,
     )
     joint.pop("input")
     joint.pop("kt")

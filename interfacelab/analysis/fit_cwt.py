@@ -34,10 +34,25 @@ from interfacelab.analysis._least_squares import as_1d as _as_1d
 from interfacelab.analysis._least_squares import positive_interval
 from interfacelab.errors import InputError, require_positive
 
-__all__ = ["CWTFit", "fit_cwt"]
+__all__ = ["CWTFit", "FitRange", "choose_fit_range", "default_fit_range", "fit_cwt"]
 
 _MAX_ITER = 100
 _RTOL = 1e-12
+
+#: Default ``q^2`` limit in cell units (paper Fig. large_scale).
+CELL_Q2_MAX = 5.0
+#: Shortest wavelength fitted on images, pixels (no resolution information at all).
+MIN_WAVELENGTH_PX = 8.0
+#: The shortest wavelength fitted on images is at least this many smoothing scales.
+SIGMA_FACTOR = 4.0
+#: Blur multiplies ``L |h_k|^2`` by ``exp(-q^2 s^2)``; modes attenuated below this are left out.
+MIN_TRANSFER = 0.9
+#: ``lambda >= BLUR_FACTOR s`` keeps ``exp(-q^2 s^2) >= MIN_TRANSFER``: 2 pi / sqrt(-ln 0.9).
+BLUR_FACTOR = 2.0 * math.pi / math.sqrt(-math.log(MIN_TRANSFER))
+#: ``chi2_reduced`` whose p-value is below this is reported as poor.
+CHI2_P_WARN = 1e-3
+#: A mode holding more than this share of the fit's information is reported.
+DOMINANT_SHARE = 0.5
 
 
 @dataclass(frozen=True)
@@ -75,7 +90,9 @@ class CWTFit:
         Modes with ``q >= q_min`` were fitted (0 without a lower bound).
     mode_q, mode_share : (n_modes,) float64 ndarray
         The fitted modes' ``q`` and each one's share of the fit's information
-        (``w_k x_k^2 / sum w x^2``, ``x = 1/q^2``): which modes dominate ``B``.
+        (``w_k x_k^2 / sum w x^2``, ``x = 1/q^2``, the leverage): which modes dominate ``B``.
+    notes : tuple of str
+        The notes of ``message`` one by one.
     """
 
     kt_over_gamma_eff: float
@@ -93,6 +110,17 @@ class CWTFit:
     q_min: float = 0.0
     mode_q: np.ndarray = field(default_factory=lambda: np.zeros(0))
     mode_share: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    notes: tuple = ()
+
+    @property
+    def chi2_p_value(self) -> float:
+        """P-value of ``chi2_reduced`` (chi^2 law, ``n_modes - 1`` dof); NaN without one."""
+        if not (math.isfinite(self.chi2_reduced) and self.n_modes >= 2):
+            return float("nan")
+        from scipy.stats import chi2 as chi2_dist
+
+        dof = self.n_modes - 1
+        return float(chi2_dist.sf(self.chi2_reduced * dof, dof))
 
     def dominant_modes(self, n: int = 3) -> list[dict]:
         """The ``n`` modes with the largest share of the fit, largest first."""
@@ -122,11 +150,176 @@ class CWTFit:
             "weighted": bool(self.weighted),
             "iterations": int(self.iterations),
             "chi2_reduced": num(self.chi2_reduced),
+            "chi2_p_value": num(self.chi2_p_value),
             "success": bool(self.success),
             "message": str(self.message),
             "q_min": float(self.q_min),
             "dominant_modes": self.dominant_modes(),
         }
+
+
+@dataclass(frozen=True)
+class FitRange:
+    """The window of modes a CWT fit uses, and the rule that chose it.
+
+    Attributes
+    ----------
+    q_min : float
+        Modes with ``q >= q_min`` [1 / length] (0: from the longest wave).
+    q2_max : float
+        Modes with ``q^2 < q2_max`` [1 / length^2].
+    rule : str
+        One sentence saying which rule set the window (shown to the user and in JSON).
+    q_max : float or None
+        The upper end as stated (inclusive windows keep ``q2_max`` a hair above
+        ``q_max^2``); None: ``sqrt(q2_max)``.
+    """
+
+    q_min: float
+    q2_max: float
+    rule: str
+    q_max: float | None = None
+
+    @classmethod
+    def inclusive(cls, q_min: float, q_max: float, rule: str) -> FitRange:
+        """The window ``q_min <= q <= q_max``."""
+        return cls(float(q_min), float(q_max) ** 2 * (1.0 + 1e-12), rule, float(q_max))
+
+    def q_range(self, q_lowest: float) -> tuple[float, float]:
+        """``(q_lo, q_hi)``: ``q_min``, or ``q_lowest`` (the spectrum's first mode) without one."""
+        hi = self.q_max if self.q_max is not None else math.sqrt(self.q2_max)
+        return (self.q_min if self.q_min > 0 else float(q_lowest), hi)
+
+    def wavelength_range(self, q_lowest: float) -> tuple[float, float]:
+        """``(lambda_min, lambda_max) = 2 pi / (q_hi, q_lo)`` [length]."""
+        lo, hi = self.q_range(q_lowest)
+        return (2.0 * math.pi / hi, 2.0 * math.pi / lo if lo > 0 else math.inf)
+
+
+def _param(params: dict, key: str) -> float | None:
+    v = params.get(key)
+    try:
+        v = float(v)
+    except (TypeError, ValueError):
+        return None
+    return v if math.isfinite(v) and v > 0 else None
+
+
+def default_fit_range(units: str, params: dict, *, length: float, n_points=None) -> FitRange:
+    """Default fit window from a file's units and resolution.
+
+    Parameters
+    ----------
+    units : str
+        Length unit of the spectrum: ``"cell"`` (simulations), ``"px"`` or ``"um"``.
+    params : dict
+        The file's ``/parameters``.  Images carry ``px_per_unit`` and ``sigma_px`` (the
+        smoothing scale, pixels), and where known ``psf_px`` (optics, Gaussian sigma, pixels)
+        and ``edge_width_px`` (the blur width of the boundary measured on the frames, pixels).
+    length : float
+        Span ``L`` of the spectrum [length].
+    n_points : int, optional
+        Samples of the spectrum's grid over ``L`` (used only without any pixel scale).
+
+    Returns
+    -------
+    FitRange
+
+    Notes
+    -----
+    * Cell units without image parameters (simulations): ``q^2 < 5``.
+    * Images: wavelengths ``lambda >= max(8 px, 4 sigma_eff, BLUR_FACTOR s)`` up to the span,
+      ``sigma_eff = sqrt(sigma_px^2 + psf_px^2)``.  A traced contour of an edge blurred by a
+      Gaussian of width ``s`` is the interface convolved with it, so ``L |h_k|^2`` is
+      multiplied by ``exp(-q^2 s^2)``; ``lambda >= 2 pi s / sqrt(-ln 0.9) = 19.4 s`` keeps that
+      factor >= 0.9 (the fit is limited to those modes, not corrected).  ``s`` is the measured
+      ``edge_width_px``; without it, ``sigma_eff`` (the smoothing alone blurs the edge that
+      much, so it is a lower bound).  In cell units from images the window is also kept
+      within ``q^2 < 5``.
+    * Traced points in px (no resolution known): ``lambda >= 8 px``.  Other units without a
+      pixel scale: ``lambda >= 8`` grid spacings ``L / n_points`` (or ``q^2 < 5`` without
+      ``n_points``).
+    """
+    px_per_unit = _param(params, "px_per_unit")
+    sigma = _param(params, "sigma_px")
+    if px_per_unit is None and units == "px":
+        px_per_unit = 1.0
+    if sigma is not None and px_per_unit is not None:
+        psf = _param(params, "psf_px")
+        edge = _param(params, "edge_width_px")
+        sigma_eff = math.hypot(sigma, psf or 0.0)
+        s = edge if edge is not None else sigma_eff
+        candidates = {
+            f"{MIN_WAVELENGTH_PX:g} px": MIN_WAVELENGTH_PX,
+            f"4 sigma_eff = {SIGMA_FACTOR * sigma_eff:.4g} px": SIGMA_FACTOR * sigma_eff,
+            f"{BLUR_FACTOR:.1f} s = {BLUR_FACTOR * s:.4g} px": BLUR_FACTOR * s,
+        }
+        which = max(candidates, key=candidates.get)
+        lam_px = candidates[which]
+        lam = lam_px / px_per_unit
+        blur = (
+            f"s = edge_width_px = {s:.3g} px, measured on the frames"
+            if edge is not None
+            else "s = sigma_eff: edge width not measured, a lower bound"
+        )
+        in_units = "" if units == "px" else f" = {lam:.4g} {units}"
+        rule = (
+            f"images: wavelengths >= {which}{in_units} up to the span, the longest of 8 px, "
+            f"4 sigma_eff and {BLUR_FACTOR:.1f} s (sigma_eff = sqrt(sigma_px^2 + psf_px^2) = "
+            f"{sigma_eff:.3g} px, sigma_px = {sigma:g}, psf_px = "
+            f"{'unknown' if psf is None else f'{psf:g}'}; {blur}), so that the blur "
+            f"transfer exp(-q^2 s^2) >= {MIN_TRANSFER:g} on every fitted mode (the fit is "
+            "limited to them, not corrected)"
+        )
+        if units == "cell" and (2.0 * math.pi / lam) ** 2 > CELL_Q2_MAX:
+            return FitRange(0.0, CELL_Q2_MAX, rule + f"; in cell units also q^2 < {CELL_Q2_MAX:g}")
+        return FitRange.inclusive(0.0, 2.0 * math.pi / lam, rule)
+    if units == "cell":
+        return FitRange(0.0, CELL_Q2_MAX, f"cell units: q^2 < {CELL_Q2_MAX:g} (the default)")
+    if px_per_unit is not None:
+        lam = MIN_WAVELENGTH_PX / px_per_unit
+        scale = "" if units == "px" else f" (= {lam:.4g} {units})"
+        return FitRange.inclusive(
+            0.0,
+            2.0 * math.pi / lam,
+            f"no resolution information: wavelengths >= {MIN_WAVELENGTH_PX:g} px{scale} up "
+            "to the span; give --q-range if the edge is blurred",
+        )
+    if n_points:
+        lam = MIN_WAVELENGTH_PX * float(length) / int(n_points)
+        return FitRange.inclusive(
+            0.0,
+            2.0 * math.pi / lam,
+            f"no pixel scale for units {units!r}: wavelengths >= 8 grid spacings "
+            f"(8 L/n = {lam:.4g} {units}) up to the span; give --q-range",
+        )
+    return FitRange(
+        0.0,
+        CELL_Q2_MAX,
+        f"no resolution information for units {units!r}: q^2 < {CELL_Q2_MAX:g}; give --q-range",
+    )
+
+
+def choose_fit_range(
+    units: str,
+    params: dict,
+    *,
+    length: float,
+    n_points=None,
+    q2_max: float | None = None,
+    q_range: tuple[float, float] | None = None,
+) -> FitRange:
+    """The fit window: ``q_range`` (inclusive) or ``q2_max`` when given, else the default.
+
+    ``q_range`` overrides ``q2_max``; without either, :func:`default_fit_range`.
+    """
+    if q_range is not None:
+        lo, hi = float(q_range[0]), float(q_range[1])
+        return FitRange.inclusive(lo, hi, f"--q-range {lo:g},{hi:g} given")
+    if q2_max is not None:
+        q2 = require_positive("q2_max", q2_max)
+        return FitRange(0.0, q2, f"--q2-max {q2:g} given: q^2 < {q2:g}")
+    return default_fit_range(units, params, length=length, n_points=n_points)
 
 
 def _failed(msg, q2_max, n_modes, weighted, scale, q_min=0.0) -> CWTFit:
@@ -277,7 +470,7 @@ def fit_cwt(
     from scipy.stats import chi2 as chi2_dist
     from scipy.stats import t as student_t
 
-    if math.isfinite(chi2) and chi2_dist.sf(chi2 * (n_modes - 1), n_modes - 1) < 1e-3:
+    if math.isfinite(chi2) and chi2_dist.sf(chi2 * (n_modes - 1), n_modes - 1) < CHI2_P_WARN:
         notes.append(
             f"chi2_reduced = {chi2:.3g}: the modes scatter more than hk2_err allows; the spectrum "
             "may deviate from B/q^2 in the fit range, or hk2_err is too small (correlated frames)"
@@ -311,6 +504,7 @@ def fit_cwt(
         q_min=q_min,
         mode_q=qv[usable].copy(),
         mode_share=share,
+        notes=tuple(notes),
     )
 
 

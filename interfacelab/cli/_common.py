@@ -35,12 +35,56 @@ def emit(result: dict, as_json: bool, lines: list[str]) -> None:
             typer.echo(line)
 
 
-def warn(lines, as_json: bool, limit: int = 20) -> None:
-    """Warnings on stderr, one line each (also in the JSON result; not repeated there)."""
+def warn(lines, as_json: bool, limit: int = 20, prefix: str = "") -> None:
+    """Warnings on stderr, one line each (also in the JSON result; not repeated there).
+
+    Beyond ``limit`` lines, one more line says how many were left out.
+    """
     if as_json:
         return
-    for w in list(lines)[:limit]:
-        sys.stderr.write(f"warning: {w}\n")
+    lines = list(lines)
+    for w in lines[:limit]:
+        sys.stderr.write(f"warning: {prefix}{w}\n")
+    if len(lines) > limit:
+        sys.stderr.write(
+            f"warning: {prefix}... and {len(lines) - limit} more (--json lists them all)\n"
+        )
+
+
+def fit_verdicts(res: dict) -> str:
+    """One line qualifying a CWT fit: chi2_reduced and its p-value, a mode holding more than
+    half of the information, the mode verdicts in the window and whether it is equilibrated."""
+    parts = []
+    chi2 = res.get("chi2_reduced")
+    if chi2 is not None:
+        p = res.get("chi2_p_value")
+        poor = " POOR" if p is not None and p < 1e-3 else ""
+        parts.append(f"chi2_red = {fmt(chi2, 3)} (p = {fmt(p, 2)}){poor}")
+    dom = res.get("dominant_modes") or []
+    if dom and dom[0]["share"] > 0.5:
+        top = dom[0]
+        parts.append(f"ONE MODE DOMINATES (q = {fmt(top['q'], 3)}, {100 * top['share']:.0f}%)")
+    counts = res.get("verdict_counts") or {}
+    if counts:
+        parts.append("modes: " + ", ".join(f"{n} {v}" for v, n in counts.items()))
+    eq = res.get("equilibrated")
+    parts.append(
+        {True: "equilibrated", False: "NOT equilibrated", None: "equilibration not judged"}[eq]
+    )
+    return "verdicts: " + "; ".join(parts)
+
+
+def fit_window(res: dict) -> str:
+    """The fit window of a CWT fit result in q and in wavelength, with the rule that set it."""
+    qr = res.get("q_range")
+    wl = res.get("wavelength_range")
+    if not qr:
+        return f"q^2 < {fmt(res.get('q2_max'))}"
+    text = f"{fmt(qr[0])} <= q <= {fmt(qr[1])}"
+    if wl:
+        units = f" {res['units']}" if res.get("units") else ""
+        text += f", wavelengths {fmt(wl[0])} to {fmt(wl[1])}{units}"
+    return text
 
 
 def fmt(x: Any, digits: int = 4) -> str:

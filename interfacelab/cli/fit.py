@@ -7,7 +7,16 @@ from typing import Annotated
 
 import typer
 
-from interfacelab.cli._common import FORCE_HELP, JSON_HELP, emit, fmt, fmt_ci, warn
+from interfacelab.cli._common import (
+    FORCE_HELP,
+    JSON_HELP,
+    emit,
+    fit_verdicts,
+    fit_window,
+    fmt,
+    fmt_ci,
+    warn,
+)
 
 app = typer.Typer(
     help="Fit models to spectra or bridges.", no_args_is_help=True, rich_markup_mode=None
@@ -24,7 +33,14 @@ def cwt(
             "rescaled spectra and, with --plot, their collapse.",
         ),
     ],
-    q2_max: Annotated[float, typer.Option(help="Fit the modes with q^2 < this.")] = 5.0,
+    q2_max: Annotated[
+        float | None,
+        typer.Option(
+            help="Fit the modes with q^2 < this (default: from the file's units and "
+            "resolution; q^2 < 5 in cell units, for images wavelengths from the blur limit "
+            "up to the span)."
+        ),
+    ] = None,
     q_range: Annotated[
         str | None,
         typer.Option(
@@ -71,35 +87,35 @@ def cwt(
         force=force,
     )
     how = "weighted" if res["weighted"] else "unweighted"
-    if res.get("q_range"):
-        window = f"{fmt(res['q_range'][0])} <= q <= {fmt(res['q_range'][1])}"
-    else:
-        window = f"q^2 < {fmt(res['q2_max'])}"
     lines = []
     for r in res.get("files", []):
         a = f", A = {fmt(r['A'])} {fmt_ci(r['A_ci'])}" if r.get("A") is not None else ""
         lines.append(
             f"  {r['input']}: kT/gamma_eff = {fmt(r['kt_over_gamma_eff'])} "
-            f"{fmt_ci(r['kt_over_gamma_eff_ci'])}{a} ({r['n_modes']} modes)"
+            f"{fmt_ci(r['kt_over_gamma_eff_ci'])}{a} ({r['n_modes']} modes, "
+            f"{fit_window(r)})"
         )
+        lines.append(f"    {fit_verdicts(r)}")
     what = "joint: " if "files" in res else ""
     if res.get("joint") is False:
         emit(res, as_json, lines)
-        warn(res["warnings"], as_json)
+        _warn_all(res, as_json)
         return
     if "files" in res and res.get("rescaled"):
         lines.append(
             f"{what}A = gamma0/gamma_eff = {fmt(res['A'])}  95% CI {fmt_ci(res['A_ci'])}  "
-            f"({res['n_modes']} modes with {window}, {how}, {len(res['files'])} files)"
+            f"({res['n_modes']} modes, {how}, {len(res['files'])} files)"
         )
     else:
         lines.append(
             f"{what}kT/gamma_eff = {fmt(res['kt_over_gamma_eff'])}  95% CI "
-            f"{fmt_ci(res['kt_over_gamma_eff_ci'])}  ({res['n_modes']} modes with {window}, "
-            f"{how}, {res['n_interfaces']} interfaces)"
+            f"{fmt_ci(res['kt_over_gamma_eff_ci'])}  ({res['n_modes']} modes, {how}, "
+            f"{res['n_interfaces']} interfaces)"
         )
         if res.get("A") is not None:
             lines.append(f"A = gamma0/gamma_eff = {fmt(res['A'])}  95% CI {fmt_ci(res['A_ci'])}")
+    lines.append(fit_verdicts(res))
+    lines.append(f"window: {fit_window(res)}; {res['range_rule']}")
     dom = ", ".join(
         f"q = {fmt(d['q'], 3)} ({100 * d['share']:.0f}%)" for d in res["dominant_modes"]
     )
@@ -107,7 +123,14 @@ def cwt(
     if plot is not None:
         lines.append(f"wrote {plot}")
     emit(res, as_json, lines)
+    _warn_all(res, as_json)
+
+
+def _warn_all(res: dict, as_json: bool) -> None:
+    """The result's warnings, then each file's (of a joint fit) prefixed by its name."""
     warn(res["warnings"], as_json)
+    for r in res.get("files", []):
+        warn(r.get("warnings", []), as_json, prefix=f"{r['input']}: ")
 
 
 @app.command("bridge", no_args_is_help=True)
