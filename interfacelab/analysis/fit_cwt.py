@@ -46,8 +46,10 @@ MIN_WAVELENGTH_PX = 8.0
 #: The shortest wavelength fitted on images is at least this many smoothing scales.
 SIGMA_FACTOR = 4.0
 #: Blur multiplies ``L |h_k|^2`` by ``exp(-q^2 s^2)``; modes attenuated below this are left out.
-MIN_TRANSFER = 0.9
-#: ``lambda >= BLUR_FACTOR s`` keeps ``exp(-q^2 s^2) >= MIN_TRANSFER``: 2 pi / sqrt(-ln 0.9).
+#: At 0.95 the kept modes read on average about 1.7% low (``ln(1 / 0.95) / 3``); at 0.9, 3.5%.
+MIN_TRANSFER = 0.95
+#: ``lambda >= BLUR_FACTOR s`` keeps ``exp(-q^2 s^2) >= MIN_TRANSFER``: 2 pi / sqrt(-ln 0.95) =
+#: 27.7.
 BLUR_FACTOR = 2.0 * math.pi / math.sqrt(-math.log(MIN_TRANSFER))
 #: ``chi2_reduced`` whose p-value is below this is reported as poor.
 CHI2_P_WARN = 1e-3
@@ -231,8 +233,9 @@ def default_fit_range(units: str, params: dict, *, length: float, n_points=None)
     * Images: wavelengths ``lambda >= max(8 px, 4 sigma_eff, BLUR_FACTOR s)`` up to the span,
       ``sigma_eff = sqrt(sigma_px^2 + psf_px^2)``.  A traced contour of an edge blurred by a
       Gaussian of width ``s`` is the interface convolved with it, so ``L |h_k|^2`` is
-      multiplied by ``exp(-q^2 s^2)``; ``lambda >= 2 pi s / sqrt(-ln 0.9) = 19.4 s`` keeps that
-      factor >= 0.9 (the fit is limited to those modes, not corrected).  ``s`` is the measured
+      multiplied by ``exp(-q^2 s^2)``; ``lambda >= 2 pi s / sqrt(-ln 0.95) = 27.7 s`` keeps
+      that factor >= 0.95 (the fit is limited to those modes, not corrected: evenly weighted
+      modes up to that limit read about ``ln(1 / 0.95) / 3 = 1.7%`` low).  ``s`` is the measured
       ``edge_width_px``; without it, ``sigma_eff`` (the smoothing alone blurs the edge that
       much, so it is a lower bound).  In cell units from images the window is also kept
       within ``q^2 < 5``.
