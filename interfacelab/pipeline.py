@@ -635,7 +635,17 @@ def spectrum_file(
                 units=data.units,
             )
         else:
-            _plot(plot, spec.q, mean, stats.err, spec.length, meta.parameters, None, data.units)
+            _plot(
+                plot,
+                spec.q,
+                mean,
+                stats.err,
+                spec.length,
+                meta.parameters,
+                None,
+                data.units,
+                n_points=spec.n_points,
+            )
     res = {
         "output": str(output),
         "q": spec.q.tolist(),
@@ -673,12 +683,18 @@ def spectrum_file(
     return res
 
 
-def _plot(path, q, mean, err, length, params, fit, units, summary=None) -> None:
+def _plot(path, q, mean, err, length, params, fit, units, summary=None, n_points=None) -> None:
     """The spectrum's figure; with ``fit`` (and its JSON dictionary ``summary``) a fit plot,
-    titled with the fitted value and carrying the fit's verdicts."""
+    titled with the fitted value and carrying the fit's verdicts, else the spectrum with the
+    default fit window of ``fit cwt`` shaded."""
+    from interfacelab.analysis.fit_cwt import default_fit_range
     from interfacelab.plot import plot_spectrum, unit_text
 
     u = unit_text(units)
+    window = None
+    if fit is None and np.size(q):
+        rng = default_fit_range(units, params, length=length, n_points=n_points)
+        window = rng.q_range(float(np.min(q)))
     plot_spectrum(
         path,
         q,
@@ -691,6 +707,8 @@ def _plot(path, q, mean, err, length, params, fit, units, summary=None) -> None:
         title=None if fit is not None else f"interfacial spectrum, L = {length:.5g} {u}".rstrip(),
         units=units,
         summary=summary,
+        q_range=window,
+        default_range=True,
     )
 
 

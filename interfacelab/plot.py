@@ -284,10 +284,11 @@ def _shade_range(ax, q_lo, q_hi, q_data_min, units, prefix=""):
     """Shade ``q_lo <= q <= q_hi`` (``q_lo = 0``: from the left edge), with a legend entry
     giving the range in wavelengths ``2 pi / q`` in the file's units."""
     u = unit_text(units)
+    lam_lo, lam_hi = 2 * np.pi / q_hi, (2 * np.pi / q_lo if q_lo > 0 else np.inf)
     if q_lo > 0:
-        text = f"{prefix}fit range, λ = {_g(2 * np.pi / q_hi)}–{_g(2 * np.pi / q_lo)}"
+        text = f"{prefix}fit range, λ = {lam_lo:.3g}–{lam_hi:.3g}"
     else:
-        text = f"{prefix}fit range, λ ≥ {_g(2 * np.pi / q_hi)}"
+        text = f"{prefix}fit range, λ ≥ {lam_lo:.3g}"
     text += f" {u}" if u else ""
     left = q_lo if q_lo > 0 else q_data_min / 1.5
     ax.axvspan(left, q_hi, fc=_SHADE, ec="none", zorder=0, label=text)
@@ -332,6 +333,20 @@ def _max_share(fit, summary):
         return None
     first = dom[0]
     return _num(first.get("share")), _num(first.get("q"))
+
+
+def _short_rule(rule) -> str:
+    """The first clause of the fit's range rule (up to the first comma or parenthesis), with
+    ``um`` typeset and ``>=`` as ``≥``: the full sentence is in the JSON and the fit output."""
+    if not rule:
+        return ""
+    import re
+
+    text = re.split(r"[,(;]", str(rule), maxsplit=1)[0].strip()
+    text = re.sub(r"\bum\b", "\u00b5m", text)
+    for a, b in ((">=", "≥"), ("<=", "≤"), ("^2", "²")):
+        text = text.replace(a, b)
+    return text if len(text) <= 100 else text[:99] + "…"
 
 
 def fit_verdicts(fit=None, summary: dict | None = None, *, units=None) -> tuple[list[str], bool]:
@@ -384,11 +399,11 @@ def fit_verdicts(fit=None, summary: dict | None = None, *, units=None) -> tuple[
             + (f" {u}" if u else "")
             + ("" if flag else ")")
         )
-    rule = None if summary is None else summary.get("range_rule")
+    rule = _short_rule(None if summary is None else summary.get("range_rule"))
     if rule:
         import textwrap
 
-        lines.append("\n".join(textwrap.wrap(f"range: {rule}", 44, subsequent_indent="   ")))
+        lines.append("\n".join(textwrap.wrap(f"range: {rule}", 46, subsequent_indent="   ")))
     warns = _get(fit, summary, "warnings")
     if warns is not None:
         nw = len(warns)
@@ -425,6 +440,7 @@ def _spectrum_figure(
     units=None,
     summary=None,
     q_range=None,
+    default_range: bool = False,
     bin_above: int = BIN_ABOVE,
 ):
     qv = np.asarray(q, dtype=np.float64)
@@ -458,7 +474,7 @@ def _spectrum_figure(
     if rng is None and not have_fit and units == "cell":
         rng = (0.0, math.sqrt(5.0))  # fit_cwt's default range in cell units
     if rng is not None and drawn:
-        default = not have_fit and q_range is None
+        default = not have_fit and (q_range is None or default_range)
         _shade_range(ax, rng[0], rng[1], drawn[0], units, prefix="default " if default else "")
     if rescale and qq.size:
         ax.plot(qq, 1.0 / qq**2, "k--", lw=1, label="CWT, $A = 1$")
@@ -525,6 +541,7 @@ def plot_spectrum(
     units: str | None = None,
     summary: dict | None = None,
     q_range=None,
+    default_range: bool = False,
     bin_above: int = BIN_ABOVE,
 ) -> Path:
     """Log-log plot of the fluctuation spectrum with the capillary-wave prediction; writes a PNG.
@@ -561,6 +578,8 @@ def plot_spectrum(
         ``chi2_reduced``, ``equilibrated``, ``warnings``, ``length``, ``n_interfaces``.
     q_range : (float, float), optional
         Shade this ``q`` range [1 / length] instead of the fit's.
+    default_range : bool
+        ``q_range`` is the default fit window (labelled "default fit range").
     bin_above : int
         Draw log-binned means above this many modes.
 
@@ -581,6 +600,7 @@ def plot_spectrum(
         units=units,
         summary=summary,
         q_range=q_range,
+        default_range=default_range,
         bin_above=bin_above,
     )
     return _save(fig, path)

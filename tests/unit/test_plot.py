@@ -306,10 +306,22 @@ def test_fit_plot_is_titled_as_a_fit_and_carries_its_verdicts():
     assert "NOT equilibrated" in box and "2 warnings" in box
     share = fit.dominant_modes(1)[0]["share"]
     assert f"largest mode share {100 * share:.0f}%" in box
-    assert "range: wavelengths >= 4 sigma" in box
+    assert "range: wavelengths ≥ 4 sigma" in box
     # The spectrum's own title is not the fit plot's.
     fig = _spectrum_figure(q, hk2, err, 1470.0, fit=fit, summary=summary, units="um")
     assert "interfacial spectrum" not in " ".join(_texts(fig))
+
+
+def test_the_range_rule_is_shortened_and_typeset():
+    from interfacelab.plot import _short_rule
+
+    rule = (
+        "images: wavelengths >= 19.4 s = 105.6 px = 68.65 um up to the span, the longest of "
+        "8 px, 4 sigma_eff and 19.4 s (sigma_eff = ...)"
+    )
+    assert _short_rule(rule) == "images: wavelengths ≥ 19.4 s = 105.6 px = 68.65 µm up to the span"
+    assert _short_rule("cell units: q^2 < 5 (the default)") == "cell units: q² < 5"
+    assert _short_rule(None) == ""
 
 
 def test_verdicts_use_a_reported_p_value_and_flag_a_dominant_mode():
