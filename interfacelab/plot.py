@@ -917,7 +917,8 @@ def _gap_width_figure(time, width, *, units, time_units, title=None):
         ax.set_ylim(bottom=0.0, top=1.08 * float(np.max(w[ok])))
     ax.set_xlabel(_time_label(time_units or "frame"))
     ax.set_ylabel(_label("gap width", units, 1))
-    ax.legend(fontsize=8, frameon=False)
+    if missing.any():
+        ax.legend(fontsize=8, frameon=False)
     if title:
         ax.set_title(title, fontsize=10)
     return fig
