@@ -32,10 +32,11 @@ Overhangs
     jitter of the contour.  Each profile also says how much of its piece it represents:
     the arc-length fraction dropped and the fraction of the piece's extent it spans.
 Edge width
-    :func:`edge_width` measures the blur of the boundary field across the stored line:
-    the field is sampled along the normals of the profile, the median over points of
-    those cuts is fitted by an error function, and its standard deviation is the
-    Gaussian-equivalent width (pixels) that attenuates the traced line's short waves.
+    :func:`edge_width` measures the blur of a map (a smoothed signal, or the boundary
+    field) across the stored line: the map is sampled along the normals of the profile,
+    the median over points of those cuts is fitted by an error function, and its standard
+    deviation is the Gaussian-equivalent width (pixels) that attenuates the traced line's
+    short waves.
 Gap width
     :func:`gap_width` is the area between two fronts over their common span.
 """
@@ -391,9 +392,11 @@ def edge_width(
     step: float = 0.5,
     max_points: int = 2000,
 ) -> float:
-    """Gaussian-equivalent blur width of the boundary field across traced lines.
+    """Gaussian-equivalent blur width of a map (a smoothed signal, a boundary field) across
+    traced lines.
 
-    The field is sampled (bilinearly) along the normal of every line point at offsets
+    The map is sampled (bicubic interpolation: a bilinear one would add about 1/6 px^2 to
+    the variance) along the normal of every line point at offsets
     ``-radius ... radius``; each line's cuts are oriented so that the field rises along
     them; the median over all points at each offset is fitted by
     ``a + b Phi((d - d0) / s)`` (Phi the unit normal CDF).  For a step edge blurred by a
@@ -404,7 +407,7 @@ def edge_width(
     Parameters
     ----------
     field : (H, W) float ndarray
-        Boundary field of the frame (about 0 on one side, 1 on the other).
+        A map that steps across the lines (levels on either side arbitrary).
     lines : list of (m, 2) float ndarray
         ``(row, col)`` pixel coordinates of the stored profiles.
     radius : float
@@ -448,7 +451,7 @@ def edge_width(
             fld,
             cc[inside].astype(np.float32),
             rr[inside].astype(np.float32),
-            cv2.INTER_LINEAR,
+            cv2.INTER_CUBIC,
             borderMode=cv2.BORDER_REPLICATE,
         )
         half = d.size // 2

@@ -10,9 +10,9 @@ no polylines, flagged in ``frame_data/found``.
 Per frame it also records how much of each traced contour the stored single-valued
 profile represents (``coverage``, ``dropped_fraction``; a warning where the overhang rule
 drops more than :data:`MAX_DROPPED` of a contour or the profile spans less than
-:data:`MIN_COVERAGE` of it), the blur width of the boundary field across the stored lines
-(``edge_width``, pixels) and, in sheet mode with two fronts, the width of the gap between
-them (``gap_width``, output units).
+:data:`MIN_COVERAGE` of it), the blur width of the edge across the stored lines
+(``edge_width``, pixels, :func:`frame_edge_width`) and, in sheet mode with two fronts,
+the width of the gap between them (``gap_width``, output units).
 """
 
 from __future__ import annotations
@@ -42,6 +42,7 @@ __all__ = [
     "ImageExtraction",
     "Roi",
     "extract_image_frames",
+    "frame_edge_width",
     "measure_edge_width",
     "parse_roi",
 ]
@@ -124,6 +125,8 @@ class ImageExtraction:
 def measure_edge_width(fld: np.ndarray, lines: list[np.ndarray], sigma: float) -> float:
     """:func:`~interfacelab.extract.boundary.edge_width` with cuts long enough for the edge.
 
+    Works on any map that steps across the lines (a smoothed signal, the boundary field).
+
     The cuts start at ``max(8, 4 sigma + 4)`` px and are lengthened to four widths plus
     4 px when the first fit says the edge is wider (at most twice).
 
@@ -153,6 +156,38 @@ def measure_edge_width(fld: np.ndarray, lines: list[np.ndarray], sigma: float) -
             return float(s)
         radius = 4.0 * s + 4.0
     return float(s)
+
+
+def frame_edge_width(seg, lines: list[np.ndarray], sigma: float) -> float:
+    """Blur width (px) of one segmented frame's edge across its stored lines.
+
+    Measured on the smoothed signals the classes were thresholded from
+    (``Segmentation.signals``: both dyes at an A|B line, their mean; the label; the local
+    contrast of a sheet), which are the blurred image itself; the boundary field may be
+    rescaled locally (so that its 0.5 level stays on the edge) and its profile across the
+    line is then not the image's blur.  Without signals, or where none gives a width, the
+    boundary field is used.
+
+    Parameters
+    ----------
+    seg : Segmentation
+    lines : list of (m, 2) float ndarray
+        ``(row, col)`` pixel coordinates of the stored profiles.
+    sigma : float
+        Smoothing scale of the segmentation, pixels.
+
+    Returns
+    -------
+    float
+        Pixels; NaN where it cannot be measured.
+    """
+    signals = getattr(seg, "signals", None) or ()
+    n = min(len(signals), 2 if seg.pair == (1, 2) else 1)
+    widths = [measure_edge_width(sig, lines, sigma) for sig in signals[:n]]
+    widths = [w for w in widths if np.isfinite(w)]
+    if widths:
+        return float(np.mean(widths))
+    return measure_edge_width(seg.field, lines, sigma)
 
 
 def _signal_names(seg, n: int) -> list[str]:
@@ -313,7 +348,7 @@ def extract_image_frames(
             if not profiles:
                 reason = _no_boundary(seg.pair)
             else:
-                width = measure_edge_width(seg.field, drawn, seg_params.sigma)
+                width = frame_edge_width(seg, drawn, seg_params.sigma)
                 if seg.pair == (1, 0) and len(profiles) == 2:
                     gap = gap_width(profiles[0][0], profiles[1][0], classes=seg.classes, axis=axis)
                     gap *= scale

@@ -535,7 +535,10 @@ def _histogram_panel(sig, size: tuple[int, int], threshold: float, suggested: fl
     if bottom - top < 8:
         top, bottom = 2, h - 2
     peak = math.sqrt(float(counts.max())) or 1.0
-    x_of = lambda v: round((v - lo) / (hi - lo) * (w - 1))  # noqa: E731
+
+    def x_of(v: float) -> int:
+        return round((v - lo) / (hi - lo) * (w - 1))
+
     for b, c in enumerate(counts):
         if c == 0:
             continue
@@ -556,10 +559,9 @@ def _histogram_panel(sig, size: tuple[int, int], threshold: float, suggested: fl
     for text, colour in legend:
         cv2.putText(out, text, (x, th + 4), font, fs, colour, 1, cv2.LINE_AA)
         x += cv2.getTextSize(text, font, fs, 1)[0][0] + 12
-    for text, org in ((f"{lo:.3g}", 2), (f"{hi:.3g}", None)):
-        tw = cv2.getTextSize(text, font, fs, 1)[0][0]
-        cv2.putText(out, text, (org if org is not None else w - tw - 2, h - 4), font, fs,
-                    (230, 230, 230), 1, cv2.LINE_AA)
+    for text, right in ((f"{lo:.3g}", False), (f"{hi:.3g}", True)):
+        x = w - cv2.getTextSize(text, font, fs, 1)[0][0] - 2 if right else 2
+        cv2.putText(out, text, (x, h - 4), font, fs, (230, 230, 230), 1, cv2.LINE_AA)
     return out
 
 

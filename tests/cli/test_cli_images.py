@@ -173,8 +173,9 @@ def test_stack_in_um_and_spectrum_fit(cli, inputs, tmp_path):
     assert spec["length"] == pytest.approx(np.ptp(along), rel=0.05)  # open: L = the span
     np.testing.assert_allclose(spec["q"][0], 2 * np.pi / spec["length"], rtol=1e-9)
     assert len(spec["q"]) > 4 and all(np.isfinite(spec["hk2"]))
-    fit = cli.json("fit", "cwt", tmp_path / "s.h5")
-    # the default range starts at the blur's wavelength: few modes on a 128-row frame
+    # the default range starts well above the blur's wavelength: too few modes on a
+    # 128-row frame, so the chain is checked on an explicit range
+    fit = cli.json("fit", "cwt", tmp_path / "s.h5", "--q2-max", "1")
     assert fit["success"] and fit["n_modes"] >= 3 and fit["n_interfaces"] == N_FRAMES
     assert fit["length"] == pytest.approx(spec["length"])
     assert np.isfinite(fit["kt_over_gamma_eff"]) and fit["kt_over_gamma_eff"] > 0

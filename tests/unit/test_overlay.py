@@ -277,3 +277,90 @@ def test_no_frames_writes_nothing(tmp_path):
         with OverlayWriter(tmp_path / name, n_frames=4):
             pass
     assert list(tmp_path.iterdir()) == []
+
+
+# ----------------------------------------------------------------------------- what is measured
+
+
+def test_stored_profile_strong_raw_contour_faint(tmp_path):
+    """The stored profile in full yellow, 2 px wide; the raw contour where it differs (an
+    overhang the profile cut) thin and blended with the frame."""
+    img = np.full((120, 160), 100, np.uint8)
+    img[0, 0], img[-1, -1] = 0, 200  # the stretch maps 100 to mid grey
+    rows = np.arange(120, dtype=float)
+    stored = np.column_stack([rows, np.full(120, 50.0)])
+    raw = np.column_stack([rows, np.where((rows > 40) & (rows < 80), 110.0, 50.0)])
+    out = tmp_path / "o.png"
+    with OverlayWriter(out, n_frames=1) as ov:
+        ov.add(0, img, None, [stored], raw=[raw])
+    rgb = read_rgb(out)
+    grey = rgb[60, 130]
+    assert abs(int(grey[0]) - int(grey[2])) < 3
+    r, g, b = rgb[60, 50]
+    assert r > 240 and g > 240 and b < 30  # strong
+    assert (rgb[60, 49:52, 2] < 60).sum() >= 2  # at least 2 px wide
+    faint = rgb[60, 108:113]
+    best = faint[np.argmax(faint[:, 0] - faint[:, 2])]
+    assert 20 < best[0] - best[2] < 200 and best[0] < 240  # yellowish, not full yellow
+
+
+def test_diagnostic_of_a_failed_frame():
+    """A failed frame: the frame and its signal map side by side, the reason and the
+    histogram under them, with the used (red) and suggested (green) thresholds at their
+    places on the histogram's axis."""
+    from interfacelab.io.overlay import _HIST_BINS, _MONTAGE_GAP, render_frame
+
+    rng = np.random.default_rng(3)
+    sig = rng.random((120, 160)).astype(np.float32)  # uniform on [0, 1)
+    rgb = render_frame(
+        7,
+        (sig * 255).astype(np.uint8),
+        None,
+        [],
+        note="no interface: no tissue found: the local contrast is not bimodal (separability "
+        "0.62 < 0.68)",
+        signals=[sig],
+        thresholds=[0.3],
+        suggested=[0.7],
+        signal_names=["local contrast s/m"],
+    )
+    gap = _MONTAGE_GAP
+    hist_h = 60
+    assert rgb.shape == (120 + gap + hist_h, 2 * 160 + gap, 3)
+    hist = rgb[120 + gap :, 160 + gap :].astype(int)
+    red = (hist[..., 0] > 200) & (hist[..., 1] < 100) & (hist[..., 2] < 100)
+    green = (hist[..., 1] > 200) & (hist[..., 0] < 100) & (hist[..., 2] < 100)
+    assert red.any() and green.any()
+    # the axis runs from lo - 4 % to hi + 4 % of the 0.5 .. 99.5 percentile range
+    lo, hi = np.percentile(sig, (0.5, 99.5))
+    pad = 0.04 * (hi - lo)
+    x_of = lambda v: (v - lo + pad) / (hi - lo + 2 * pad) * (160 - 1)  # noqa: E731
+    lower = slice(25, hist_h - 15)  # below the legend, above the range labels
+    assert abs(np.flatnonzero(red[lower].any(axis=0)).mean() - x_of(0.3)) < 1.5
+    assert abs(np.flatnonzero(green[lower].any(axis=0)).mean() - x_of(0.7)) < 1.5
+    assert _HIST_BINS <= 160
+    # the reason, under the frame, wrapped into the panel: white text on the dark panel
+    text = rgb[120 + gap :, :160].astype(int)
+    assert (text.min(axis=2) > 200).sum() > 50
+
+
+def test_failed_frame_in_a_sheet_and_a_movie(tmp_path, rng):
+    img, classes, line = synthetic_frame(rng)
+    sig = rng.random((H, W)).astype(np.float32)
+    for name in ("sheet.png", "movie.mp4"):
+        with OverlayWriter(tmp_path / name, n_frames=3) as ov:
+            ov.add(0, img, classes, [line])
+            ov.add(
+                1,
+                img,
+                classes,
+                [],
+                note="no interface: x",
+                signals=[sig, sig],
+                thresholds=[0.5, 0.4],
+                suggested=[float("nan"), 0.6],
+            )
+            ov.add(2, img, classes, [line], raw=[line])
+        assert (tmp_path / name).stat().st_size > 1000
+    sheet = read_rgb(tmp_path / "sheet.png")
+    assert sheet.shape[1] > 3 * W  # the diagnostic tile is wider than a frame
