@@ -27,6 +27,8 @@ Frames:
 * :func:`render_two_channel` -- A in channel 0, B in channel 1 (two fluorescent dyes).
 * :func:`render_one_label` -- A fluorescent, B unlabelled confluent tissue (dim).
 * :func:`render_phase_contrast` -- a cell sheet (left) against empty substrate (right).
+* :func:`render_scratch` -- a scratch assay: two sheets, a gap with migrating cells and
+  debris, uneven halos (``render_scratch(h_left, h_right, width, ...)``).
 * :func:`write_tiff_stack` -- stream frames to a (multi-GB) TIFF one at a time.
 
 Intensity parameters are in 8-bit grey levels; for ``uint16`` output they are multiplied by
@@ -51,6 +53,7 @@ __all__ = [
     "random_walk_interface",
     "render_one_label",
     "render_phase_contrast",
+    "render_scratch",
     "render_two_channel",
     "voronoi_interface",
     "write_tiff_stack",
@@ -351,6 +354,42 @@ def _cell_texture(
     return out
 
 
+def _cell_levels(
+    shape: tuple[int, int], cell_px: float, n_fields: int, rng: np.random.Generator
+) -> np.ndarray:
+    """``(rows, cols, n_fields)`` float32: one level per Voronoi cell, uniform in [-1, 1]."""
+    _, facets = _voronoi_facets(shape, cell_px, rng)
+    levels = np.zeros((*shape, n_fields), dtype=np.float32)
+    values = rng.uniform(-1.0, 1.0, (len(facets), n_fields))
+    for poly, val in zip(facets, values, strict=True):
+        cv2.fillConvexPoly(levels, _fixed(poly), tuple(float(v) for v in val), cv2.LINE_8, _SHIFT)
+    return levels
+
+
+def _phase_tissue(
+    shape: tuple[int, int], cell_px: float, substrate: float, halo_gain, rng: np.random.Generator
+) -> np.ndarray:
+    """Phase-contrast look of a confluent sheet: cell levels, dark nuclei, bright halos.
+
+    ``halo_gain`` (grey levels; a scalar or a ``shape`` array) scales the halos along the
+    cell outlines.
+    """
+    seeds, facets = _voronoi_facets(shape, cell_px, rng)
+    tissue = np.zeros(shape, dtype=np.float32)
+    levels = substrate - 15.0 + 12.0 * rng.standard_normal(len(facets))
+    for poly, level in zip(facets, levels, strict=True):
+        cv2.fillConvexPoly(tissue, _fixed(poly), float(level), cv2.LINE_8, _SHIFT)
+    nuclei = np.zeros(shape, dtype=np.float32)
+    centres = seeds + rng.uniform(-0.12, 0.12, seeds.shape) * cell_px
+    radii = cell_px * rng.uniform(0.18, 0.26, len(seeds))
+    for (cx, cy), r in zip(_fixed(centres), radii, strict=True):
+        cv2.circle(nuclei, (int(cx), int(cy)), int(r * (1 << _SHIFT)), 1.0, -1, cv2.LINE_8, _SHIFT)
+    edges = np.zeros(shape, dtype=np.uint8)
+    cv2.polylines(edges, [_fixed(p) for p in facets], True, 255, 1, cv2.LINE_AA, _SHIFT)
+    halo = _blur(edges.astype(np.float32) / 255.0, 0.6)
+    return tissue - 20.0 * _blur(nuclei, 0.8) + halo_gain * halo
+
+
 def _scale_for(dtype) -> float:
     dt = np.dtype(dtype)
     if np.issubdtype(dt, np.integer):
@@ -420,16 +459,21 @@ def render_two_channel(
     jpeg_quality: int | None = None,
     texture: float = 0.2,
     cell_px: float = 12.0,
+    cell_contrast: float = 0.0,
     seed: SeedLike,
     dtype=np.uint8,
 ) -> np.ndarray:
     """Two-colour fluorescence frame: population A (x < h) in channel 0, B in channel 1.
 
-    Channel c = ``(background[c] + brightness[c] * cov_c * (1 + texture * t_c))`` blurred by
-    a Gaussian PSF, times a smooth illumination field (shared by both channels), with
-    Poisson shot noise, rounded/clipped to ``dtype`` and optionally JPEG-compressed.
-    ``cov_0 = coverage(h)``, ``cov_1 = 1 - cov_0``; ``t_c`` is a unit-std cell-like texture
-    (random level per Voronoi cell of size ``cell_px`` plus fine noise, smooth over ~1-2 px).
+    Channel c = ``(background[c] + brightness[c] * cov_c * (1 + texture * t_c) * (1 +
+    cell_contrast * u_c))`` blurred by a Gaussian PSF, times a smooth illumination field
+    (shared by both channels), with Poisson shot noise, rounded/clipped to ``dtype`` and
+    optionally JPEG-compressed.  ``cov_0 = coverage(h)``, ``cov_1 = 1 - cov_0``; ``t_c`` is a
+    unit-std cell-like texture (random level per Voronoi cell of size ``cell_px`` plus fine
+    noise, smooth over ~1-2 px); ``u_c`` is one level per cell of another Voronoi
+    tessellation of the same cell size, uniform in [-1, 1] (``cell_contrast = 0.5``: each
+    cell 50 % to 150 % of the mean brightness, neighbours differing sharply at their
+    common edge).
 
     Parameters
     ----------
@@ -452,8 +496,11 @@ def render_two_channel(
         Relative RMS brightness variation within each population (clipped at -100 %).
     cell_px : float, optional
         Cell size of the texture in pixels.
+    cell_contrast : float, optional
+        Half-range of the per-cell brightness factor (0 = none; use < 1).
     seed : int or numpy.random.Generator
-        Random seed (texture, illumination and noise use independent child streams).
+        Random seed (texture, illumination, noise and cell levels use independent child
+        streams; ``cell_contrast = 0`` gives the same frame as before it existed).
     dtype : numpy dtype, optional
         Output dtype (uint8, uint16 -- levels x 257 -- or a float type).
 
@@ -465,14 +512,17 @@ def render_two_channel(
     """
     h = _check_h(h, width)
     shape = (h.size, width)
-    tex_rng, ill_rng, noise_rng = _rng(seed).spawn(3)
+    tex_rng, ill_rng, noise_rng, cell_rng = _rng(seed).spawn(4)
     cov = coverage(h, width, supersample=None)
     tex = _cell_texture(shape, cell_px, 2, tex_rng)
     illum = illumination_field(shape, strength=illumination, seed=ill_rng)
+    cells = _cell_levels(shape, cell_px, 2, cell_rng) if cell_contrast else None
     scale = _scale_for(dtype)
     out = np.empty((*shape, 2), dtype=np.float32)
     for c, frac in enumerate((cov, 1.0 - cov)):
         gain = np.clip(1.0 + texture * tex[..., c], 0.0, None)
+        if cells is not None:
+            gain = gain * (1.0 + float(cell_contrast) * cells[..., c])
         sig = float(background[c]) + float(brightness[c]) * frac * gain
         sig = _blur(sig.astype(np.float32), psf_sigma) * illum
         sig = _shot_noise(sig, photons, brightness[c], noise_rng)
@@ -577,23 +627,98 @@ def render_phase_contrast(
     h = _check_h(h, width)
     shape = (h.size, width)
     tex_rng, ill_rng, noise_rng = _rng(seed).spawn(3)
-    seeds, facets = _voronoi_facets(shape, cell_px, tex_rng)
-    tissue = np.zeros(shape, dtype=np.float32)
-    levels = substrate - 15.0 + 12.0 * tex_rng.standard_normal(len(facets))
-    for poly, level in zip(facets, levels, strict=True):
-        cv2.fillConvexPoly(tissue, _fixed(poly), float(level), cv2.LINE_8, _SHIFT)
-    nuclei = np.zeros(shape, dtype=np.float32)
-    centres = seeds + tex_rng.uniform(-0.12, 0.12, seeds.shape) * cell_px
-    radii = cell_px * tex_rng.uniform(0.18, 0.26, len(seeds))
-    for (cx, cy), r in zip(_fixed(centres), radii, strict=True):
-        cv2.circle(nuclei, (int(cx), int(cy)), int(r * (1 << _SHIFT)), 1.0, -1, cv2.LINE_8, _SHIFT)
-    edges = np.zeros(shape, dtype=np.uint8)
-    cv2.polylines(edges, [_fixed(p) for p in facets], True, 255, 1, cv2.LINE_AA, _SHIFT)
-    halo = _blur(edges.astype(np.float32) / 255.0, 0.6)
-    tissue = tissue - 20.0 * _blur(nuclei, 0.8) + 90.0 * halo
+    tissue = _phase_tissue(shape, cell_px, substrate, 90.0, tex_rng)
     cov = coverage(h, width, supersample=None)
     img = substrate + cov * (tissue - substrate)
     img = _blur(img.astype(np.float32), psf_sigma)
+    img = img * illumination_field(shape, strength=illumination, seed=ill_rng)
+    if noise > 0:
+        img = img + float(noise) * noise_rng.standard_normal(shape).astype(np.float32)
+    return _quantise(img * _scale_for(dtype), dtype, jpeg_quality)
+
+
+def render_scratch(
+    h_left: np.ndarray,
+    h_right: np.ndarray,
+    width: int,
+    *,
+    cell_px: float = 12.0,
+    migrating: int = 40,
+    debris: int = 150,
+    halo_variation: float = 0.6,
+    illumination: float = 0.3,
+    noise: float = 4.0,
+    psf_sigma: float = 1.0,
+    jpeg_quality: int | None = None,
+    substrate: float = 120.0,
+    seed: SeedLike,
+    dtype=np.uint8,
+) -> np.ndarray:
+    """Phase-contrast scratch assay: two sheets with a gap between, cells and debris in it.
+
+    The left sheet covers ``x < h_left(y)``, the right one ``x > h_right(y)`` (exact
+    :func:`coverage` of each), with the cell texture of :func:`render_phase_contrast`.  In
+    the gap: ``migrating`` single cells (discs of the same texture, 0.6-1.1 cell
+    diameters, their centres placed uniformly in the gap, so some touch a front and many
+    lie free in it) and ``debris`` specks (1-2.5 px, brighter or darker than the substrate
+    by 25-70 grey levels).  The halos' brightness varies smoothly across the field by
+    ``1 +- halo_variation`` (a random quadratic, :func:`illumination_field`), so the
+    tissue's contrast is uneven; then PSF blur, illumination, noise and quantisation as in
+    :func:`render_phase_contrast`.  The fronts are the truth: migrating cells are not part
+    of either sheet.
+
+    Parameters
+    ----------
+    h_left, h_right : array_like
+        ``(n_rows,)`` columns of the two fronts, ``h_left < h_right`` on every row.
+    width : int
+        Number of columns.
+    cell_px, illumination, noise, psf_sigma, jpeg_quality, substrate, dtype
+        As in :func:`render_phase_contrast`.
+    migrating : int
+        Single cells in the gap.
+    debris : int
+        Specks in the whole field.
+    halo_variation : float
+        Peak relative variation of the halo brightness (use < 1).
+    seed : int or numpy.random.Generator
+        Random seed.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(n_rows, width)`` frame of ``dtype``.
+    """
+    h_left = _check_h(h_left, width)
+    h_right = _check_h(h_right, width)
+    if h_right.shape != h_left.shape or np.any(h_right <= h_left):
+        raise ValueError("h_right must be right of h_left on every row")
+    shape = (h_left.size, width)
+    tex_rng, ill_rng, noise_rng, halo_rng, gap_rng = _rng(seed).spawn(5)
+    halo_gain = 90.0 * illumination_field(shape, strength=halo_variation, seed=halo_rng)
+    tissue = _phase_tissue(shape, cell_px, substrate, halo_gain, tex_rng)
+    cov = coverage(h_left, width, supersample=None) + 1.0 - coverage(
+        h_right, width, supersample=None
+    )
+    cells = np.zeros(shape, dtype=np.uint8)
+    rows = gap_rng.integers(0, shape[0], migrating)
+    for r, u, d in zip(
+        rows, gap_rng.uniform(0, 1, migrating), gap_rng.uniform(0.6, 1.1, migrating), strict=True
+    ):
+        cx = h_left[r] + u * (h_right[r] - h_left[r])
+        centre = (int(round(cx * (1 << _SHIFT))), int(round(r * (1 << _SHIFT))))
+        radius = int(0.5 * d * cell_px * (1 << _SHIFT))
+        cv2.circle(cells, centre, radius, 255, -1, cv2.LINE_AA, _SHIFT)
+    cov = np.maximum(np.clip(cov, 0.0, 1.0), cells.astype(np.float32) / 255.0)
+    img = substrate + cov * (tissue - substrate)
+    specks = np.zeros(shape, dtype=np.float32)
+    pos = gap_rng.uniform((0, 0), (shape[1], shape[0]), (debris, 2))
+    radius = gap_rng.uniform(1.0, 2.5, debris)
+    value = gap_rng.uniform(25.0, 70.0, debris) * gap_rng.choice((-1.0, 1.0), debris)
+    for (x, y), r, v in zip(_fixed(pos), radius, value, strict=True):
+        rr = int(r * (1 << _SHIFT))
+        cv2.circle(specks, (int(x), int(y)), rr, float(v), -1, cv2.LINE_AA, _SHIFT)
+    img = _blur((img + specks).astype(np.float32), psf_sigma)
     img = img * illumination_field(shape, strength=illumination, seed=ill_rng)
     if noise > 0:
         img = img + float(noise) * noise_rng.standard_normal(shape).astype(np.float32)

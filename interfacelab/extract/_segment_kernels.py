@@ -1,12 +1,23 @@
 """Numba kernels of the image segmentation: one pass over the pixels each.
 
 Plain arrays in, no validation (done by :mod:`interfacelab.extract.segment`).
+
+*Block maps.*  The local brightness of a population near the boundary is estimated on a
+coarse grid of ``f x f`` pixel blocks: :func:`_accumulate_two` and :func:`_accumulate_one`
+sum the signal and count the pixels of each block that lie well inside a population,
+the caller smooths those sums (a normalised convolution, done with OpenCV on the small
+grid), and :func:`_ratio_local` and :func:`_rescale_local` read the smoothed levels back at
+every pixel by bilinear interpolation between block centres (block ``b`` is centred on
+pixel ``b f + (f - 1) / 2``).
 """
 
 from __future__ import annotations
 
 import numba as nb
 import numpy as np
+
+_ZONE = 0.05  # _ratio_normal corrects the pixels with _ZONE < g < 1 - _ZONE
+_PRESENT = 0.6  # ... and pa + pb >= _PRESENT (globally rescaled dyes)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -44,6 +55,52 @@ def _classify_two(sa, sb, ta, tb, alo, ahi, blo, bhi, classes, field):  # pragma
 
 
 @nb.njit(cache=True, nogil=True)
+def _accumulate_one(s, mask, f, total, count):  # pragma: no cover
+    """Block sums of ``s`` and counts over the pixels where ``mask`` is nonzero."""
+    h, w = s.shape
+    for i in range(h):
+        bi = i // f
+        for j in range(w):
+            if mask[i, j]:
+                total[bi, j // f] += s[i, j]
+                count[bi, j // f] += 1.0
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _bilinear(grid, i, j, f):  # pragma: no cover
+    nbi, nbj = grid.shape
+    u = (i - 0.5 * (f - 1)) / f
+    v = (j - 0.5 * (f - 1)) / f
+    if u < 0.0:
+        u = 0.0
+    if v < 0.0:
+        v = 0.0
+    if u > nbi - 1:
+        u = nbi - 1.0
+    if v > nbj - 1:
+        v = nbj - 1.0
+    i0 = int(u)
+    j0 = int(v)
+    i1 = min(i0 + 1, nbi - 1)
+    j1 = min(j0 + 1, nbj - 1)
+    du = u - i0
+    dv = v - j0
+    top = grid[i0, j0] * (1.0 - dv) + grid[i0, j1] * dv
+    bot = grid[i1, j0] * (1.0 - dv) + grid[i1, j1] * dv
+    return top * (1.0 - du) + bot * du
+
+
+@nb.njit(cache=True, nogil=True)
+def _rescale_local(s, lo, level, f, field):  # pragma: no cover
+    """``field = (s - lo) / (L - lo)``, ``L`` the block map ``level`` read at the pixel."""
+    h, w = s.shape
+    for i in range(h):
+        for j in range(w):
+            top = _bilinear(level, i, j, f)
+            field[i, j] = (s[i, j] - lo) / max(top - lo, 1e-12)
+
+
+@nb.njit(cache=True, nogil=True)
 def _merge_small(classes, labels, n_labels, min_area, value, field):  # pragma: no cover
     """Reassign the pixels of the components smaller than ``min_area`` of one class.
 
@@ -71,3 +128,75 @@ def _merge_small(classes, labels, n_labels, min_area, value, field):  # pragma: 
                     classes[i, j] = 2
                 n += 1
     return n
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _sample(img, y, x):  # pragma: no cover
+    h, w = img.shape
+    if y < 0.0:
+        y = 0.0
+    if x < 0.0:
+        x = 0.0
+    if y > h - 1.0:
+        y = h - 1.0
+    if x > w - 1.0:
+        x = w - 1.0
+    i0 = int(y)
+    j0 = int(x)
+    i1 = min(i0 + 1, h - 1)
+    j1 = min(j0 + 1, w - 1)
+    du = y - i0
+    dv = x - j0
+    top = img[i0, j0] * (1.0 - dv) + img[i0, j1] * dv
+    bot = img[i1, j0] * (1.0 - dv) + img[i1, j1] * dv
+    return top * (1.0 - du) + bot * du
+
+
+@nb.njit(cache=True, nogil=True)
+def _ratio_normal(sa, sb, alo, ahi, blo, bhi, g, depth, field):  # pragma: no cover
+    """Two-channel ratio with each dye rescaled by its own population's brightness there.
+
+    ``g`` is the ratio of the globally rescaled dyes (:func:`_classify_two`) and ``field``
+    a copy of it.  Near the boundary (``0.05 < g < 0.95``, where the two rescaled dyes add
+    up to at least ``_PRESENT``: in empty substrate ``g`` is noise), the level of dye A is the mean
+    of ``sa`` at ``depth``, ``2 depth`` and ``3 depth`` px into A along the normal (the
+    gradient of ``g``), likewise for B on the other side, and ``field`` becomes
+    ``pa / (pa + pb)`` with ``pa = (sa - alo) / (level_a - alo)``.  A level below a fifth of the
+    global one (the samples left the population: an empty gap, the frame's edge) is
+    replaced by the global one.  Sampling both dyes at the same distances from the pixel
+    makes the blur of the edge cancel in the ratio, whatever its width.
+    """
+    h, w = sa.shape
+    for i in range(1, h - 1):
+        for j in range(1, w - 1):
+            gv = g[i, j]
+            if not (_ZONE < gv < 1.0 - _ZONE):
+                continue
+            if (sa[i, j] - alo) / (ahi - alo) + (sb[i, j] - blo) / (bhi - blo) < _PRESENT:
+                continue  # empty: neither population's light, g is noise
+            gy = 0.5 * (g[i + 1, j] - g[i - 1, j])
+            gx = 0.5 * (g[i, j + 1] - g[i, j - 1])
+            nrm = np.sqrt(gy * gy + gx * gx)
+            if nrm <= 1e-6:
+                continue
+            gy /= nrm
+            gx /= nrm
+            ta = 0.0
+            tb = 0.0
+            for k in range(1, 4):
+                d = depth * k
+                ta += _sample(sa, i + d * gy, j + d * gx)
+                tb += _sample(sb, i - d * gy, j - d * gx)
+            la = ta / 3.0
+            lb = tb / 3.0
+            if la - alo < 0.2 * (ahi - alo):
+                la = ahi
+            if lb - blo < 0.2 * (bhi - blo):
+                lb = bhi
+            pa = (sa[i, j] - alo) / max(la - alo, 1e-12)
+            pb = (sb[i, j] - blo) / max(lb - blo, 1e-12)
+            if pa < 0.0:
+                pa = 0.0
+            if pb < 0.0:
+                pb = 0.0
+            field[i, j] = pa / (pa + pb + 1e-6)

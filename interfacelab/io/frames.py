@@ -852,6 +852,10 @@ class _TiffReader:
         n_lead_ch = math.prod(self._chan_shape)
         self.n_channels = n_lead_ch * self._samples
         self.dtype = np.dtype(kf.dtype)
+        # PhotometricInterpretation MinIsWhite (0): raw 0 displays white.  Frames are
+        # yielded as displayed (inverted), so a 1-bit mask whose raw 0 is the foreground
+        # (as ImageJ and MATLAB write them) reads True there.
+        self._min_is_white = int(getattr(kf, "photometric", 1)) == 0
         colour = int(getattr(kf, "photometric", 1)) == 2 and self._samples in (3, 4)
         samples = _channel_names(self._samples, colour)
         if n_lead_ch == 1:
@@ -940,7 +944,10 @@ class _TiffReader:
             a = np.moveaxis(a, 0, -1)
         elif self._page_axes == "YX":
             a = a[:, :, None]
-        return a.astype(a.dtype.newbyteorder("="), copy=False)
+        a = a.astype(a.dtype.newbyteorder("="), copy=False)
+        if self._min_is_white:
+            a = _invert(a)
+        return a
 
     def _frame(self, t: int, channels: Sequence[int] | None) -> np.ndarray:
         wanted = range(self.n_channels) if channels is None else channels
@@ -982,6 +989,15 @@ class _TiffReader:
         tif, self._tif, self._series = self._tif, None, None
         if tif is not None:
             tif.close()
+
+
+def _invert(a: np.ndarray) -> np.ndarray:
+    """Display values of a MinIsWhite page: ``~a`` (bool), ``max - a`` (integer), ``-a``."""
+    if a.dtype == np.bool_:
+        return ~a
+    if np.issubdtype(a.dtype, np.integer):
+        return (np.iinfo(a.dtype).max - a).astype(a.dtype)
+    return -a
 
 
 def _norm_unit(unit) -> str:
