@@ -392,7 +392,8 @@ def extract_images_file(
             gaps,
             units=data.units,
             time_units=data.time_units,
-            title=f"gap between the two fronts, {Path(inputs[0]).name}",
+            title=f"gap between the two fronts, {Path(inputs[0]).name}"
+            + (f" ... ({len(inputs)} files)" if len(inputs) > 1 else ""),
         )
     return {
         "output": str(output),

@@ -62,6 +62,7 @@ _RAW_ALPHA = 0.55  # opacity of the raw traced contours under the stored profile
 _USED_COLOUR = (255, 60, 60)  # histogram: threshold used
 _SUGGESTED_COLOUR = (60, 230, 60)  # histogram: suggested threshold
 _HIST_BINS = 96
+_DIAGNOSTIC_SIDE = 1200  # a failed frame's composite is at least this wide or tall (px)
 _OUTLINE = ((-1, -1), (-1, 1), (1, -1), (1, 1), (0, -1), (0, 1), (-1, 0), (1, 0))
 _PERCENTILES = (0.5, 99.5)
 _SAMPLE_PIXELS = 1 << 18  # about this many pixels are used for the percentiles
@@ -414,10 +415,11 @@ def _render_size(height: int, width: int, max_side: int) -> tuple[int, int]:
     return height, width
 
 
-def _render_image(img: np.ndarray, classes, max_side: int):
-    """The (H, W, C) frame stretched to RGB and tinted; returns it and the scale (sy, sx)."""
+def _render_image(img: np.ndarray, classes, max_side: int, size: tuple[int, int] | None = None):
+    """The (H, W, C) frame stretched to RGB and tinted, downscaled to fit ``max_side`` (or
+    resized to ``size``); returns it and the scale (sy, sx)."""
     height, width = img.shape[:2]
-    size = _render_size(height, width, max_side)
+    size = size or _render_size(height, width, max_side)
     n_ch = img.shape[2]
     chans = [_stretch(img[:, :, c], size) for c in range(min(n_ch, 3))]
     if n_ch == 1:
@@ -456,13 +458,19 @@ def _render_diagnostic(
     thresholds = list(thresholds or []) + [math.nan] * n
     suggested = list(suggested or []) + [math.nan] * n
     names = list(names or []) + [f"signal {i}" for i in range(len(names or []), n)]
-    panel_side = max(16, (max_side - n * _MONTAGE_GAP) // (n + 1) if width >= height else max_side)
-    if width < height:  # a portrait row: limit the row's width, not each panel's height
-        panel_side = max(16, round(height / width * (max_side - n * _MONTAGE_GAP) / (n + 1)))
-    frame_rgb, sy, sx = _render_image(img, classes, panel_side)
+    # the composite fits the box the frame alone would fill (so tiles of a contact sheet
+    # stay alike), raised to _DIAGNOSTIC_SIDE for small frames so that it stays legible
+    box_h, box_w = _render_size(height, width, max_side)
+    grow = min(max_side, _DIAGNOSTIC_SIDE) / max(box_h, box_w)
+    if grow > 1.0:
+        box_h, box_w = round(box_h * grow), round(box_w * grow)
+    gap = _MONTAGE_GAP
+    pw = min((box_w - n * gap) / (n + 1), 0.75 * (box_h - gap) * width / height)
+    pw = max(16, int(pw))
+    ph = max(16, round(pw * height / width))
+    frame_rgb, sy, sx = _render_image(img, classes, max_side, size=(ph, pw))
     _draw_lines(frame_rgb, polylines, raw, sy, sx)
     _draw_text(frame_rgb, [f"frame {label}"])
-    ph, pw = frame_rgb.shape[:2]
     panels = [frame_rgb]
     for i, sig in enumerate(signals):
         sig = np.asarray(sig, dtype=np.float32)
@@ -477,7 +485,6 @@ def _render_diagnostic(
         _histogram_panel(sig, (hist_h, pw), thresholds[i], suggested[i])
         for i, sig in enumerate(signals)
     ]
-    gap = _MONTAGE_GAP
     out = np.empty((ph + gap + hist_h, (n + 1) * pw + n * gap, 3), np.uint8)
     out[:] = _MONTAGE_BACKGROUND
     for j, (top, bottom) in enumerate(zip(panels, strip, strict=True)):

@@ -325,23 +325,32 @@ def test_diagnostic_of_a_failed_frame():
         signal_names=["local contrast s/m"],
     )
     gap = _MONTAGE_GAP
-    hist_h = 60
-    assert rgb.shape == (120 + gap + hist_h, 2 * 160 + gap, 3)
-    hist = rgb[120 + gap :, 160 + gap :].astype(int)
+    # a small frame's composite is raised to 1200 px: two panels of 598 x 448 px
+    pw = (rgb.shape[1] - gap) // 2
+    ph = round(pw * 120 / 160)
+    hist_h = rgb.shape[0] - ph - gap
+    assert rgb.shape[1] == 1200 and pw == 598 and hist_h == max(60, ph // 3)
+    hist = rgb[ph + gap :, pw + gap :].astype(int)
     red = (hist[..., 0] > 200) & (hist[..., 1] < 100) & (hist[..., 2] < 100)
     green = (hist[..., 1] > 200) & (hist[..., 0] < 100) & (hist[..., 2] < 100)
-    assert red.any() and green.any()
     # the axis runs from lo - 4 % to hi + 4 % of the 0.5 .. 99.5 percentile range
     lo, hi = np.percentile(sig, (0.5, 99.5))
     pad = 0.04 * (hi - lo)
-    x_of = lambda v: (v - lo + pad) / (hi - lo + 2 * pad) * (160 - 1)  # noqa: E731
-    lower = slice(25, hist_h - 15)  # below the legend, above the range labels
+
+    def x_of(v):
+        return (v - lo + pad) / (hi - lo + 2 * pad) * (pw - 1)
+
+    lower = slice(hist_h // 3, hist_h - hist_h // 5)  # below the legend, above the labels
     assert abs(np.flatnonzero(red[lower].any(axis=0)).mean() - x_of(0.3)) < 1.5
     assert abs(np.flatnonzero(green[lower].any(axis=0)).mean() - x_of(0.7)) < 1.5
-    assert _HIST_BINS <= 160
+    assert _HIST_BINS <= pw
     # the reason, under the frame, wrapped into the panel: white text on the dark panel
-    text = rgb[120 + gap :, :160].astype(int)
+    text = rgb[ph + gap :, :pw].astype(int)
     assert (text.min(axis=2) > 200).sum() > 50
+    # in a contact sheet of large frames the composite fits the frame's own tile
+    big = np.zeros((1500, 1000), np.uint8)
+    tile = render_frame(0, big, None, [], signals=[big.astype(np.float32)], max_side=600)
+    assert max(tile.shape[:2]) <= 600
 
 
 def test_failed_frame_in_a_sheet_and_a_movie(tmp_path, rng):

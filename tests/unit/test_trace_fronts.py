@@ -225,8 +225,8 @@ def test_edge_width_recovers_known_blur(psf):
     """Two-colour frames (cell texture 20 %, shot noise) blurred by a Gaussian PSF and
     smoothed by sigma = 1 px: the measured edge width is the total Gaussian blur
     sqrt(psf^2 + 1 + 1/12) (the last term: the pixel box) to 8 %.  Measured (seeds 0-2,
-    mean of the two dyes): psf 1.5: 1.79-1.93 px (true 1.83); 3.0: 3.15-3.40 (3.18);
-    5.0: 5.23-5.56 (5.11)."""
+    mean of the two dyes): psf 1.5: 1.73, 1.85, 1.88 px (true 1.83); 3.0: 3.21, 3.11, 3.36
+    (3.18); 5.0: 5.53, 5.20, 5.23 (5.11)."""
     from interfacelab.extract.images import frame_edge_width
 
     true = math.sqrt(psf**2 + 1.0 + 1.0 / 12.0)
