@@ -356,9 +356,12 @@ def fit_verdicts(fit=None, summary: dict | None = None, *, units=None) -> tuple[
     its JSON dictionary ``summary`` (``fit cwt --json``: ``chi2_reduced``, a p-value key
     ``chi2_p_value`` if the fit reports one, ``n_modes``, ``equilibrated``,
     ``dominant_modes``, ``range_rule``, ``warnings``, ``length``, ``n_interfaces``).  Flagged
-    (``(!)``, and ``True`` returned): p < 0.01 or p > 0.99, not equilibrated, one mode holding
-    more than half of the information, any warning.
+    (``(!)``, and ``True`` returned) at fit cwt's warning levels: p below ``CHI2_P_WARN``
+    (0.001), not equilibrated, one mode holding more than ``DOMINANT_SHARE`` (half) of the
+    information, any warning.
     """
+    from interfacelab.analysis.fit_cwt import CHI2_P_WARN, DOMINANT_SHARE
+
     lines, bad = [], False
     n = int(_num(_get(fit, summary, "n_modes", 0)) or 0)
     length = _num(_get(fit, summary, "length"))
@@ -375,7 +378,7 @@ def fit_verdicts(fit=None, summary: dict | None = None, *, units=None) -> tuple[
     if math.isfinite(chi2):
         p = _chi2_p(fit, summary)
         pt = "" if not math.isfinite(p) else (f", p = {p:.2g}" if p >= 1e-4 else ", p < 1e-4")
-        flag = math.isfinite(p) and (p < 0.01 or p > 0.99)
+        flag = math.isfinite(p) and p < CHI2_P_WARN
         bad |= flag
         lines.append(rf"$\chi^2_\mathrm{{red}}$ = {chi2:.2f}{pt}" + ("  (!)" if flag else ""))
     else:
@@ -390,7 +393,7 @@ def fit_verdicts(fit=None, summary: dict | None = None, *, units=None) -> tuple[
         lines.append("equilibration not judged")
     share = _max_share(fit, summary)
     if share is not None and math.isfinite(share[0]):
-        flag = share[0] > 0.5
+        flag = share[0] > DOMINANT_SHARE
         bad |= flag
         u = _power(units, -1)
         lines.append(
