@@ -22,6 +22,9 @@ import numpy as np
 from interfacelab.errors import InputError
 
 __all__ = [
+    "fit_q_range",
+    "fit_title",
+    "fit_verdicts",
     "log_bin_spectrum",
     "plot_collapse",
     "plot_gap_width",
@@ -284,9 +287,9 @@ def _shade_range(ax, q_lo, q_hi, q_data_min, units, prefix=""):
     """Shade ``q_lo <= q <= q_hi`` (``q_lo = 0``: from the left edge), with a legend entry
     giving the range in wavelengths ``2 pi / q`` in the file's units."""
     u = unit_text(units)
-    lam_lo, lam_hi = 2 * np.pi / q_hi, (2 * np.pi / q_lo if q_lo > 0 else np.inf)
+    lam_lo = 2 * np.pi / q_hi
     if q_lo > 0:
-        text = f"{prefix}fit range, λ = {lam_lo:.3g}–{lam_hi:.3g}"
+        text = f"{prefix}fit range, λ = {lam_lo:.3g}–{2 * np.pi / q_lo:.3g}"
     else:
         text = f"{prefix}fit range, λ ≥ {lam_lo:.3g}"
     text += f" {u}" if u else ""
@@ -310,12 +313,11 @@ def _get(fit, summary, key, default=None):
 
 
 def _chi2_p(fit, summary) -> float:
-    """p-value of chi2_reduced: the fit's own when it reports one, else from chi2 with
-    ``n_modes - 1`` degrees of freedom (fit_cwt's definition)."""
-    for key in ("chi2_p_value", "chi2_pvalue", "chi2_p", "p_value"):
-        p = _get(fit, summary, key)
-        if p is not None and math.isfinite(_num(p)):
-            return _num(p)
+    """p-value of chi2_reduced: the fit's own (``chi2_p_value``) when it reports one, else
+    from chi2 with ``n_modes - 1`` degrees of freedom (fit_cwt's definition)."""
+    p = _num(_get(fit, summary, "chi2_p_value"))
+    if math.isfinite(p):
+        return p
     chi2 = _num(_get(fit, summary, "chi2_reduced"))
     dof = int(_num(_get(fit, summary, "n_modes", 0)) or 0) - 1
     if not (math.isfinite(chi2) and dof >= 1):
@@ -396,12 +398,9 @@ def fit_verdicts(fit=None, summary: dict | None = None, *, units=None) -> tuple[
         flag = share[0] > DOMINANT_SHARE
         bad |= flag
         u = _power(units, -1)
-        lines.append(
-            f"largest mode share {100 * share[0]:.0f}%"
-            + (f"  (!)\n   at q = {_g(share[1])}" if flag else f" (q = {_g(share[1])}")
-            + (f" {u}" if u else "")
-            + ("" if flag else ")")
-        )
+        at = f"q = {_g(share[1])}" + (f" {u}" if u else "")
+        pct = f"largest mode share {100 * share[0]:.0f}%"
+        lines.append(f"{pct}  (!)\n   at {at}" if flag else f"{pct} ({at})")
     rule = _short_rule(None if summary is None else summary.get("range_rule"))
     if rule:
         import textwrap
