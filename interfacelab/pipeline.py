@@ -243,7 +243,7 @@ def extract_images_file(
 
     check_output(output, force=force)
 
-    def seg_params_for(mode_: str) -> SegmentationParams:
+    def seg_params_for(mode_: str, n_channels: int = 1) -> SegmentationParams:
         return SegmentationParams(
             mode=mode_,
             sigma=sigma,
@@ -251,6 +251,7 @@ def extract_images_file(
             threshold_method=threshold_method,
             min_area=min_area,
             footprint=mode_ == "two-channel" and channels is not None and len(channels) == 3,
+            populations=2 if mode_ == "mask" and n_channels >= 2 else 1,
         )
 
     if mode is not None:
@@ -284,19 +285,28 @@ def extract_images_file(
         source = stack.enter_context(
             open_frames(inputs, frames=sel, channels=channels, channel_files=channel_files)
         )
+        if mode is None and source.dtype == np.bool_:
+            mode = "mask"  # 1-bit images: masks made elsewhere
         if mode is None and channels is not None and len(channels) in (2, 3):
             mode = "two-channel"  # A,B (and a footprint channel)
         if mode is None:
             if source.n_channels > 2:
                 raise InputError(
                     f"{where} has {source.n_channels} channels: give --mode (two-channel, "
-                    "one-label or sheet), and --channels for two-channel",
+                    "one-label, sheet or mask), and --channels for two-channel",
                     option="mode",
                 )
             mode = "two-channel" if source.n_channels == 2 else "sheet"
-        seg_params = seg_params_for(mode)
+        if mode == "mask" and source.n_channels > 2:
+            raise InputError(
+                f"{where} has {source.n_channels} channels: mask mode reads one mask or two "
+                "(populations A and B); pick them with --channels",
+                option="channels",
+            )
+        seg_params = seg_params_for(mode, source.n_channels)
         if n_interfaces is None:  # the fronts that span the field, in sheet mode
-            trace_params = replace(trace_params, n_interfaces="auto" if mode == "sheet" else 1)
+            one_class = mode == "sheet" or (mode == "mask" and seg_params.populations == 1)
+            trace_params = replace(trace_params, n_interfaces="auto" if one_class else 1)
         need = seg_params.n_channels
         if source.n_channels < need:
             raise InputError(
@@ -459,11 +469,11 @@ def _join_frames(parts: list[InterfaceData], names: list[str]) -> InterfaceData:
 # --------------------------------------------------------------------------- spectrum
 
 
-def _spectrum_of(data: InterfaceData, *, n_points=None, detrend=None):
+def _spectrum_of(data: InterfaceData, *, n_points=None, detrend=None, span=None):
     from interfacelab.analysis.spectrum import average_spectrum, compute_spectrum
 
     spec = compute_spectrum(
-        data.points, data.offsets, data.period, n_points=n_points, detrend=detrend
+        data.points, data.offsets, data.period, n_points=n_points, detrend=detrend, span=span
     )
     mean, err = average_spectrum(spec.hk2)
     return spec, mean, err
@@ -493,6 +503,43 @@ def _none_nan(values) -> list:
     return [float(v) if np.isfinite(v) else None for v in np.asarray(values, dtype=np.float64)]
 
 
+SPAN_MODES = ("auto", "common")
+
+
+def _open_window_for(data: InterfaceData, span_mode: str, where: str):
+    """Frames and window for open interfaces (``--span``): see ``choose_open_window``.
+
+    Returns the data (frames that do not cover the window left out), the window (None for
+    the default, or periodic data), the warnings and the labels of the frames left out.
+    """
+    from interfacelab.analysis.spectrum import choose_open_window, polyline_extent
+
+    if data.n_polylines == 0 or not np.all(np.isnan(data.period)) or span_mode == "common":
+        return data, None, [], []
+    ext = polyline_extent(data.points, data.offsets)
+    win = choose_open_window(ext, data.frame, data.n_frames)
+    present = np.zeros(data.n_frames, dtype=bool)
+    present[data.frame] = True
+    out = present & ~win.keep
+    if win.span is None or not out.any():
+        return data, None, [], []
+    labels = [int(v) for v in data.frame_label[out]]
+    u = f" {data.units}" if data.units else ""
+    shown = ", ".join(str(v) for v in labels[:10]) + (" ..." if len(labels) > 10 else "")
+    common = (
+        f"every frame would be cut to the {win.common_length:.4g}{u} they all cover"
+        if win.common_length > 0
+        else "they do not all overlap"
+    )
+    msg = (
+        f"{where}: {len(labels)} of {int(present.sum())} frames left out of the spectrum "
+        f"(frame {shown}): their interfaces do not cover the window y in "
+        f"[{win.span[0]:.4g}, {win.span[1]:.4g}] ({win.span[1] - win.span[0]:.4g}{u}) that the "
+        f"others share; with them {common} (--span common keeps every frame)"
+    )
+    return data.select_frames(win.keep | ~present), win.span, [msg], labels
+
+
 def spectrum_file(
     input,
     output,
@@ -504,8 +551,14 @@ def spectrum_file(
     plot: str | os.PathLike | None = None,
     force: bool = False,
     command_line: str | None = None,
+    span_mode: str = "auto",
 ) -> dict:
     """Spectra of every interface of an interfaces file (``interfacelab spectrum``).
+
+    Open interfaces are sampled over one window that every frame used covers:
+    ``span_mode="auto"`` leaves out a few frames whose lines are much shorter rather than
+    cut every frame to them (:func:`interfacelab.analysis.spectrum.choose_open_window`),
+    ``"common"`` keeps every frame; either way what is cut or left out is reported.
 
     The mean spectrum's errors account for the correlation between frames
     (:func:`interfacelab.analysis.time_series.spectrum_statistics`), and every mode gets an
@@ -521,10 +574,14 @@ def spectrum_file(
         raise InputError(f"--points must be >= 4; got {n_points}", option="points")
     if window is not None and not (math.isfinite(window) and window > 0):
         raise InputError(f"--window must be > 0; got {window!r}", option="window")
+    if span_mode not in SPAN_MODES:
+        raise InputError(f"--span must be one of {', '.join(SPAN_MODES)}; got {span_mode!r}",
+                         option="span")
     data, meta = read_interfaces(input)
     data = _select_t_min(data, t_min, str(input))
-    spec, mean, err = _spectrum_of(data, n_points=n_points, detrend=detrend)
-    span_warnings, span_kept = [], None
+    data, open_span, span_warnings, left_out = _open_window_for(data, span_mode, str(input))
+    spec, mean, err = _spectrum_of(data, n_points=n_points, detrend=detrend, span=open_span)
+    span_kept = None
     if not spec.periodic:
         from interfacelab.analysis.spectrum import window_coverage
 
@@ -589,6 +646,8 @@ def spectrum_file(
         attrs["span"] = [float(spec.span[0]), float(spec.span[1])]
     if span_warnings:
         attrs["warnings"] = list(span_warnings)  # read back by fit cwt and printed there
+    if left_out:
+        attrs["frames_left_out"] = [int(v) for v in left_out]
     extra = {"hk2_err_naive": stats.err_naive}
     if stats.correlated:
         extra.update(tau_int=stats.tau_int, n_eff=stats.n_eff, drift_z=stats.drift_z)
@@ -662,6 +721,8 @@ def spectrum_file(
         "warnings": stats.warnings(spec.q) + span_warnings,
         "span": None if spec.span is None else [float(spec.span[0]), float(spec.span[1])],
         "span_kept": span_kept,
+        "span_rule": span_mode,
+        "frames_left_out": left_out,
         "w2": w2_mean,
         "w2_err": w2_err if np.isfinite(w2_err) else None,
         "n_interfaces": int(spec.hk2.shape[0]),
@@ -1203,7 +1264,12 @@ def fit_bridge_file(input) -> dict:
         cusp=p.get("cusp", 0.0),
     )
     out = fit.to_dict()
-    out.update(input=str(input), potential=p["potential"], method=p.get("method"))
+    out.update(
+        input=str(input),
+        potential=p["potential"],
+        method=p.get("method"),
+        warnings=[] if fit.message == "ok" else [fit.message],
+    )
     return out
 
 
@@ -2040,7 +2106,12 @@ def fit_xi_file(
         "t_equilibrium_ci": None if t_eq_ci is None else list(t_eq_ci),
         "xi_target": s.length / (2 * np.pi),
         "time_units": s.attrs.get("time_units", ""),
-        "warnings": notes,
+        "warnings": notes
+        + [
+            f"window t = {t[j]:.6g}: {f.message}"
+            for j, f in enumerate(fits)
+            if f.message != "ok"
+        ],
         "plot": None if plot is None else str(plot),
     }
 
@@ -2128,6 +2199,7 @@ def fit_sharpening_file(
                 "n_modes": out["n_modes"],
                 "equilibrated": out["equilibrated"],
                 "short_edge_fraction": None if sef is None else float(sef),
+                "warnings": out["warnings"],
             }
         )
     x = np.array([r["gamma0_over_kt"] for r in rows])
@@ -2148,6 +2220,8 @@ def fit_sharpening_file(
     res = fit.to_dict()
     res.update(
         q_range=[float(qr[0]), float(qr[1])],
+        warnings=([] if fit.message == "ok" else [fit.message])
+        + [f"{r['input']}: {w}" for r in rows for w in r["warnings"]],
         files=rows,
         plot=None if plot is None else str(plot),
     )

@@ -22,6 +22,7 @@ class Mode(StrEnum):
     two_channel = "two-channel"
     one_label = "one-label"
     sheet = "sheet"
+    mask = "mask"
 
 
 class Axis(StrEnum):
@@ -104,7 +105,8 @@ def extract(
         typer.Option(
             help="Images: two-channel (A and B in two channels), one-label (A labelled, B "
             "unlabelled tissue), sheet (tissue vs empty substrate, phase contrast / bright "
-            "field); auto: two-channel for two channels, sheet for one.",
+            "field), mask (binary masks, nonzero = tissue: one mask, or two for A and B); "
+            "auto: mask for 1-bit images, two-channel for two channels, sheet for one.",
             rich_help_panel=IMAGES,
         ),
     ] = Mode.auto,
