@@ -24,12 +24,15 @@ from interfacelab.analysis import _pchip_kernels as _k
 from interfacelab.errors import InputError
 
 __all__ = [
+    "OpenWindow",
     "Spectrum",
     "WindowCoverage",
     "average_spectrum",
+    "choose_open_window",
     "compute_spectrum",
     "parseval_w2",
     "pchip_interpolate",
+    "polyline_extent",
     "resample_interfaces",
     "window_coverage",
 ]
@@ -493,6 +496,20 @@ def _remove_trend(h: np.ndarray, yq: np.ndarray, detrend: str) -> None:
         h -= h.mean(axis=1, keepdims=True)
 
 
+def polyline_extent(points, offsets) -> np.ndarray:
+    """Each polyline's y range, ``(M, 2)`` rows ``(min y, max y)`` [length].
+
+    Raises
+    ------
+    InputError
+        As :func:`compute_spectrum` for bad points, offsets or non-finite coordinates.
+    """
+    p = _as_points(points)
+    o = _as_offsets(offsets, p.shape[0])
+    ymin, ymax = _scan(p, o)
+    return np.column_stack([ymin, ymax])
+
+
 def average_spectrum(hk2) -> tuple[np.ndarray, np.ndarray]:
     """Mean of ``|h_k|^2`` over polylines (rows) and its standard error.
 
@@ -704,3 +721,84 @@ def window_coverage(
         suggested_length=sug_len,
         warning=warning,
     )
+
+
+@dataclass(frozen=True)
+class OpenWindow:
+    """The window chosen for open interfaces by :func:`choose_open_window`.
+
+    Attributes
+    ----------
+    span : (float, float) or None
+        ``(y_lo, y_hi)`` to sample; None when no frame has a polyline.
+    keep : (F,) ndarray of bool
+        Frames whose polylines all cover ``span`` (the frames used).
+    common_length : float
+        Length of the intersection of every frame's y range (0 when they do not overlap).
+    """
+
+    span: tuple[float, float] | None
+    keep: np.ndarray
+    common_length: float
+
+
+def choose_open_window(
+    extent, frame, n_frames: int, *, min_kept: float = 0.75, min_gain: float = 1.25
+) -> OpenWindow:
+    """Window for the spectrum of open interfaces: the common one, unless a few frames cut it.
+
+    The window every frame covers is the intersection of all polylines' y ranges.  One frame
+    whose traced line is broken (a dim cell, debris) then cuts every other frame to its
+    piece.  Among the windows ``[a, b]`` that some frames cover, the one that keeps the most
+    data (frames kept times ``b - a``) is taken instead when it keeps at least ``min_kept`` of
+    the frames with polylines and is at least ``min_gain`` times longer than the common window
+    (or the common window is empty); the frames that do not cover it are left out, and the
+    caller says so.  A contact line that grows through a movie leaves out too many frames for
+    this rule and keeps the common window (:func:`window_coverage` then suggests a
+    ``--t-min``).
+
+    Parameters
+    ----------
+    extent : (M, 2) array_like of float64
+        Each polyline's ``(min y, max y)`` [length].
+    frame : (M,) array_like of int
+        Frame index of each polyline, ``0 .. n_frames - 1``.
+    n_frames : int
+    min_kept, min_gain : float
+        The rule above.
+
+    Returns
+    -------
+    OpenWindow
+    """
+    ext = np.asarray(extent, dtype=np.float64).reshape(-1, 2)
+    fr = np.asarray(frame, dtype=np.int64)
+    lo_f = np.full(n_frames, -np.inf)
+    hi_f = np.full(n_frames, np.inf)
+    np.maximum.at(lo_f, fr, ext[:, 0])
+    np.minimum.at(hi_f, fr, ext[:, 1])
+    present = np.zeros(n_frames, dtype=bool)
+    present[fr] = True
+    n_present = int(present.sum())
+    if n_present == 0:
+        return OpenWindow(span=None, keep=present, common_length=0.0)
+    lo_p, hi_p = lo_f[present], hi_f[present]
+    common = (float(lo_p.max()), float(hi_p.min()))
+    common_len = max(0.0, common[1] - common[0])
+    best_score, best = common_len * n_present, None
+    candidates = np.unique(lo_p)
+    if candidates.size > 256:  # quantiles are enough to find the window
+        candidates = np.unique(np.quantile(lo_p, np.linspace(0.0, 1.0, 256)))
+    need = int(np.ceil(min_kept * n_present))
+    for a in candidates:
+        his = np.sort(hi_p[lo_p <= a])[::-1]  # the j-th largest end: j frames cover [a, it]
+        score = np.arange(1, his.size + 1) * (his - a)
+        score[np.arange(1, his.size + 1) < need] = -np.inf
+        j = int(np.argmax(score))
+        if score[j] > best_score and his[j] - a >= min_gain * common_len:
+            best_score, best = float(score[j]), (float(a), float(his[j]))
+    if best is None:
+        return OpenWindow(span=common if common_len > 0 else None, keep=present,
+                          common_length=common_len)
+    keep = present & (lo_f <= best[0]) & (hi_f >= best[1])
+    return OpenWindow(span=best, keep=keep, common_length=common_len)

@@ -11,6 +11,11 @@ import typer
 from interfacelab.cli._common import FORCE_HELP, JSON_HELP, command_line, emit, fmt, warn
 
 
+class SpanMode(StrEnum):
+    auto = "auto"
+    common = "common"
+
+
 class Detrend(StrEnum):
     none = "none"
     chord = "chord"
@@ -39,6 +44,15 @@ def spectrum(
             "fit xi); --plot then draws them coloured by time."
         ),
     ] = None,
+    span: Annotated[
+        SpanMode,
+        typer.Option(
+            help="Open interfaces: the window sampled. auto: the one every frame covers, "
+            "unless a few frames (at most a quarter) with much shorter lines would cut it "
+            "(they are left out, and named); common: every frame, cut to the window all "
+            "cover."
+        ),
+    ] = SpanMode.auto,
     plot: Annotated[Path | None, typer.Option(help="Write the log-log spectrum as PNG.")] = None,
     force: Annotated[bool, typer.Option(help=FORCE_HELP)] = False,
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
@@ -58,6 +72,7 @@ def spectrum(
         t_min=t_min,
         detrend=None if detrend is None else detrend.value,
         window=window,
+        span_mode=span.value,
         plot=plot,
         force=force,
         command_line=command_line(),

@@ -186,10 +186,17 @@ def test_growing_open_interfaces_are_not_cut_silently(cli, tmp_path):
         rows += [f"{f},0,{a!r},{b!r}" for a, b in zip(y.tolist(), x.tolist(), strict=True)]
     (tmp_path / "g.csv").write_text("\n".join(rows) + "\n")
     cli("extract", tmp_path / "g.csv", "-o", tmp_path / "g.h5")
+    # default: the shortest frame (1 of 5) is left out, and named; the others are still cut
     r = cli("spectrum", tmp_path / "g.h5", "-o", tmp_path / "s.h5")
-    assert "lose more than 10% of their own span" in r.stderr
+    assert "1 of 5 frames left out of the spectrum (frame 0)" in r.stderr
+    assert "frame 4 keeps 46% of its 197 px" in r.stderr
+    assert "(--t-min 2)" in r.stderr
+    # every frame, cut to the first frame's 55 px: said plainly
+    r = cli("spectrum", tmp_path / "g.h5", "-o", tmp_path / "c.h5", "--span", "common")
+    assert "5 of 5 frames lose more than 10% of their own span" not in r.stderr
+    assert "4 of 5 frames lose more than 10% of their own span" in r.stderr
     assert "frame 4 keeps 28% of its 197 px" in r.stderr
-    sp = cli.json("spectrum", tmp_path / "g.h5", "-o", tmp_path / "s2.h5")
-    assert sp["length"] == pytest.approx(55.0, abs=1.0)
+    sp = cli.json("spectrum", tmp_path / "g.h5", "-o", tmp_path / "s2.h5", "--span", "common")
+    assert sp["length"] == pytest.approx(55.0, abs=1.0) and sp["frames_left_out"] == []
     assert sp["span_kept"][-1] == pytest.approx(55 / 197, abs=0.01)
     assert any("common window" in w for w in sp["warnings"])

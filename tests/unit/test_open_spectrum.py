@@ -110,3 +110,27 @@ def test_window_coverage_says_what_is_cut_and_suggests_t_min():
     assert "--t-min 2" in cov.warning
     full = window_coverage(extent[:1], [0], 55.0)
     assert full.warning is None and full.kept[0] == 1.0
+
+
+def test_choose_open_window_leaves_out_a_few_broken_frames():
+    from interfacelab.analysis.spectrum import choose_open_window
+
+    # 24 frames spanning 0-500; three broken lines (0-350, 0-280, 80-500)
+    ext = np.tile([0.0, 500.0], (24, 1))
+    ext[14], ext[16], ext[17] = (0.0, 350.0), (0.0, 280.0), (80.0, 500.0)
+    win = choose_open_window(ext, np.arange(24), 24)
+    assert win.span == (0.0, 500.0) and win.common_length == 200.0
+    assert np.flatnonzero(~win.keep).tolist() == [14, 16, 17]
+    # a growing contact line would lose more than a quarter of its frames: common window kept
+    spans = np.linspace(50, 200, 12)
+    grow = np.column_stack([100 - spans / 2, 100 + spans / 2])
+    win = choose_open_window(grow, np.arange(12), 12)
+    assert win.keep.sum() >= 9 and win.span[1] - win.span[0] >= 1.25 * 50
+    # lines that do not overlap at all: the majority window
+    apart = np.array([[0.0, 100.0]] * 5 + [[200.0, 300.0]])
+    win = choose_open_window(apart, np.arange(6), 6)
+    assert win.common_length == 0.0 and win.span == (0.0, 100.0)
+    assert win.keep.tolist() == [True] * 5 + [False]
+    # nothing to improve: the common window, every frame kept
+    win = choose_open_window(np.tile([0.0, 10.0], (4, 1)), np.arange(4), 4)
+    assert win.span == (0.0, 10.0) and win.keep.all()
