@@ -149,6 +149,7 @@ def bridge(
         f"paper's approximation {fmt(res['prediction_paper'])}",
     ]
     emit(res, as_json, lines)
+    warn(res.get("warnings", []), as_json)
 
 
 @app.command("xi", no_args_is_help=True)
@@ -185,7 +186,8 @@ def xi(
     for w in res["windows"]:
         lines.append(
             f"  t = {fmt(w['time'])} {tu}: xi = {fmt(w['xi'])} {fmt_ci(w['xi_ci'])}, "
-            f"A = {fmt(w['A'])} {fmt_ci(w['A_ci'])}"
+            f"A = {fmt(w['A'])} {fmt_ci(w['A_ci'])}, chi2_red = {fmt(w['chi2_reduced'], 3)}"
+            + ("" if w["message"] == "ok" else " (see warnings)")
         )
     if res["alpha"] is not None:
         lines.append(
@@ -242,6 +244,13 @@ def sharpening(
         f"A = 1/(B1^2 gamma0/kT + B2): B1 = {fmt(res['B1'])}  95% CI {fmt_ci(res['B1_ci'])}, "
         f"B2 = {fmt(res['B2'])}  95% CI {fmt_ci(res['B2_ci'])}"
     )
+    lines.append(
+        f"verdicts: chi2_red = {fmt(res['chi2_reduced'], 3)} over {res['n_points']} points"
+        + "".join(
+            f"; {r['input']} NOT equilibrated" for r in res["files"] if r["equilibrated"] is False
+        )
+    )
     if plot is not None:
         lines.append(f"wrote {plot}")
     emit(res, as_json, lines)
+    warn(res.get("warnings", []), as_json)
