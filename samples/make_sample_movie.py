@@ -1,14 +1,16 @@
 """Make ``samples/collision_movie.tif``: a synthetic two-colour movie of two cell
 populations meeting along a fluctuating interface, with a known answer.
 
-What it is: an ImageJ hyperstack (axes TCYX) of 16 frames, 2 channels, 256 x 192 pixels,
+What it is: an ImageJ hyperstack (axes TCYX) of 24 frames, 2 channels, 512 x 256 pixels,
 uint8, pixel size 0.65 µm and frame interval 60 s in its metadata, as a microscope would
 save it.  Population A fills the left of the field (channel 0), population B the right
-(channel 1); they touch along a roughly vertical interface x = 96 px + h(y).  The
+(channel 1); they touch along a roughly vertical interface x = 128 px + h(y).  The
 heights are random Fourier modes with the capillary-wave spectrum
-<|h_k|^2> = (kT/gamma) / (L q^2) over the frame height L = 256 px (paper eq. 4), with
-kT/gamma = 4 px = 2.6 µm, a fresh draw per frame.  Each frame is rendered with exact pixel
-coverage, a Gaussian PSF of 1.2 px, uneven illumination and shot noise.
+<|h_k|^2> = (kT/gamma) / (L q^2) over the frame height L = 512 px (paper eq. 4), every mode
+up to the pixel scale, with kT/gamma = 4 px = 2.6 µm, a fresh draw per frame.  Each frame
+is rendered with exact pixel coverage, cell-scale brightness texture (every cell of a
+Voronoi tiling with 14 px cells is 50% dimmer to 50% brighter than the mean, independently
+in each population), a Gaussian PSF of 1.5 px, uneven illumination and shot noise.
 
 ``interfacelab extract samples/collision_movie.tif`` then ``spectrum`` and ``fit cwt`` should
 give kT/gamma_eff close to 2.6 µm (docs/images.md, docs/tutorial.md).
@@ -17,7 +19,7 @@ How to regenerate (from the repository root)::
 
     python samples/make_sample_movie.py            # writes samples/collision_movie.tif
 
-The output depends only on the seed below.  The file is not committed (it is 1.5 MB); the
+The output depends only on the seed below.  The file is not committed (it is 6 MB); the
 tutorial makes it.
 """
 
@@ -27,8 +29,11 @@ from pathlib import Path
 
 import numpy as np
 
-HEIGHT, WIDTH, FRAMES = 256, 192, 16
-X0 = 96.0
+HEIGHT, WIDTH, FRAMES = 512, 256, 24
+X0 = 128.0
+CELL_PX = 14.0
+TEXTURE = 0.5
+PSF_PX = 1.5
 KT_OVER_GAMMA_PX = 4.0
 PIXEL_SIZE_UM = 0.65
 FRAME_INTERVAL_S = 60.0
@@ -57,16 +62,28 @@ def blur(img: np.ndarray, sigma: float) -> np.ndarray:
     return gaussian_filter(img, sigma, mode="nearest")
 
 
+def cell_texture(rng: np.random.Generator) -> np.ndarray:
+    """(HEIGHT, WIDTH) brightness factor, uniform in 1 +- TEXTURE, constant on Voronoi cells."""
+    from scipy.spatial import cKDTree
+
+    n_cells = int(HEIGHT * WIDTH / CELL_PX**2)
+    seeds = rng.uniform((0, 0), (HEIGHT, WIDTH), size=(n_cells, 2))
+    yy, xx = np.mgrid[0:HEIGHT, 0:WIDTH]
+    _, owner = cKDTree(seeds).query(np.column_stack([yy.ravel(), xx.ravel()]))
+    factor = rng.uniform(1.0 - TEXTURE, 1.0 + TEXTURE, n_cells)
+    return factor[owner].reshape(HEIGHT, WIDTH)
+
+
 def render(rng: np.random.Generator) -> np.ndarray:
     ss = 8
     y = (np.arange(HEIGHT * ss) + 0.5) / ss - 0.5
-    h = X0 + cwt_profile(rng, y, n_modes=48)
+    h = X0 + cwt_profile(rng, y, n_modes=HEIGHT // 2)
     a = coverage(h, ss)
     yy, xx = np.mgrid[0:HEIGHT, 0:WIDTH]
     light = 1.0 + 0.25 * np.cos(np.pi * xx / WIDTH) * np.cos(0.5 * np.pi * yy / HEIGHT)
     channels = []
-    for frac, bright, dark in ((a, 170.0, 12.0), (1.0 - a, 110.0, 15.0)):
-        mean = blur(dark + bright * frac, 1.2) * light
+    for frac, bright, dark in ((a, 150.0, 12.0), (1.0 - a, 100.0, 15.0)):
+        mean = blur(dark + bright * frac * cell_texture(rng), PSF_PX) * light
         photons = rng.poisson(mean * 4.0) / 4.0  # about 4 photo-electrons per grey level
         channels.append(np.clip(np.rint(photons), 0, 255).astype(np.uint8))
     return np.stack(channels)  # (C, H, W)

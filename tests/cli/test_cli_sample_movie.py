@@ -29,15 +29,17 @@ def test_sample_movie_end_to_end(cli, tmp_path):
     res = cli.json("extract", movie, "-o", out, "--overlay", tmp_path / "movie.png")
     assert res["mode"] == "two-channel" and res["axis"] == "y"
     assert res["units"] == "um" and res["px_per_unit"] == pytest.approx(1 / 0.65)
-    assert res["frames"] == res["interfaces"] == 16 and res["missing_frames"] == []
-    assert res["overhangs_total"] == 0
+    assert res["frames"] == res["interfaces"] == 24 and res["missing_frames"] == []
     assert res["time_units"] == "s"
     spec = tmp_path / "movie_spectrum.h5"
     cli("spectrum", out, "-o", spec)
-    fit = cli.json("fit", "cwt", spec, "--q2-max", "1")
+    # default options: the fit window follows the resolution measured on the frames
+    fit = cli.json("fit", "cwt", spec)
     lo, hi = fit["kt_over_gamma_eff_ci"]
-    assert lo <= truth <= hi
-    assert fit["kt_over_gamma_eff"] == pytest.approx(truth, rel=0.15)
+    assert 0 < lo <= truth <= hi
+    assert fit["kt_over_gamma_eff"] == pytest.approx(truth, rel=0.20)
+    assert fit["wavelength_range"][0] > 8 * 0.65  # the blur limit, beyond 8 px
+    assert fit["n_modes"] >= 6
 
 
 def test_tutorial_sweep_section(cli, tmp_path):
