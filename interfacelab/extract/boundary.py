@@ -379,9 +379,17 @@ def _normals(line: np.ndarray, half: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _erf_cut(d, a, b, d0, s):
-    from scipy.special import erf
+    from scipy.special import ndtr
 
-    return a + b * 0.5 * (1.0 + erf((d - d0) / (math.sqrt(2.0) * s)))
+    return a + b * ndtr((d - d0) / s)
+
+
+def _erf_cut_jac(d, a, b, d0, s):
+    from scipy.special import ndtr
+
+    u = (d - d0) / s
+    phi = np.exp(-0.5 * u * u) / math.sqrt(2.0 * math.pi)
+    return np.column_stack([np.ones_like(d), ndtr(u), -b * phi / s, -b * phi * u / s])
 
 
 def edge_width(
@@ -390,7 +398,7 @@ def edge_width(
     *,
     radius: float,
     step: float = 0.5,
-    max_points: int = 2000,
+    max_points: int = 500,
 ) -> float:
     """Gaussian-equivalent blur width of a map (a smoothed signal, a boundary field) across
     traced lines.
@@ -415,7 +423,7 @@ def edge_width(
     step : float
         Spacing of the samples along a cut, pixels.
     max_points : int
-        At most this many line points (evenly chosen) are used.
+        About this many line points (evenly chosen) are used at most.
 
     Returns
     -------
@@ -455,7 +463,7 @@ def edge_width(
             borderMode=cv2.BORDER_REPLICATE,
         )
         half = d.size // 2
-        rise = float(np.median(vals[:, half + 1 :]) - np.median(vals[:, :half]))
+        rise = float(vals[:, half + 1 :].mean() - vals[:, :half].mean())
         cuts.append(vals if rise >= 0 else vals[:, ::-1])
     if not cuts:
         return math.nan
@@ -463,19 +471,20 @@ def edge_width(
     lo, hi = float(np.median(prof[: d.size // 4])), float(np.median(prof[-(d.size // 4) :]))
     if not hi > lo:
         return math.nan
+    # start: the 16-84 % rise over two, centred where the profile crosses its middle
+    frac = (prof - lo) / (hi - lo)
+    s0 = max(0.3, 0.5 * step * np.count_nonzero((frac > 0.16) & (frac < 0.84)))
+    d0 = float(d[int(np.argmin(np.abs(frac - 0.5)))])
     try:
         popt, _ = curve_fit(
-            _erf_cut,
-            d,
-            prof,
-            p0=(lo, hi - lo, 0.0, max(1.0, radius / 4)),
-            bounds=([-np.inf, 0.0, -radius, 0.05], [np.inf, np.inf, radius, 2.0 * radius]),
-            maxfev=2000,
+            _erf_cut, d, prof, p0=(lo, hi - lo, d0, s0), jac=_erf_cut_jac, method="lm"
         )
     except (RuntimeError, ValueError):
         return math.nan
-    s = float(popt[3])
-    if not (np.isfinite(s) and s < radius / 2.0):  # the cuts did not reach the plateaus
+    s = abs(float(popt[3]))
+    if not (np.isfinite(s) and popt[1] * popt[3] > 0 and abs(popt[2]) < radius):
+        return math.nan
+    if not (0.05 < s < radius / 2.0):  # the cuts did not reach the plateaus
         return math.nan
     return s
 

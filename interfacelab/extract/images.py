@@ -127,7 +127,7 @@ def measure_edge_width(fld: np.ndarray, lines: list[np.ndarray], sigma: float) -
 
     Works on any map that steps across the lines (a smoothed signal, the boundary field).
 
-    The cuts start at ``max(8, 4 sigma + 4)`` px and are lengthened to four widths plus
+    The cuts start at ``max(12, 5 sigma + 4)`` px and are lengthened to four widths plus
     4 px when the first fit says the edge is wider (at most twice).
 
     Parameters
@@ -144,7 +144,7 @@ def measure_edge_width(fld: np.ndarray, lines: list[np.ndarray], sigma: float) -
     float
         Pixels, NaN where it cannot be measured.
     """
-    radius = max(8.0, 4.0 * float(sigma) + 4.0)
+    radius = max(12.0, 5.0 * float(sigma) + 4.0)
     s = np.nan
     for _ in range(3):
         s = edge_width(fld, lines, radius=radius)
