@@ -156,6 +156,11 @@ class SegmentationParams:
         population each tissue pixel belongs to (the larger rescaled dye).  Use it when a
         dye is dim or uneven, so the fluorescence alone misses the edge of a tissue (the
         Cohen lab's collision experiments segment this way).
+    tissue_scale : float, optional
+        sheet only: the extra smoothing of the contrast (pixels) instead of the one chosen
+        per frame, e.g. the :attr:`Segmentation.sigma` chosen on a movie's first frame
+        (``hypot(sigma, tissue_scale)`` is the total scale), so that every frame of a
+        movie is measured at one scale.  0: none.
     populations : {1, 2}
         mask only: one mask (tissue against empty) or two (A and B, channels 0 and 1).
     invert : bool
@@ -168,13 +173,22 @@ class SegmentationParams:
     threshold_method: str = "otsu"
     min_area: float | None = None
     footprint: bool = False
+    tissue_scale: float | None = None
     populations: int = 1
     invert: bool = False
 
     def __post_init__(self):
         if self.mode not in MODES:
             raise InputError(f"--mode must be one of {', '.join(MODES)}; got {self.mode!r}")
-        auto = self.mode == "sheet" and self.sigma is None
+        if self.tissue_scale is not None and not (
+            self.mode == "sheet" and np.isfinite(self.tissue_scale) and self.tissue_scale >= 0
+        ):
+            raise InputError(
+                f"a tissue scale is for sheet mode and must be >= 0 pixels; got "
+                f"{self.tissue_scale!r} in {self.mode} mode",
+                option="sigma",
+            )
+        auto = self.mode == "sheet" and self.sigma is None and self.tissue_scale is None
         object.__setattr__(self, "_auto_scale", auto)
         if self.sigma is None:
             object.__setattr__(self, "sigma", DEFAULT_SIGMA[self.mode])
@@ -692,7 +706,10 @@ def _local_field_sheet(e, tissue, lo, hi, sigma_t: float) -> np.ndarray:
 def _segment_sheet(frame: np.ndarray, params: SegmentationParams) -> Segmentation:
     sigma = params.sigma
     v = _local_variance(_gray(frame), sigma)
-    extra = _choose_tissue_scale(v, sigma) if params.auto_scale else 0.0
+    if params.auto_scale:
+        extra = _choose_tissue_scale(v, sigma)
+    else:
+        extra = float(params.tissue_scale or 0.0)
     e = _smooth_large(v, extra)
     sigma_t = float(np.hypot(sigma, extra))
     sample = _subsample(e)

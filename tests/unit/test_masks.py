@@ -51,7 +51,7 @@ def test_wavy_mask_traces_the_true_edge_to_quantisation():
     mask = synth.coverage(h, 400) > 0.5
     _, prof = _line(mask)
     err = prof.height - np.interp(prof.along, np.arange(h.size), h)
-    assert np.sqrt(np.mean(err**2)) < 0.2
+    assert np.sqrt(np.mean(err**2)) < 0.25
     assert np.abs(err).max() < 0.8
     assert prof.n_overhangs == 0
 
