@@ -298,37 +298,20 @@ def extract_image_frames(
         rec = _Frame()
         thr = np.full(n_thr, np.nan)
         frac = np.full(3, np.nan)
-        over, deep, reason, pieces = 0, 0.0, None, []
-        seg = None
-        if frame is None:
-            reason = "could not be decoded"
-        else:
-            if roi is not None:
-                frame = frame[roi.y0 : roi.y1, roi.x0 : roi.x1]
-            seg = segment_frame(frame, seg_params)
+        over, deep = 0, 0.0
+        if roi is not None and frame is not None:
+            frame = frame[roi.y0 : roi.y1, roi.x0 : roi.x1]
+        seg, pieces, reason = _segment_and_trace(frame, seg_params, trace_params)
+        if seg is not None:
             thr[:] = seg.thresholds
             frac[:] = seg.fractions
-            reason = seg.missing
-            if reason is None:
-                pieces = trace_boundaries(seg, trace_params, seg_params.sigma)
-                if not pieces:
-                    reason = _no_boundary(seg.pair)
         own_axes = [piece_axis(p, trace_params.fold_tol) for p in pieces]
         if pieces and axis is None:
-            weight = {"x": 0.0, "y": 0.0}
-            for p, a in zip(pieces, own_axes, strict=True):
-                weight[a] += arc_length(p)
-            axis = "y" if weight["y"] >= weight["x"] else "x"
+            axis = _majority_axis(pieces, own_axes)
         width, gap = np.nan, np.nan
         drawn, raw = [], []
         if pieces:
-            col = 1 if axis == "y" else 0  # interfaces numbered by mean height, low first
-            order = sorted(range(len(pieces)), key=lambda i: float(np.mean(pieces[i][:, col])))
-            profiles = []
-            for i in order:
-                p = single_valued_profile(pieces[i], axis, trace_params.fold_tol)
-                if p.along.size >= 4:
-                    profiles.append((p, own_axes[i], pieces[i]))
+            profiles = _ordered_profiles(pieces, own_axes, axis, trace_params.fold_tol)
             off_along, off_h = (y0, x0) if axis == "y" else (x0, y0)
             for j, (p, own, piece) in enumerate(profiles):
                 pts.append(np.column_stack([(p.along + off_along), (p.height + off_h)]) * scale)
@@ -429,6 +412,38 @@ def extract_image_frames(
         reasons=reasons,
         edge_width_px=float(np.median(frame_data["edge_width"][ok])) if ok.any() else np.nan,
     )
+
+
+def _segment_and_trace(frame, seg_params: SegmentationParams, trace_params: TraceParams):
+    """(Segmentation or None, pieces, reason or None) of one (cropped) frame."""
+    if frame is None:
+        return None, [], "could not be decoded"
+    seg = segment_frame(frame, seg_params)
+    if seg.missing is not None:
+        return seg, [], seg.missing
+    pieces = trace_boundaries(seg, trace_params, seg_params.sigma)
+    return seg, pieces, None if pieces else _no_boundary(seg.pair)
+
+
+def _majority_axis(pieces: list[np.ndarray], axes: list[str]) -> str:
+    """The axis of the arc-length majority of ``pieces`` (each with its own axis)."""
+    weight = {"x": 0.0, "y": 0.0}
+    for p, a in zip(pieces, axes, strict=True):
+        weight[a] += arc_length(p)
+    return "y" if weight["y"] >= weight["x"] else "x"
+
+
+def _ordered_profiles(pieces, own_axes, axis: str, fold_tol: float) -> list:
+    """(Profile, own axis, piece) of each piece along ``axis``, by mean height (low first);
+    profiles of fewer than 4 points are left out."""
+    col = 1 if axis == "y" else 0
+    order = sorted(range(len(pieces)), key=lambda i: float(np.mean(pieces[i][:, col])))
+    out = []
+    for i in order:
+        p = single_valued_profile(pieces[i], axis, fold_tol)
+        if p.along.size >= 4:
+            out.append((p, own_axes[i], pieces[i]))
+    return out
 
 
 def _no_boundary(pair: tuple[int, int]) -> str:
