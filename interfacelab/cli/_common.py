@@ -66,7 +66,10 @@ def fit_verdicts(res: dict) -> str:
         parts.append(f"ONE MODE DOMINATES (q = {fmt(top['q'], 3)}, {100 * top['share']:.0f}%)")
     counts = res.get("verdict_counts") or {}
     if counts:
-        parts.append("modes: " + ", ".join(f"{n} {v}" for v, n in counts.items()))
+        names = {"-": "not judged"}
+        parts.append(
+            "modes: " + ", ".join(f"{n} {names.get(v, v)}" for v, n in counts.items())
+        )
     eq = res.get("equilibrated")
     parts.append(
         {True: "equilibrated", False: "NOT equilibrated", None: "equilibration not judged"}[eq]
