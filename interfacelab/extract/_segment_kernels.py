@@ -157,14 +157,16 @@ def _ratio_normal(sa, sb, alo, ahi, blo, bhi, g, depth, field):  # pragma: no co
     """Two-channel ratio with each dye rescaled by its own population's brightness there.
 
     ``g`` is the ratio of the globally rescaled dyes (:func:`_classify_two`) and ``field``
-    a copy of it.  Near the boundary (``0.05 < g < 0.95``, where the two rescaled dyes add
-    up to at least ``_PRESENT``: in empty substrate ``g`` is noise), the level of dye A is the mean
-    of ``sa`` at ``depth``, ``2 depth`` and ``3 depth`` px into A along the normal (the
-    gradient of ``g``), likewise for B on the other side, and ``field`` becomes
-    ``pa / (pa + pb)`` with ``pa = (sa - alo) / (level_a - alo)``.  A level below a fifth of the
-    global one (the samples left the population: an empty gap, the frame's edge) is
-    replaced by the global one.  Sampling both dyes at the same distances from the pixel
-    makes the blur of the edge cancel in the ratio, whatever its width.
+    a copy of it.  Near the boundary (``_ZONE < g < 1 - _ZONE``, where the two rescaled
+    dyes add up to at least ``_PRESENT``: in empty substrate ``g`` is noise), the nearest
+    boundary point is estimated by one linear step along the gradient of ``g``; the level
+    of dye A is the mean of ``sa`` at ``depth``, ``2 depth`` and ``3 depth`` px from that
+    point into A along the normal, likewise for B on the other side, and ``field``
+    becomes ``pa / (pa + pb)`` with ``pa = (sa - alo) / (level_a - alo)``.  A level is kept
+    above a fifth of the global one (samples that left the population: an empty gap, the
+    frame's edge).  Sampling both dyes at the same distances from the boundary makes the
+    blur of the edge cancel in the ratio, whatever its width, and gives the pixels on
+    both sides of the edge the same levels.
     """
     h, w = sa.shape
     for i in range(1, h - 1):
@@ -179,20 +181,24 @@ def _ratio_normal(sa, sb, alo, ahi, blo, bhi, g, depth, field):  # pragma: no co
             nrm = np.sqrt(gy * gy + gx * gx)
             if nrm <= 1e-6:
                 continue
+            # the boundary point nearest the pixel, by one linear step along the gradient:
+            # every pixel near it reads the same samples, so the field stays monotonic
+            delta = (gv - 0.5) / nrm
+            delta = min(max(delta, -3.0), 3.0)
             gy /= nrm
             gx /= nrm
+            by = i - delta * gy
+            bx = j - delta * gx
             ta = 0.0
             tb = 0.0
             for k in range(1, 4):
                 d = depth * k
-                ta += _sample(sa, i + d * gy, j + d * gx)
-                tb += _sample(sb, i - d * gy, j - d * gx)
+                ta += _sample(sa, by + d * gy, bx + d * gx)
+                tb += _sample(sb, by - d * gy, bx - d * gx)
             la = ta / 3.0
             lb = tb / 3.0
-            if la - alo < 0.2 * (ahi - alo):
-                la = ahi
-            if lb - blo < 0.2 * (bhi - blo):
-                lb = bhi
+            la = max(la, alo + 0.2 * (ahi - alo))
+            lb = max(lb, blo + 0.2 * (bhi - blo))
             pa = (sa[i, j] - alo) / max(la - alo, 1e-12)
             pb = (sb[i, j] - blo) / max(lb - blo, 1e-12)
             if pa < 0.0:

@@ -209,3 +209,55 @@ def test_write_tiff_stack_checks(tmp_path, h_smooth):
         si.write_tiff_stack(tmp_path / "a.tif", [])
     with pytest.raises(ValueError, match="differs"):
         si.write_tiff_stack(tmp_path / "b.tif", [frame, frame[:-1]])
+
+
+# ---------------------------------------------------------------- cell contrast, scratch
+
+
+def test_two_channel_cell_contrast_is_one_level_per_cell():
+    """cell_contrast = 0.5: each cell's brightness lies in [0.5, 1.5] of the mean, with
+    sharp steps between neighbours; 0 gives the frame rendered before the option existed."""
+    h = np.full(96, 200.0)  # all A
+    kw = dict(texture=0.0, photons=None, illumination=0.0, psf_sigma=0.0, dtype=np.float32)
+    flat = si.render_two_channel(h, 128, seed=2, cell_contrast=0.0, **kw)[..., 0]
+    assert np.ptp(flat) < 1e-3
+    cells = si.render_two_channel(h, 128, seed=2, cell_contrast=0.5, cell_px=14, **kw)[..., 0]
+    gain = (cells - 10.0) / 180.0
+    assert 0.5 - 1e-3 <= gain.min() and gain.max() <= 1.5 + 1e-3
+    assert np.ptp(gain) > 0.8  # neighbours differ a lot
+    # piecewise constant: most pixels equal their right neighbour
+    assert np.mean(np.abs(np.diff(gain, axis=1)) < 1e-6) > 0.8
+    a = si.render_two_channel(h, 128, seed=3)
+    b = si.render_two_channel(h, 128, seed=3, cell_contrast=0.0)
+    np.testing.assert_array_equal(a, b)
+
+
+def test_render_scratch_two_fronts_gap_and_determinism():
+    n, w = 256, 320
+    hl = si.random_walk_interface(n, x0=100, amplitude_px=4, corr_px=6, seed=1)
+    hr = si.random_walk_interface(n, x0=200, amplitude_px=4, corr_px=6, seed=2)
+    kw = dict(migrating=0, debris=0, noise=0.0, illumination=0.0, psf_sigma=0.0)
+    img = si.render_scratch(hl, hr, w, seed=3, dtype=np.float32, **kw).astype(np.float64)
+    # the gap (between the fronts, away from them) is flat substrate, the sheets textured
+    gap = img[:, 120:180]
+    assert np.ptp(gap) < 1e-3 and gap.mean() == pytest.approx(120.0, abs=1e-3)
+    assert img[:, :80].std() > 10 and img[:, 220:].std() > 10
+    np.testing.assert_array_equal(
+        si.render_scratch(hl, hr, w, seed=3), si.render_scratch(hl, hr, w, seed=3)
+    )
+    busy = si.render_scratch(hl, hr, w, seed=3, migrating=20, debris=40, noise=0.0)
+    assert busy.dtype == np.uint8 and busy.shape == (n, w)
+    assert busy[:, 120:180].astype(float).std() > 2  # cells and debris in the gap
+    with pytest.raises(ValueError, match="right of h_left"):
+        si.render_scratch(hr, hl, w, seed=3)
+
+
+def test_render_phase_contrast_unchanged_by_the_scratch_refactor():
+    """The sheet texture is shared with render_scratch; the frames of a seed are the same
+    as before (checksum of the frame rendered before the refactor)."""
+    h = si.random_walk_interface(64, x0=30, amplitude_px=3, corr_px=4, seed=1)
+    img = si.render_phase_contrast(h, 64, seed=2)
+    assert int(img.astype(np.int64).sum()) == _PHASE_SUM
+
+
+_PHASE_SUM = 490203  # the same frame rendered by the code before render_scratch existed
