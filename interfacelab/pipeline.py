@@ -946,8 +946,15 @@ def _fit_one(
         q_min=rng.q_min,
     )
     if not fit.success:
+        lam_min = rng.wavelength_range(2 * np.pi / fi.length)[0]
+        short = (
+            f"; the span L = {fi.length:.4g} {fi.units} holds fewer than 2 wavelengths of "
+            f"{lam_min:.4g} {fi.units} (give --q-range to fit shorter waves anyway)"
+            if 2 * lam_min > fi.length
+            else ""
+        )
         raise InputError(
-            f"{where}: CWT fit failed: {fit.message} (window: {rng.rule})",
+            f"{where}: CWT fit failed: {fit.message}{short} (window: {rng.rule})",
             option="q_range" if q_range is not None else "q2_max",
         )
     in_fit = np.isin(fi.q, fit.mode_q)
