@@ -2046,6 +2046,19 @@ def fit_xi_file(
         raise InputError(f"{input}: has {win.time.size} time window; fit xi needs at least 2")
     factor, kt, gamma0 = _rescale_factor(meta.parameters, kt, gamma0)
     scale = factor * s.length
+    units = s.attrs.get("units", "")
+    if qr is not None:
+        rule = f"--q-range {qr[0]:g},{qr[1]:g} given"
+    elif units == "cell" and "sigma_px" not in meta.parameters:
+        rule = "cell units: every mode (the paper's Fig. 4)"
+    else:  # images: stop at the resolution limit, as fit cwt does
+        from interfacelab.analysis.fit_cwt import default_fit_range
+
+        rng = default_fit_range(
+            units, meta.parameters, length=s.length, n_points=s.attrs.get("n_points")
+        )
+        qr = rng.q_range(float(s.q[0]))
+        rule = rng.rule
     fits = [
         fit_xi(s.q, scale * win.hk2[j], scale * win.hk2_err[j], q_range=qr)
         for j in range(win.time.size)
@@ -2112,6 +2125,8 @@ def fit_xi_file(
         "t_equilibrium": t_eq,
         "t_equilibrium_ci": None if t_eq_ci is None else list(t_eq_ci),
         "xi_target": s.length / (2 * np.pi),
+        "q_range": None if qr is None else [float(qr[0]), float(qr[1])],
+        "range_rule": rule,
         "time_units": s.attrs.get("time_units", ""),
         "warnings": notes
         + [

@@ -198,6 +198,7 @@ def xi(
             f"xi reaches L/2pi = {fmt(res['xi_target'])} at t = {fmt(res['t_equilibrium'])} "
             f"{tu}  95% CI {fmt_ci(res['t_equilibrium_ci'])} (equilibrium needs xi >> L/2pi)"
         )
+    lines.append(f"window: {res['range_rule']}")
     if plot is not None:
         lines.append(f"wrote {plot}")
     emit(res, as_json, lines)

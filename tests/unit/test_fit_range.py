@@ -17,7 +17,7 @@ from interfacelab.analysis.fit_cwt import (
     fit_cwt,
 )
 from interfacelab.io.hdf5 import SpectrumData, make_provenance, write_spectrum
-from interfacelab.pipeline import fit_cwt_file
+from interfacelab.pipeline import fit_cwt_file, fit_xi_file
 
 
 def _lambda_min(rng: FitRange) -> float:
@@ -145,7 +145,7 @@ def test_blurred_edge_default_window_many_seeds(s, capsys):
     assert 0.965 < ratio < 0.995 and cover >= 0.85
 
 
-def _spectrum_file(path, q, mean, err, length, units, params, attrs=None):
+def _spectrum_file(path, q, mean, err, length, units, params, attrs=None, extra=None):
     rows = 4
     hk2 = np.tile(mean, (rows, 1))
     spec = SpectrumData(
@@ -173,6 +173,7 @@ def _spectrum_file(path, q, mean, err, length, units, params, attrs=None):
             "verdicts": ["ok"] * q.size,
             **(attrs or {}),
         },
+        extra=extra or {},
     )
     write_spectrum(path, spec, provenance=make_provenance("test"), parameters=params)
     return path
@@ -214,3 +215,33 @@ def test_fit_cwt_file_reports_the_window_it_used(tmp_path):
     res_old = fit_cwt_file(old)
     assert res_old["wavelength_range"] == pytest.approx([8.0, length])
     assert "no resolution information" in res_old["range_rule"]
+
+
+def test_fit_xi_on_images_stops_at_the_resolution_limit(tmp_path):
+    length, s = 1000.0, 3.0
+    q = 2 * np.pi * np.arange(1, 501) / length
+    times = np.array([10.0, 20.0, 40.0, 80.0])
+    xi = 5.0 * times**0.5
+    win = 3.0 / (length * (q[None, :] ** 2 + xi[:, None] ** -2)) * np.exp(-((q * s) ** 2))
+    extra = {
+        "window_start": times - 5,
+        "window_end": times + 5,
+        "window_time": times,
+        "window_frames": np.full(4, 10),
+        "window_hk2": win,
+        "window_hk2_err": 0.05 * win,
+    }
+    params = {"source": "images", "px_per_unit": 1.0, "sigma_px": 1.0, "edge_width_px": s}
+    path = _spectrum_file(
+        tmp_path / "w.h5", q, win[-1], 0.05 * win[-1], length, "px", params, extra=extra
+    )
+    res = fit_xi_file(path)
+    lam = BLUR_FACTOR * s
+    assert res["q_range"] == pytest.approx([q[0], 2 * math.pi / lam])
+    assert res["range_rule"].startswith("images: wavelengths >= 27.7 s")
+    n_in = int(np.sum(q <= 2 * math.pi / lam))
+    assert all(w["n_modes"] == n_in for w in res["windows"])
+    # within the window the blur is < 5%: xi of each window within 10% of the truth
+    for w, x in zip(res["windows"], xi, strict=True):
+        assert w["xi"] == pytest.approx(x, rel=0.1)
+        assert 0 < w["A_ci"][0] < w["A"] < w["A_ci"][1]
