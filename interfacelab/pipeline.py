@@ -841,10 +841,19 @@ def load_spectrum_for_fit(input, *, t_min: float | None = None) -> FitInput:
             except ValueError:
                 pass
         if w is None:
-            return []
-        if isinstance(w, str):
-            return [w]
-        return [x.decode() if isinstance(x, bytes) else str(x) for x in np.atleast_1d(w)]
+            out = []
+        elif isinstance(w, str):
+            out = [w]
+        else:
+            out = [x.decode() if isinstance(x, bytes) else str(x) for x in np.atleast_1d(w)]
+        if attrs.get("detrend") == "linear" and not bool(attrs.get("periodic", True)):
+            out.insert(
+                0,
+                f"{input}: open interfaces detrended by a least-squares line (the default "
+                "before interfacelab 0.2.0), which biases L<|h_k|^2> q^2 high by about 20%; "
+                "recompute the spectrum (interfacelab spectrum) to subtract the end-point chord",
+            )
+        return out
 
     meta = read_meta(input)
     if "spectrum" in meta.groups:
@@ -892,11 +901,14 @@ def load_spectrum_for_fit(input, *, t_min: float | None = None) -> FitInput:
     if "interfaces" in meta.groups:
         data, _ = read_interfaces(input)
         data = _select_t_min(data, t_min, str(input))
-        spec, _, _ = _spectrum_of(data)
+        data, open_span, notes, _ = _open_window_for(data, "auto", str(input))
+        spec, _, _ = _spectrum_of(data, span=open_span)
         stats = spectrum_statistics(spec.hk2, data.frame, data.time)
-        return _from_statistics(
+        fi = _from_statistics(
             spec.q, stats, spec.length, spec.hk2.shape[0], meta.parameters, data.units, True
         )
+        fi.notes = notes + fi.notes
+        return fi
     raise InputError(f"{input}: has neither /spectrum nor /interfaces; nothing to fit")
 
 

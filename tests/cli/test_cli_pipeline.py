@@ -174,6 +174,10 @@ def test_open_interfaces_are_detrended(cli, tmp_path):
     assert sp["w2"] < 0.2  # the tilt (variance ~ 8) is gone
     old = cli.json("spectrum", tmp_path / "o.h5", "-o", tmp_path / "l.h5", "--detrend", "linear")
     assert old["detrend"] == "linear" and old["w2"] < 0.2
+    fit = cli.json("fit", "cwt", tmp_path / "l.h5")
+    assert any("biases L<|h_k|^2> q^2 high by about 20%" in w for w in fit["warnings"])
+    fit = cli.json("fit", "cwt", tmp_path / "s.h5")
+    assert not any("least-squares" in w for w in fit["warnings"])
 
 
 def test_growing_open_interfaces_are_not_cut_silently(cli, tmp_path):
