@@ -45,6 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from interfacelab.analysis._least_squares import positive_interval
 from interfacelab.errors import InputError, require_positive
 
 __all__ = ["ErfWidth", "erf_profile", "erf_width", "strip_edges"]
@@ -63,7 +64,8 @@ class ErfWidth:
     width_err : (2,) float64 ndarray
         Standard error of ``w`` (NaN if it could not be estimated).
     width_ci : (2, 2) float64 ndarray
-        95 % confidence interval ``[lo, hi]`` of ``w`` (normal approximation, lo >= 0).
+        95 % confidence interval ``[lo, hi]`` of ``w``, normal in ``ln w`` (delta method:
+        ``w exp(-+ 1.96 err / w)``), so ``0 < lo``; NaN where ``w`` or its error is not finite.
     center : (2,) float64 ndarray
         Fitted ``x0``: the reference position plus ``offset`` (for several frames, the
         references' mean plus ``offset``), in the convention of the given ``center``.
@@ -400,7 +402,10 @@ def erf_width(
     cov = np.array(out["cov"])
     err = np.sqrt(np.diagonal(cov, axis1=1, axis2=2))
     width_err = err[:, 1]
-    ci = np.column_stack([np.maximum(width - _Z95 * width_err, 0.0), width + _Z95 * width_err])
+    # symmetric in ln w (delta method), so the interval of this positive quantity stays > 0
+    ci = np.array(
+        [positive_interval(w, e, _Z95) for w, e in zip(width, width_err, strict=True)]
+    ).reshape(-1, 2)
     # mean reference per interface, unwrapped relative to the first frame
     mean_ref = ref[0] + np.mean(np.mod(ref - ref[0] + 0.5 * box, box) - 0.5 * box, axis=0)
     offset = np.array(out["x0"])
