@@ -1182,7 +1182,8 @@ def _joint_cwt(inputs, loaded, results, q2_max, qr, weighted, naive, plot) -> di
         pooled_q.append(fi.q)
         pooled_y.append(factor * fi.mean)
         pooled_e.append(factor * err)
-        label = p if "=" in str(p) else f"{Path(p).stem} (L = {fi.length:.4g})"
+        unit = {"um": " µm", "": ""}.get(fi.units or "", f" {fi.units}")
+        label = p if "=" in str(p) else f"{Path(p).stem} (L = {fi.length:.4g}{unit})"
         curves.append((label, fi.q, factor * fi.mean, factor * err))
     q = np.concatenate(pooled_q)
     y = np.concatenate(pooled_y)
