@@ -2,13 +2,10 @@
 
 Plain arrays in, no validation (done by :mod:`interfacelab.extract.segment`).
 
-*Block maps.*  The local brightness of a population near the boundary is estimated on a
-coarse grid of ``f x f`` pixel blocks: :func:`_accumulate_two` and :func:`_accumulate_one`
-sum the signal and count the pixels of each block that lie well inside a population,
-the caller smooths those sums (a normalised convolution, done with OpenCV on the small
-grid), and :func:`_ratio_local` and :func:`_rescale_local` read the smoothed levels back at
-every pixel by bilinear interpolation between block centres (block ``b`` is centred on
-pixel ``b f + (f - 1) / 2``).
+*Block maps.*  The local level of a sheet's texture is estimated on a coarse grid of
+``f x f`` pixel blocks: :func:`_accumulate_one` sums the signal and counts the pixels of
+each block that lie in the tissue; the caller smooths those sums (a normalised
+convolution, with OpenCV on the small grid) and interpolates the level back to pixels.
 """
 
 from __future__ import annotations
@@ -64,40 +61,6 @@ def _accumulate_one(s, mask, f, total, count):  # pragma: no cover
             if mask[i, j]:
                 total[bi, j // f] += s[i, j]
                 count[bi, j // f] += 1.0
-
-
-@nb.njit(cache=True, nogil=True, inline="always")
-def _bilinear(grid, i, j, f):  # pragma: no cover
-    nbi, nbj = grid.shape
-    u = (i - 0.5 * (f - 1)) / f
-    v = (j - 0.5 * (f - 1)) / f
-    if u < 0.0:
-        u = 0.0
-    if v < 0.0:
-        v = 0.0
-    if u > nbi - 1:
-        u = nbi - 1.0
-    if v > nbj - 1:
-        v = nbj - 1.0
-    i0 = int(u)
-    j0 = int(v)
-    i1 = min(i0 + 1, nbi - 1)
-    j1 = min(j0 + 1, nbj - 1)
-    du = u - i0
-    dv = v - j0
-    top = grid[i0, j0] * (1.0 - dv) + grid[i0, j1] * dv
-    bot = grid[i1, j0] * (1.0 - dv) + grid[i1, j1] * dv
-    return top * (1.0 - du) + bot * du
-
-
-@nb.njit(cache=True, nogil=True)
-def _rescale_local(s, lo, level, f, field):  # pragma: no cover
-    """``field = (s - lo) / (L - lo)``, ``L`` the block map ``level`` read at the pixel."""
-    h, w = s.shape
-    for i in range(h):
-        for j in range(w):
-            top = _bilinear(level, i, j, f)
-            field[i, j] = (s[i, j] - lo) / max(top - lo, 1e-12)
 
 
 @nb.njit(cache=True, nogil=True)

@@ -124,6 +124,10 @@ SHEET_SCALES = (0.0, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0)
 #: (and twice, three times as many) into its population along the normal.
 _NORMAL_DEPTH = 1.5
 
+#: Sheet: window (Gaussian standard deviation, in units of the total scale) of the local
+#: tissue level; wide enough to average many cells, narrow next to uneven halos.
+_SHEET_WINDOW = 8.0
+
 
 @dataclass(frozen=True)
 class SegmentationParams:
@@ -380,11 +384,13 @@ def _sieve(classes: np.ndarray, cls: int, value: int, min_area: float, field=Non
 
 def _block_mean(img: np.ndarray, f: int) -> np.ndarray:
     """Means over ``f x f`` blocks (edge blocks padded by reflection)."""
+    import cv2
+
     h, w = img.shape
     nh, nw = -(-h // f), -(-w // f)
     if (nh * f, nw * f) != (h, w):
-        img = np.pad(img, ((0, nh * f - h), (0, nw * f - w)), mode="reflect")
-    return img.reshape(nh, f, nw, f).mean(axis=(1, 3), dtype=np.float32)
+        img = cv2.copyMakeBorder(img, 0, nh * f - h, 0, nw * f - w, cv2.BORDER_REFLECT)
+    return cv2.resize(img, (nw, nh), interpolation=cv2.INTER_AREA)
 
 
 def _upsample(grid: np.ndarray, f: int, shape: tuple[int, int]) -> np.ndarray:
@@ -643,25 +649,46 @@ def _balanced_separability(x: np.ndarray, t: float) -> float:
     return d * d / (d * d + 4.0 * v) if d * d + v > 0 else 0.0
 
 
+def _otsu(x: np.ndarray, bins: int = 256) -> float:
+    """Otsu's threshold of ``x`` on a histogram of ``bins`` equal bins (bin edges)."""
+    lo, hi = float(x.min()), float(x.max())
+    if hi <= lo:
+        return hi
+    idx = np.minimum(((x - lo) * (bins / (hi - lo))).astype(np.int64), bins - 1)
+    hist = np.bincount(idx, minlength=bins).astype(np.float64)
+    centres = lo + (np.arange(bins) + 0.5) * (hi - lo) / bins
+    w0 = np.cumsum(hist)
+    m0 = np.cumsum(hist * centres)
+    total, mean_all = w0[-1], m0[-1]
+    w1 = total - w0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        between = (mean_all * w0 - m0 * total) ** 2 / (w0 * w1)
+    between[~np.isfinite(between)] = -1.0
+    k = int(np.argmax(between[:-1]))
+    return lo + (k + 1) * (hi - lo) / bins
+
+
 def _log_split(sample: np.ndarray) -> tuple[float, float]:
     """Otsu threshold of ``log(sample)`` (back in linear units) and its balanced separability."""
     floor = max(float(np.median(sample)) * 1e-4, 1e-12)
     x = np.log(np.maximum(sample, floor))
-    t = _auto_threshold(x, "otsu")
+    t = _otsu(x)
     return float(np.exp(t)), _balanced_separability(x, t)
 
 
 def _choose_tissue_scale(v: np.ndarray, sigma: float) -> float:
     """Extra smoothing (px) at which the log contrast separates best (see module doc)."""
     h, w = v.shape
-    f = max(1, int(round(sigma / 2.0)))
+    # on a grid of at most ~256 blocks a side, sampled at ~16k points: a choice, not a map
+    f = max(1, int(round(sigma / 2.0)), -(-max(h, w) // 256))
     coarse = _block_mean(v, f) if f > 1 else v
+    step = max(1, int(np.sqrt(coarse.size / 16384)))
     best, best_eta = 0.0, -1.0
     for k in SHEET_SCALES:
         extra = k * sigma
         if extra > min(h, w) / 24.0:
             break
-        sample = _subsample(_smooth(coarse, extra / f))
+        sample = _smooth(coarse, extra / f)[step // 2 :: step, step // 2 :: step].ravel()
         _, eta = _log_split(sample)
         if eta > best_eta + 1e-3:
             best, best_eta = extra, eta
@@ -672,7 +699,7 @@ def _smooth_large(v: np.ndarray, extra: float) -> np.ndarray:
     """``v`` smoothed by a Gaussian of ``extra`` px; on a coarse grid when ``extra`` is large."""
     if extra <= 0:
         return v
-    f = max(1, int(extra // 4))
+    f = max(1, int(extra // 2))  # the result is smooth over sigma_t > extra: a coarse grid
     if f == 1:
         return _smooth(v, extra)
     coarse = _block_mean(v, f)
@@ -682,13 +709,19 @@ def _smooth_large(v: np.ndarray, extra: float) -> np.ndarray:
 
 
 def _local_field_sheet(e, tissue, lo, hi, sigma_t: float) -> np.ndarray:
-    """``(e - lo) / (L - lo)`` with L the tissue's local level well inside the sheet."""
+    """``(e - lo) / (L - lo)`` with L the tissue's local level well inside the sheet.
+
+    L is the mean of ``e`` over the tissue more than ``2 sigma_t`` inside the sheet, in a
+    Gaussian window of ``_SHEET_WINDOW sigma_t``, times the ratio of the tissue's median
+    ``hi`` to its mean (the squared contrast is skewed: its mean lies above its median),
+    and at least a fifth of the way from ``lo`` to ``hi``.
+    """
     import cv2
 
-    from interfacelab.extract._segment_kernels import _accumulate_one, _rescale_local
+    from interfacelab.extract._segment_kernels import _accumulate_one
 
     h, w = e.shape
-    f = max(1, int(sigma_t // 2))
+    f = max(2, int(sigma_t))  # the level varies on scales of 3 sigma_t and more
     nb = (-(-h // f), -(-w // f))
     total, count = np.zeros(nb, np.float32), np.zeros(nb, np.float32)
     _accumulate_one(e, tissue, f, total, count)
@@ -696,10 +729,14 @@ def _local_field_sheet(e, tissue, lo, hi, sigma_t: float) -> np.ndarray:
     deep = cv2.distanceTransform(full, cv2.DIST_L2, 3) > 2.0 * sigma_t / f
     total *= deep
     count *= deep
-    level = _normalised(total, count, 3.0 * sigma_t / f, hi)
-    np.maximum(level, np.float32(lo + 0.5 * (hi - lo)), out=level)
-    field = np.empty((h, w), dtype=np.float32)
-    _rescale_local(e, float(lo), level, f, field)
+    n_deep = float(count.sum())
+    if n_deep > 0:  # local means, scaled so that a uniform sheet gets its median, hi
+        total *= np.float32(hi * n_deep / max(float(total.sum()), 1e-30))
+    level = _normalised(total, count, _SHEET_WINDOW * sigma_t / f, hi)
+    np.maximum(level, np.float32(lo + 0.2 * (hi - lo)), out=level)
+    level -= np.float32(lo)
+    field = e - np.float32(lo)
+    field /= _upsample(level, f, (h, w))
     return field
 
 
