@@ -169,6 +169,9 @@ class SegmentationParams:
         mask only: one mask (tissue against empty) or two (A and B, channels 0 and 1).
     invert : bool
         mask only: zero (black) is tissue instead of nonzero.
+    auto_scale : bool, optional
+        sheet only: choose the tissue scale per frame.  None: when neither ``sigma`` nor
+        ``tissue_scale`` is given (then ``sigma`` is set to the fine scale, 4 px).
     """
 
     mode: str = "two-channel"
@@ -180,6 +183,7 @@ class SegmentationParams:
     tissue_scale: float | None = None
     populations: int = 1
     invert: bool = False
+    auto_scale: bool | None = None
 
     def __post_init__(self):
         if self.mode not in MODES:
@@ -192,8 +196,11 @@ class SegmentationParams:
                 f"{self.tissue_scale!r} in {self.mode} mode",
                 option="sigma",
             )
-        auto = self.mode == "sheet" and self.sigma is None and self.tissue_scale is None
-        object.__setattr__(self, "_auto_scale", auto)
+        if self.auto_scale is None:  # decided once, so dataclasses.replace keeps it
+            auto = self.mode == "sheet" and self.sigma is None and self.tissue_scale is None
+            object.__setattr__(self, "auto_scale", auto)
+        elif self.auto_scale and self.mode != "sheet":
+            raise InputError("an automatic tissue scale is for sheet mode", option="sigma")
         if self.sigma is None:
             object.__setattr__(self, "sigma", DEFAULT_SIGMA[self.mode])
         if not (np.isfinite(self.sigma) and self.sigma > 0):
@@ -228,11 +235,6 @@ class SegmentationParams:
                 raise InputError("--threshold values must be finite", option="threshold")
         if self.min_area is not None and not (self.min_area >= 0):
             raise InputError(f"--min-area must be >= 0; got {self.min_area!r}", option="min_area")
-
-    @property
-    def auto_scale(self) -> bool:
-        """Whether sheet mode chooses its tissue scale per frame (sigma not given)."""
-        return bool(getattr(self, "_auto_scale", False))
 
     @property
     def n_channels(self) -> int:
