@@ -356,10 +356,13 @@ def extract_images_file(
                 f"{where}: no interface found in any of the {data.n_frames} frame(s) "
                 f"(frame {first}: {reason}){shown}"
             )
+        scales = data.frame_data["sigma"][data.frame_data["found"]]
+        scales = scales[np.isfinite(scales)]
+        sigma_used = float(np.median(scales)) if scales.size else float(seg_params.sigma)
         params: dict = {
             "source": "images",
             "mode": mode,
-            "sigma_px": float(seg_params.sigma),
+            "sigma_px": sigma_used,
             "threshold_method": threshold_method,
             "axis": result.axis,
             "px_per_unit": 1.0 / scale,
@@ -429,7 +432,7 @@ def extract_images_file(
         "dropped_fraction": data.frame_data["dropped_fraction"],
         "edge_width": data.frame_data["edge_width"],
         "edge_width_px": result.edge_width_px,
-        "sigma_px": float(seg_params.sigma),
+        "sigma_px": sigma_used,
         "psf_px": psf,
         "gap_width": gaps,
         "gap_width_units": data.units,

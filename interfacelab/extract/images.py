@@ -291,7 +291,7 @@ def extract_image_frames(
     pts, counts, frame_idx, iface = [], [], [], []
     found, n_over, depth, thresholds, fractions = [], [], [], [], []
     per_frame: list[_Frame] = []
-    widths, gaps = [], []
+    widths, gaps, scales = [], [], []
     n_thr = seg_params.n_channels
     for k, (label, frame) in enumerate(source):
         labels.append(int(label))
@@ -331,7 +331,7 @@ def extract_image_frames(
             if not profiles:
                 reason = _no_boundary(seg.pair)
             else:
-                width = frame_edge_width(seg, drawn, seg_params.sigma)
+                width = frame_edge_width(seg, drawn, seg.sigma)
                 if seg.pair == (1, 0) and len(profiles) == 2:
                     gap = gap_width(profiles[0][0], profiles[1][0], classes=seg.classes, axis=axis)
                     gap *= scale
@@ -347,6 +347,7 @@ def extract_image_frames(
         fractions.append(frac)
         widths.append(width)
         gaps.append(gap)
+        scales.append(float(getattr(seg, "sigma", seg_params.sigma)) if seg is not None else np.nan)
         if overlay is not None:
             img = frame if frame is not None else np.zeros((8, 8), np.uint8)
             extra = _diagnostic(seg) if (reason is not None and seg is not None) else {}
@@ -383,6 +384,7 @@ def extract_image_frames(
         "coverage": padded("coverage"),
         "dropped_fraction": padded("dropped"),
         "edge_width": np.asarray(widths, dtype=np.float64),
+        "sigma": np.asarray(scales, dtype=np.float64),
         "gap_width": np.asarray(gaps, dtype=np.float64),
         "threshold": np.asarray(thresholds, dtype=np.float64).reshape(n_frames, n_thr),
         "class_fraction": np.asarray(fractions, dtype=np.float64).reshape(n_frames, 3),
@@ -421,7 +423,7 @@ def _segment_and_trace(frame, seg_params: SegmentationParams, trace_params: Trac
     seg = segment_frame(frame, seg_params)
     if seg.missing is not None:
         return seg, [], seg.missing
-    pieces = trace_boundaries(seg, trace_params, seg_params.sigma)
+    pieces = trace_boundaries(seg, trace_params, seg.sigma)  # the scale used in this frame
     return seg, pieces, None if pieces else _no_boundary(seg.pair)
 
 
