@@ -1656,21 +1656,41 @@ def _stream_run(
             )
         )
 
-    def on_term(signum, frame_):  # SIGTERM stops like Ctrl-C
+    # A signal that arrives while a frame and its checkpoint are being written is held until
+    # they are complete, so an interrupted file never has datasets of different lengths.
+    state = {"saving": False, "pending": False}
+
+    def on_signal(signum, frame_):  # SIGTERM and Ctrl-C stop cleanly, between frames
+        if state["saving"]:
+            state["pending"] = True
+            return
         raise KeyboardInterrupt
+
+    def guarded_save() -> None:
+        state["saving"] = True
+        try:
+            save()
+        finally:
+            state["saving"] = False
+        if state["pending"]:
+            raise KeyboardInterrupt
 
     import threading
 
     # only the main thread may install handlers (a Dask worker runs tasks in a thread pool)
     main = threading.current_thread() is threading.main_thread()
-    old_handler = signal.signal(signal.SIGTERM, on_term) if main else None
+    old_handlers = (
+        {sig: signal.signal(sig, on_signal) for sig in (signal.SIGTERM, signal.SIGINT)}
+        if main
+        else {}
+    )
     start_step = sim.step
     t0 = time.perf_counter()
     status = "done"
     message = None
     try:
         if resumed_from is None:
-            save()
+            guarded_save()
         total = max(steps - sim.step, 0)
         with Progress(total, label, "steps", enabled=progress) as bar:
             while sim.step < steps:
@@ -1678,15 +1698,15 @@ def _stream_run(
                 sim.run(n)
                 bar.advance(n)
                 if sim.step % save_every == 0 or sim.step == steps:
-                    save()
+                    guarded_save()
     except KeyboardInterrupt:
         status = "interrupted"
     except (SimulationError, TriangulationError, InputError) as e:  # a rebuild that failed
         status = "failed"
         message = str(e) if isinstance(e, SimulationError) else f"step {sim.step}: {e}"
     finally:
-        if main:
-            signal.signal(signal.SIGTERM, old_handler)
+        for sig, handler in old_handlers.items():
+            signal.signal(sig, handler)
         frames = writer.n_frames
         writer.close()
     wall = time.perf_counter() - t0
