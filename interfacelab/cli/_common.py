@@ -43,6 +43,8 @@ def warn(lines, as_json: bool, limit: int = 20, prefix: str = "") -> None:
     if as_json:
         return
     lines = list(lines)
+    if lines:
+        sys.stdout.flush()  # the result's lines first, where both streams meet
     for w in lines[:limit]:
         sys.stderr.write(f"warning: {prefix}{w}\n")
     if len(lines) > limit:

@@ -337,6 +337,29 @@ def _auto_threshold(sample: np.ndarray, method: str) -> float:
     return float(threshold_otsu(sample))
 
 
+def _valley(sample: np.ndarray, t: float) -> float:
+    """Move a threshold ``t`` to the least populated level between the two classes' medians.
+
+    Otsu's threshold maximises the between-class variance, which for a textured population
+    (cells 50% dimmer to 50% brighter than the mean) lies at the dim end of that population:
+    its dimmest cells fall below it and read as empty.  The valley of the histogram (the
+    middle of the lowest run of a lightly smoothed histogram) is where the two classes are
+    least confused whatever their spread.
+    """
+    lo_s, hi_s = sample[sample <= t], sample[sample > t]
+    if lo_s.size == 0 or hi_s.size == 0:
+        return t
+    m0, m1 = float(np.median(lo_s)), float(np.median(hi_s))
+    if not m1 > m0:
+        return t
+    counts, edges = np.histogram(sample, bins=64, range=(m0, m1))
+    kernel = np.array([1.0, 2.0, 3.0, 2.0, 1.0])
+    smooth = np.convolve(counts.astype(np.float64), kernel / kernel.sum(), mode="same")
+    low = np.flatnonzero(smooth <= smooth.min() * (1.0 + 1e-9) + 1e-12)
+    j = int(low[low.size // 2])  # the middle of the lowest run
+    return float(0.5 * (edges[j] + edges[j + 1]))
+
+
 def _separability(sample: np.ndarray, t: float) -> float:
     """Between-class over total variance of ``sample`` split at ``t`` (Otsu 1979)."""
     var = float(sample.var())
@@ -511,6 +534,8 @@ def _thresholds(signals, params):
     for i, s in enumerate(signals):
         sample = _subsample(s)
         auto = _auto_threshold(sample, params.threshold_method)
+        if params.mode == "two-channel" and params.threshold_method == "otsu" and i < 2:
+            auto = _valley(sample, auto)
         t = float(params.threshold[i]) if params.threshold is not None else auto
         lo, hi = _levels(sample, t)
         thresholds.append(t)

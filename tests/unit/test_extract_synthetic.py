@@ -97,13 +97,20 @@ def test_sheet_phase_contrast_accuracy():
 
 def test_spectrum_matches_truth_for_long_wavelengths():
     """|h_k|^2 of the extracted interfaces equals that of the true ones within the error
-    bars for every mode of wavelength >= 8 px."""
-    traced, true = [], []
+    bars plus the tracing error's spectrum for every mode of wavelength >= 8 px.
+
+    The tracing error (about 0.3 px RMS) adds its own spectrum to every mode; the
+    chord-detrended spectrum of this smooth interface (correlation length 6 px) falls below
+    that floor at the shortest of these waves.  (The old least-squares detrend hid it under
+    its own leakage, ~J^2 / (4 pi^2 k^2), the same for both.)"""
+    traced, true, errors = [], [], []
     for seed in range(8):
         h = synth.random_walk_interface(N, x0=512, amplitude_px=20, corr_px=6, seed=seed)
         frame = synth.render_two_channel(h, N, seed=seed + 50, jpeg_quality=90)
         prof = _trace(frame, "two-channel")
         traced.append(np.column_stack([prof.along, prof.height]))
+        miss = prof.height - np.interp(prof.along, np.arange(N), h)
+        errors.append(np.column_stack([prof.along, miss]))
         rows = np.arange(N, dtype=np.float64)
         true.append(np.column_stack([rows, h]))
     span = (max(t[0, 0] for t in traced), min(t[-1, 0] for t in traced))
@@ -122,5 +129,10 @@ def test_spectrum_matches_truth_for_long_wavelengths():
     wavelength = 2 * np.pi / q * (span[1] - span[0]) / n
     long = wavelength >= 8.0
     assert long.sum() > 50
+    _, m_err, _ = spectrum(errors)  # the tracing error's own spectrum
     diff = np.abs(m_ext - m_true)[long]
-    assert np.all(diff <= e_true[long]), np.max(diff / e_true[long])
+    assert np.all(diff <= e_true[long] + 2.0 * m_err[long]), np.max(diff / e_true[long])
+    # where the interface's own fluctuations dominate, the error's spectrum is negligible
+    well = long & (m_true > 10.0 * m_err)
+    assert well.sum() > 20
+    assert np.all(np.abs(m_ext - m_true)[well] <= e_true[well] + m_err[well])

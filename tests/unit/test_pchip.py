@@ -166,7 +166,12 @@ def test_batched_kernel_matches_naive_scipy_loop(periodic):
     per = np.full(len(offs) - 1, period if periodic else np.nan)
     for n_points in (None, 33, 64):
         samples, yq, length = resample_interfaces(pts, offs, per, n_points=n_points)
-        _, _, _, ref, ref_yq, ref_length = naive.naive_spectrum(pts, offs, per, n_points=n_points)
+        # resample_interfaces samples open polylines at the midpoints (the grid of the
+        # least-squares and no-detrend spectra); the chord spectrum samples y_lo + j L / n
+        ref_det = None if periodic else "linear"
+        _, _, _, ref, ref_yq, ref_length = naive.naive_spectrum(
+            pts, offs, per, n_points=n_points, detrend=ref_det
+        )
         assert length == ref_length
         np.testing.assert_allclose(yq, ref_yq, rtol=0, atol=1e-12)
         np.testing.assert_allclose(samples, ref, rtol=0, atol=1e-12)
