@@ -215,6 +215,7 @@ def extract_images_file(
     kt: float | None = None,
     gamma0: float | None = None,
     psf: float | None = None,
+    mask_invert: bool = False,
     gap_plot=None,
     force: bool = False,
     command_line: str | None = None,
@@ -252,6 +253,7 @@ def extract_images_file(
             min_area=min_area,
             footprint=mode_ == "two-channel" and channels is not None and len(channels) == 3,
             populations=2 if mode_ == "mask" and n_channels >= 2 else 1,
+            invert=bool(mask_invert),
         )
 
     if mode is not None:

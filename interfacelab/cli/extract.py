@@ -217,6 +217,15 @@ def extract(
             rich_help_panel=IMAGES,
         ),
     ] = None,
+    mask_invert: Annotated[
+        bool,
+        typer.Option(
+            "--mask-invert",
+            help="Images, mask mode: zero is the tissue (masks are read with nonzero as "
+            "tissue; 1-bit MinIsWhite TIFFs as displayed).",
+            rich_help_panel=IMAGES,
+        ),
+    ] = False,
     gap_plot: Annotated[
         Path | None,
         typer.Option(
@@ -271,6 +280,7 @@ def extract(
             kt=kt,
             gamma0=gamma0,
             psf=psf,
+            mask_invert=mask_invert,
             gap_plot=gap_plot,
             force=force,
             progress=progress,

@@ -169,3 +169,26 @@ def test_lab_masks_trace_the_two_channel_contact_line(shared_dir):
         d = np.abs(np.interp(rows, m[:, 0], m[:, 1]) - np.interp(rows, t[:, 0], t[:, 1]))
         assert np.mean(d <= 2.0) >= 0.93, (f, np.mean(d <= 2.0))
         assert np.median(d) < 0.6, (f, np.median(d))
+
+
+def test_cli_mask_invert_swaps_the_tissue_side(tmp_path):
+    from typer.testing import CliRunner
+
+    from interfacelab.cli.main import app
+    from interfacelab.io.hdf5 import read_interfaces
+
+    m = np.full((128, 128), 255, np.uint8)
+    m[:, :60] = 0  # tissue = 255 on the right, 68 of 128 columns
+    tifffile.imwrite(tmp_path / "m.tif", m)
+    runner = CliRunner()
+    fractions = []
+    for extra in ([], ["--mask-invert"]):
+        out = tmp_path / f"m{len(extra)}.h5"
+        r = runner.invoke(app, ["extract", str(tmp_path / "m.tif"), "--mode", "mask", "-o",
+                                str(out), *extra])
+        assert r.exit_code == 0, r.stderr
+        data, _ = read_interfaces(out)
+        fractions.append(float(data.frame_data["class_fraction"][0, 1]))
+        np.testing.assert_allclose(data.points[:, 1], 59.5, atol=0.01)  # the pixel edge
+    assert fractions[0] == pytest.approx(68 / 128, abs=0.01)
+    assert fractions[1] == pytest.approx(60 / 128, abs=0.01)
