@@ -89,10 +89,10 @@ def render(rng: np.random.Generator) -> np.ndarray:
     return np.stack(channels)  # (C, H, W)
 
 
-def main(path: Path = Path(__file__).with_name("collision_movie.tif")) -> None:
+def main(path: Path = Path(__file__).with_name("collision_movie.tif"), seed: int = SEED) -> None:
     import tifffile
 
-    rng = np.random.default_rng(SEED)
+    rng = np.random.default_rng(seed)
     movie = np.stack([render(rng) for _ in range(FRAMES)])  # (T, C, H, W)
     tifffile.imwrite(
         path,

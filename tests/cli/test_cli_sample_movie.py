@@ -6,18 +6,19 @@ from __future__ import annotations
 
 import importlib.util
 
+import numpy as np
 import pytest
 
 from tests.conftest import ROOT
 
 
-def _make_movie(path):
+def _make_movie(path, seed=None):
     spec = importlib.util.spec_from_file_location(
         "make_sample_movie", ROOT / "samples" / "make_sample_movie.py"
     )
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    mod.main(path)
+    mod.main(path) if seed is None else mod.main(path, seed=seed)
     return mod
 
 
@@ -40,6 +41,27 @@ def test_sample_movie_end_to_end(cli, tmp_path):
     assert fit["kt_over_gamma_eff"] == pytest.approx(truth, rel=0.20)
     assert fit["wavelength_range"][0] > 8 * 0.65  # the blur limit, beyond 8 px
     assert fit["n_modes"] >= 6
+
+
+@pytest.mark.physics
+def test_textured_movies_with_default_options_over_seeds(cli, tmp_path):
+    """Eight movies like the sample (texture, blur, noise, pixel size in the metadata): with
+    default options every fit is within 20% of the truth and the intervals cover it."""
+    values, covered = [], 0
+    for seed in range(1, 9):
+        movie = tmp_path / f"m{seed}.tif"
+        mod = _make_movie(movie, seed=seed)
+        truth = mod.KT_OVER_GAMMA_PX * mod.PIXEL_SIZE_UM
+        cli("extract", movie, "-o", tmp_path / f"i{seed}.h5")
+        cli("spectrum", tmp_path / f"i{seed}.h5", "-o", tmp_path / f"s{seed}.h5")
+        fit = cli.json("fit", "cwt", tmp_path / f"s{seed}.h5")
+        lo, hi = fit["kt_over_gamma_eff_ci"]
+        values.append(fit["kt_over_gamma_eff"] / truth)
+        covered += lo <= truth <= hi
+    print("kT/gamma_eff / truth:", [round(v, 3) for v in values], "covered", covered)
+    assert all(abs(v - 1) < 0.2 for v in values), values
+    assert covered >= 7
+    assert abs(float(np.mean(values)) - 1) < 0.08
 
 
 def test_tutorial_sweep_section(cli, tmp_path):
