@@ -17,7 +17,7 @@ the width of the gap between them (``gap_width``, output units).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -302,6 +302,11 @@ def extract_image_frames(
         if roi is not None and frame is not None:
             frame = frame[roi.y0 : roi.y1, roi.x0 : roi.x1]
         seg, pieces, reason = _segment_and_trace(frame, seg_params, trace_params)
+        if seg is not None and reason is None and seg_params.auto_scale:
+            # one scale for the whole movie, the one the first good frame chose, so that
+            # front positions (and the gap between them) are comparable across frames
+            extra = float(np.sqrt(max(seg.sigma**2 - seg_params.sigma**2, 0.0)))
+            seg_params = replace(seg_params, tissue_scale=extra, auto_scale=False)
         if seg is not None:
             thr[:] = seg.thresholds
             frac[:] = seg.fractions
