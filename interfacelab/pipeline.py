@@ -1252,7 +1252,7 @@ def _joint_cwt(inputs, loaded, results, q2_max, qr, weighted, naive, plot) -> di
             plot,
             curves,
             fit=fit,
-            q_window=qr,
+            q_window=qr if qr is not None else tuple(joint["q_range"]),
             units=next(iter(units)) if len(units) == 1 else None,
             rescaled=rescale,
         )
