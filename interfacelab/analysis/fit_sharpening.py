@@ -22,11 +22,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from interfacelab.analysis._least_squares import as_1d
+from interfacelab.analysis._least_squares import as_1d, positive_interval
 from interfacelab.analysis._least_squares import frozen as _frozen
 from interfacelab.analysis._least_squares import inverse_normal as _inverse_normal
 from interfacelab.analysis._least_squares import num as _num
-from interfacelab.analysis._least_squares import positive_interval
 from interfacelab.errors import InputError
 
 __all__ = ["SharpeningFit", "fit_sharpening"]

@@ -4,8 +4,9 @@ Each interface is a polyline of ``(y, x)`` points, the interface running along `
 fluctuating in ``x``.  It is interpolated with shape-preserving piecewise cubic Hermite
 interpolation (PCHIP, as MATLAB / Octave ``interp1(y, x, yq, 'pchip')``) onto ``n`` evenly
 spaced points, its mean (and, for open interfaces, the chord through its two end points) is
-removed, and its discrete Fourier transform gives ``|h_k|^2 = |FFT(h)_k / n|^2`` for ``k = 1 .. n // 2`` and
-``q = 2 pi k / L``.  See ``docs/spectrum.md`` for the method and its conventions.
+removed, and its discrete Fourier transform gives ``|h_k|^2 = |FFT(h)_k / n|^2`` for
+``k = 1 .. n // 2`` and ``q = 2 pi k / L``.  See ``docs/spectrum.md`` for the method and its
+conventions.
 
 References
 ----------

@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 
 from interfacelab.analysis.spectrum import compute_spectrum, window_coverage
-
 from tests.naive_spectrum import naive_spectrum
 
 

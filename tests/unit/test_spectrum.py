@@ -93,8 +93,9 @@ def test_single_cosine_mode_exact():
 def test_open_linear_trend_is_removed():
     y = np.sort(np.random.default_rng(0).uniform(0, 20, 30))
     y[0], y[-1] = 0.0, 20.0
+    ramp = np.column_stack([y, 3.0 + 0.7 * y])
     for detrend in (None, "linear"):
-        sp = compute_spectrum(np.column_stack([y, 3.0 + 0.7 * y]), [0, 30], [np.nan], detrend=detrend)
+        sp = compute_spectrum(ramp, [0, 30], [np.nan], detrend=detrend)
         assert sp.detrend == (detrend or "chord") and sp.length == 20.0 and sp.n_points == 20
         np.testing.assert_allclose(sp.hk2, 0.0, atol=1e-25)
         assert sp.w2[0] < 1e-25
