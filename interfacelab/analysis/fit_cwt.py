@@ -473,10 +473,14 @@ def fit_cwt(
     from scipy.stats import chi2 as chi2_dist
     from scipy.stats import t as student_t
 
-    if math.isfinite(chi2) and chi2_dist.sf(chi2 * (n_modes - 1), n_modes - 1) < CHI2_P_WARN:
+    dof = n_modes - 1
+    p_chi2 = float(chi2_dist.sf(chi2 * dof, dof)) if math.isfinite(chi2) else math.nan
+    if p_chi2 < CHI2_P_WARN:
         notes.append(
-            f"chi2_reduced = {chi2:.3g}: the modes scatter more than hk2_err allows; the spectrum "
-            "may deviate from B/q^2 in the fit range, or hk2_err is too small (correlated frames)"
+            f"poor fit: chi2_reduced = {chi2:.3g} with {dof} dof, p = {p_chi2:.2g}: the modes "
+            "scatter more than their errors allow (the spectrum departs from B/q^2 in the "
+            "window, e.g. blur or sharpening, or the errors are too small because frames are "
+            "correlated); the interval comes from the scatter"
         )
     err = math.sqrt(var)
     ci = positive_interval(

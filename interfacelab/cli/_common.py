@@ -56,14 +56,16 @@ def warn(lines, as_json: bool, limit: int = 20, prefix: str = "") -> None:
 def fit_verdicts(res: dict) -> str:
     """One line qualifying a CWT fit: chi2_reduced and its p-value, a mode holding more than
     half of the information, the mode verdicts in the window and whether it is equilibrated."""
+    from interfacelab.analysis.fit_cwt import CHI2_P_WARN, DOMINANT_SHARE  # after the fit
+
     parts = []
     chi2 = res.get("chi2_reduced")
     if chi2 is not None:
         p = res.get("chi2_p_value")
-        poor = " POOR" if p is not None and p < 1e-3 else ""
+        poor = " POOR" if p is not None and p < CHI2_P_WARN else ""
         parts.append(f"chi2_red = {fmt(chi2, 3)} (p = {fmt(p, 2)}){poor}")
     dom = res.get("dominant_modes") or []
-    if dom and dom[0]["share"] > 0.5:
+    if dom and dom[0]["share"] > DOMINANT_SHARE:
         top = dom[0]
         parts.append(f"ONE MODE DOMINATES (q = {fmt(top['q'], 3)}, {100 * top['share']:.0f}%)")
     counts = res.get("verdict_counts") or {}

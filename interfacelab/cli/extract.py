@@ -8,7 +8,7 @@ from typing import Annotated
 
 import typer
 
-from interfacelab.cli._common import FORCE_HELP, JSON_HELP, command_line, emit, fmt
+from interfacelab.cli._common import FORCE_HELP, JSON_HELP, command_line, emit, fmt, warn
 
 
 class Units(StrEnum):
@@ -376,14 +376,7 @@ def _extract_images(inputs, output, *, mode, as_json, **options) -> None:
     if res["overlay"]:
         lines.append(f"overlay: {res['overlay']}")
     emit(res, as_json, lines)
-    if not as_json:
-        import sys
-
-        warnings = res["warnings"]
-        for w in warnings[:20]:
-            sys.stderr.write(f"warning: {w}\n")
-        if len(warnings) > 20:
-            sys.stderr.write(f"warning: ... and {len(warnings) - 20} more (all in --json)\n")
+    warn(res["warnings"], as_json)
 
 
 def export(

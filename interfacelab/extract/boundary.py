@@ -284,15 +284,18 @@ def piece_axis(piece: np.ndarray, fold_tol: float = 1.0) -> str:
     return "y" if scores["y"] > scores["x"] else "x"
 
 
-def choose_axis(pieces: list[np.ndarray]) -> str:
+def choose_axis(pieces: list[np.ndarray], axes: list[str] | None = None) -> str:
     """One axis for several pieces: each piece's own :func:`piece_axis`, weighted by length.
 
     The axis of the arc-length majority of ``pieces`` (never the principal axis of their
     pooled points: two vertical fronts 1500 px apart spread more across than along).
+    ``axes``: the pieces' own axes when already known.
     """
+    if axes is None:
+        axes = [piece_axis(p) for p in pieces]
     weight = {"x": 0.0, "y": 0.0}
-    for p in pieces:
-        weight[piece_axis(p)] += arc_length(p)
+    for p, a in zip(pieces, axes, strict=True):
+        weight[a] += arc_length(p)
     return "y" if weight["y"] >= weight["x"] else "x"
 
 

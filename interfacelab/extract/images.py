@@ -26,7 +26,7 @@ from interfacelab.errors import InputError
 from interfacelab.extract.boundary import (
     Profile,
     TraceParams,
-    arc_length,
+    choose_axis,
     edge_width,
     gap_width,
     piece_axis,
@@ -181,7 +181,7 @@ def frame_edge_width(seg, lines: list[np.ndarray], sigma: float) -> float:
     float
         Pixels; NaN where it cannot be measured.
     """
-    signals = getattr(seg, "signals", None) or ()
+    signals = seg.signals
     n = min(len(signals), 2 if seg.pair == (1, 2) else 1)
     widths = [measure_edge_width(sig, lines, sigma) for sig in signals[:n]]
     widths = [w for w in widths if np.isfinite(w)]
@@ -201,13 +201,13 @@ def _signal_names(seg, n: int) -> list[str]:
 
 def _diagnostic(seg) -> dict:
     """Keyword arguments of ``overlay.add`` that show why a frame failed."""
-    signals = getattr(seg, "signals", None)
+    signals = seg.signals
     if signals:
         thresholds = tuple(seg.thresholds)
         names = _signal_names(seg, len(signals))
     else:  # segmentation without its signals: the boundary field, traced at 0.5
         signals, thresholds, names = (seg.field,), (0.5,), ["boundary field"]
-    suggested = tuple(getattr(seg, "suggested", ()) or ())
+    suggested = tuple(seg.suggested)
     n = len(signals)
     suggested = tuple(float(v) for v in suggested[:n]) + (float("nan"),) * (n - len(suggested))
     return {
@@ -312,7 +312,7 @@ def extract_image_frames(
             frac[:] = seg.fractions
         own_axes = [piece_axis(p, trace_params.fold_tol) for p in pieces]
         if pieces and axis is None:
-            axis = _majority_axis(pieces, own_axes)
+            axis = choose_axis(pieces, own_axes)
         width, gap = np.nan, np.nan
         drawn, raw = [], []
         if pieces:
@@ -352,7 +352,7 @@ def extract_image_frames(
         fractions.append(frac)
         widths.append(width)
         gaps.append(gap)
-        scales.append(float(getattr(seg, "sigma", seg_params.sigma)) if seg is not None else np.nan)
+        scales.append(float(seg.sigma) if seg is not None else np.nan)
         if overlay is not None:
             img = frame if frame is not None else np.zeros((8, 8), np.uint8)
             extra = _diagnostic(seg) if (reason is not None and seg is not None) else {}
@@ -430,14 +430,6 @@ def _segment_and_trace(frame, seg_params: SegmentationParams, trace_params: Trac
         return seg, [], seg.missing
     pieces = trace_boundaries(seg, trace_params, seg.sigma)  # the scale used in this frame
     return seg, pieces, None if pieces else _no_boundary(seg.pair)
-
-
-def _majority_axis(pieces: list[np.ndarray], axes: list[str]) -> str:
-    """The axis of the arc-length majority of ``pieces`` (each with its own axis)."""
-    weight = {"x": 0.0, "y": 0.0}
-    for p, a in zip(pieces, axes, strict=True):
-        weight[a] += arc_length(p)
-    return "y" if weight["y"] >= weight["x"] else "x"
 
 
 def _ordered_profiles(pieces, own_axes, axis: str, fold_tol: float) -> list:

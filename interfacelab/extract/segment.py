@@ -676,30 +676,11 @@ def _balanced_separability(x: np.ndarray, t: float) -> float:
     return d * d / (d * d + 4.0 * v) if d * d + v > 0 else 0.0
 
 
-def _otsu(x: np.ndarray, bins: int = 256) -> float:
-    """Otsu's threshold of ``x`` on a histogram of ``bins`` equal bins (bin edges)."""
-    lo, hi = float(x.min()), float(x.max())
-    if hi <= lo:
-        return hi
-    idx = np.minimum(((x - lo) * (bins / (hi - lo))).astype(np.int64), bins - 1)
-    hist = np.bincount(idx, minlength=bins).astype(np.float64)
-    centres = lo + (np.arange(bins) + 0.5) * (hi - lo) / bins
-    w0 = np.cumsum(hist)
-    m0 = np.cumsum(hist * centres)
-    total, mean_all = w0[-1], m0[-1]
-    w1 = total - w0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        between = (mean_all * w0 - m0 * total) ** 2 / (w0 * w1)
-    between[~np.isfinite(between)] = -1.0
-    k = int(np.argmax(between[:-1]))
-    return lo + (k + 1) * (hi - lo) / bins
-
-
 def _log_split(sample: np.ndarray) -> tuple[float, float]:
     """Otsu threshold of ``log(sample)`` (back in linear units) and its balanced separability."""
     floor = max(float(np.median(sample)) * 1e-4, 1e-12)
     x = np.log(np.maximum(sample, floor))
-    t = _otsu(x)
+    t = _auto_threshold(x, "otsu")
     return float(np.exp(t)), _balanced_separability(x, t)
 
 
