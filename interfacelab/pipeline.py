@@ -11,14 +11,21 @@ from __future__ import annotations
 import math
 import os
 import time
-from dataclasses import dataclass
-from dataclasses import field as dc_field
 from pathlib import Path
 
 import numpy as np
 
 from interfacelab.data import InterfaceData, interfaces_from_profiles
 from interfacelab.errors import InputError
+from interfacelab.fit_input import (
+    SPAN_MODES,
+    FitInput,
+    load_spectrum_for_fit,
+    none_nan,
+    open_window_for,
+    select_t_min,
+    spectrum_of,
+)
 from interfacelab.io.atomic import check_output
 
 # --------------------------------------------------------------------------- simulate
@@ -474,75 +481,11 @@ def _join_frames(parts: list[InterfaceData], names: list[str]) -> InterfaceData:
 # --------------------------------------------------------------------------- spectrum
 
 
-def _spectrum_of(data: InterfaceData, *, n_points=None, detrend=None, span=None):
-    from interfacelab.analysis.spectrum import average_spectrum, compute_spectrum
-
-    spec = compute_spectrum(
-        data.points, data.offsets, data.period, n_points=n_points, detrend=detrend, span=span
-    )
-    mean, err = average_spectrum(spec.hk2)
-    return spec, mean, err
-
-
-def _select_t_min(data: InterfaceData, t_min: float | None, where: str) -> InterfaceData:
-    if t_min is None:
-        return data
-    keep = data.time >= t_min
-    if not keep.any():
-        raise InputError(
-            f"--t-min {t_min:g} leaves no frames of {where} "
-            f"(times run from {data.time.min():g} to {data.time.max():g})",
-            option="t_min",
-        )
-    return data.select_frames(keep)
-
-
 def _mean_err(values: np.ndarray) -> tuple[float, float]:
     v = np.asarray(values, dtype=np.float64)
     m = float(v.mean())
     e = float(v.std(ddof=1) / math.sqrt(v.size)) if v.size > 1 else float("nan")
     return m, e
-
-
-def _none_nan(values) -> list:
-    return [float(v) if np.isfinite(v) else None for v in np.asarray(values, dtype=np.float64)]
-
-
-SPAN_MODES = ("auto", "common")
-
-
-def _open_window_for(data: InterfaceData, span_mode: str, where: str):
-    """Frames and window for open interfaces (``--span``): see ``choose_open_window``.
-
-    Returns the data (frames that do not cover the window left out), the window (None for
-    the default, or periodic data), the warnings and the labels of the frames left out.
-    """
-    from interfacelab.analysis.spectrum import choose_open_window, polyline_extent
-
-    if data.n_polylines == 0 or not np.all(np.isnan(data.period)) or span_mode == "common":
-        return data, None, [], []
-    ext = polyline_extent(data.points, data.offsets)
-    win = choose_open_window(ext, data.frame, data.n_frames)
-    present = np.zeros(data.n_frames, dtype=bool)
-    present[data.frame] = True
-    out = present & ~win.keep
-    if win.span is None or not out.any():
-        return data, None, [], []
-    labels = [int(v) for v in data.frame_label[out]]
-    u = f" {data.units}" if data.units else ""
-    shown = ", ".join(str(v) for v in labels[:10]) + (" ..." if len(labels) > 10 else "")
-    common = (
-        f"every frame would be cut to the {win.common_length:.4g}{u} they all cover"
-        if win.common_length > 0
-        else "they do not all overlap"
-    )
-    msg = (
-        f"{where}: {len(labels)} of {int(present.sum())} frames left out of the spectrum "
-        f"(frame {shown}): their interfaces do not cover the window y in "
-        f"[{win.span[0]:.4g}, {win.span[1]:.4g}] ({win.span[1] - win.span[0]:.4g}{u}) that the "
-        f"others share; with them {common} (--span common keeps every frame)"
-    )
-    return data.select_frames(win.keep | ~present), win.span, [msg], labels
 
 
 def spectrum_file(
@@ -583,9 +526,9 @@ def spectrum_file(
         raise InputError(f"--span must be one of {', '.join(SPAN_MODES)}; got {span_mode!r}",
                          option="span")
     data, meta = read_interfaces(input)
-    data = _select_t_min(data, t_min, str(input))
-    data, open_span, span_warnings, left_out = _open_window_for(data, span_mode, str(input))
-    spec, mean, err = _spectrum_of(data, n_points=n_points, detrend=detrend, span=open_span)
+    data = select_t_min(data, t_min, str(input))
+    data, open_span, span_warnings, left_out = open_window_for(data, span_mode, str(input))
+    spec, mean, err = spectrum_of(data, n_points=n_points, detrend=detrend, span=open_span)
     span_kept = None
     if not spec.periodic:
         from interfacelab.analysis.spectrum import window_coverage
@@ -598,7 +541,7 @@ def spectrum_file(
             times=data.time,
             units=data.units,
         )
-        span_kept = _none_nan(cover.kept)
+        span_kept = none_nan(cover.kept)
         if cover.warning:
             span_warnings.append(cover.warning)
     row_time = data.time[data.frame]
@@ -715,11 +658,11 @@ def spectrum_file(
         "output": str(output),
         "q": spec.q.tolist(),
         "hk2": mean.tolist(),
-        "hk2_err": _none_nan(stats.err),
-        "hk2_err_naive": _none_nan(stats.err_naive),
+        "hk2_err": none_nan(stats.err),
+        "hk2_err_naive": none_nan(stats.err_naive),
         "errors": attrs["errors"],
-        "tau_int": _none_nan(stats.tau_int),
-        "n_eff": _none_nan(stats.n_eff),
+        "tau_int": none_nan(stats.tau_int),
+        "n_eff": none_nan(stats.n_eff),
         "verdicts": list(stats.verdicts),
         "equilibrated": stats.equilibrated,
         "stationary_from": stats.stationary_from,
@@ -782,141 +725,6 @@ def _plot(path, q, mean, err, length, params, fit, units, summary=None, n_points
 # --------------------------------------------------------------------------- fits
 
 
-@dataclass
-class FitInput:
-    """A mean spectrum ready to fit, with its errors and equilibration verdicts."""
-
-    q: np.ndarray
-    mean: np.ndarray
-    err: np.ndarray
-    err_naive: np.ndarray
-    length: float
-    n_rows: int
-    params: dict
-    units: str
-    computed: bool
-    errors: str
-    verdicts: tuple
-    equilibrated: bool | None
-    stationary_from: float | None
-    tau_int: np.ndarray
-    attrs: dict = dc_field(default_factory=dict)
-    extra: dict = dc_field(default_factory=dict)
-    notes: list = dc_field(default_factory=list)
-
-
-def _from_statistics(q, stats, length, n_rows, params, units, computed, attrs=None, extra=None):
-    return FitInput(
-        q=q,
-        mean=stats.mean,
-        err=stats.err,
-        err_naive=stats.err_naive,
-        length=float(length),
-        n_rows=int(n_rows),
-        params=params,
-        units=units,
-        computed=computed,
-        errors="correlated" if stats.correlated else "independent",
-        verdicts=tuple(stats.verdicts),
-        equilibrated=stats.equilibrated,
-        stationary_from=stats.stationary_from,
-        tau_int=stats.tau_int,
-        attrs=attrs or {},
-        extra=extra or {},
-        notes=list(stats.notes),
-    )
-
-
-def load_spectrum_for_fit(input, *, t_min: float | None = None) -> FitInput:
-    """The mean spectrum of a spectrum file, or of an interfaces file computed on the fly,
-    with correlation-aware errors (recomputed from the rows when ``t_min`` is given); the
-    spectrum command's warnings (attr ``warnings``) become the input's notes."""
-    import json
-
-    from interfacelab.analysis.time_series import spectrum_statistics
-    from interfacelab.io.hdf5 import read_interfaces, read_meta, read_spectrum
-
-    def _stored_warnings(attrs: dict) -> list:
-        w = attrs.get("warnings")
-        if isinstance(w, bytes):
-            w = w.decode()
-        if isinstance(w, str):
-            try:
-                w = json.loads(w)
-            except ValueError:
-                pass
-        if w is None:
-            out = []
-        elif isinstance(w, str):
-            out = [w]
-        else:
-            out = [x.decode() if isinstance(x, bytes) else str(x) for x in np.atleast_1d(w)]
-        if attrs.get("detrend") == "linear" and not bool(attrs.get("periodic", True)):
-            out.insert(
-                0,
-                f"{input}: open interfaces detrended by a least-squares line (the default "
-                "before interfacelab 0.2.0), which biases L<|h_k|^2> q^2 high by about 20%; "
-                "recompute the spectrum (interfacelab spectrum) to subtract the end-point chord",
-            )
-        return out
-
-    meta = read_meta(input)
-    if "spectrum" in meta.groups:
-        s = read_spectrum(input)
-        units = s.attrs.get("units", "")
-        if t_min is not None or "errors" not in s.attrs:  # recompute (or an older file)
-            rows = np.ones(s.hk2.shape[0], dtype=bool) if t_min is None else s.time >= t_min
-            if not rows.any():
-                raise InputError(f"--t-min {t_min:g} leaves no spectrum rows of {input}")
-            times, frame = np.unique(s.time[rows], return_inverse=True)
-            stats = spectrum_statistics(s.hk2[rows], frame, times)
-            fi = _from_statistics(
-                s.q, stats, s.length, rows.sum(), meta.parameters, units, False, s.attrs, s.extra
-            )
-            fi.notes = _stored_warnings(s.attrs) + fi.notes
-            return fi
-        verdicts = s.attrs.get("verdicts", "[]")
-        verdicts = tuple(json.loads(verdicts)) if isinstance(verdicts, str) else tuple(verdicts)
-        stat_from = s.attrs.get("stationary_from")
-        eq = s.attrs.get("equilibrated")
-        k = s.q.shape[0]
-        return FitInput(
-            q=s.q,
-            mean=s.hk2_mean,
-            err=s.hk2_err,
-            err_naive=s.extra.get("hk2_err_naive", s.hk2_err),
-            length=s.length,
-            n_rows=int(s.hk2.shape[0]),
-            params=meta.parameters,
-            units=units,
-            computed=False,
-            errors=str(s.attrs.get("errors")),
-            verdicts=verdicts if len(verdicts) == k else ("-",) * k,
-            equilibrated=None if eq is None else bool(eq),
-            stationary_from=(
-                float(stat_from)
-                if stat_from is not None and np.isfinite(float(stat_from))
-                else None
-            ),
-            tau_int=s.extra.get("tau_int", np.full(k, np.nan)),
-            attrs=s.attrs,
-            extra=s.extra,
-            notes=_stored_warnings(s.attrs),
-        )
-    if "interfaces" in meta.groups:
-        data, _ = read_interfaces(input)
-        data = _select_t_min(data, t_min, str(input))
-        data, open_span, notes, _ = _open_window_for(data, "auto", str(input))
-        spec, _, _ = _spectrum_of(data, span=open_span)
-        stats = spectrum_statistics(spec.hk2, data.frame, data.time)
-        fi = _from_statistics(
-            spec.q, stats, spec.length, spec.hk2.shape[0], meta.parameters, data.units, True
-        )
-        fi.notes = notes + fi.notes
-        return fi
-    raise InputError(f"{input}: has neither /spectrum nor /interfaces; nothing to fit")
-
-
 def parse_q_range(spec: str | None) -> tuple[float, float] | None:
     """``QMIN,QMAX`` as a pair of floats, ``0 <= QMIN < QMAX``."""
     if spec is None:
@@ -935,12 +743,7 @@ def _fit_one(
 ):
     """CWT fit of one input; ``q2_max``/``q_range`` None: the file's default window
     (:func:`~interfacelab.analysis.fit_cwt.default_fit_range`), or ``fit_range`` when given."""
-    from interfacelab.analysis.fit_cwt import (
-        CHI2_P_WARN,
-        DOMINANT_SHARE,
-        choose_fit_range,
-        fit_cwt,
-    )
+    from interfacelab.analysis.fit_cwt import DOMINANT_SHARE, choose_fit_range, fit_cwt
 
     rng = fit_range or choose_fit_range(
         fi.units,
@@ -1001,15 +804,6 @@ def _fit_one(
         )
     if equilibrated is None:
         warnings.append("equilibration not judged (too few or unequally spaced frames)")
-    p_chi2 = fit.chi2_p_value
-    if p_chi2 < CHI2_P_WARN:
-        warnings.insert(
-            0,
-            f"poor fit: chi2_reduced = {fit.chi2_reduced:.3g} with {fit.n_modes - 1} dof, "
-            f"p = {p_chi2:.2g}: the modes scatter more than their errors allow (the spectrum "
-            "departs from B/q^2 in the window, e.g. blur or sharpening, or frames are "
-            "correlated); the interval comes from the scatter",
-        )
     for d in fit.dominant_modes():
         if d["share"] > DOMINANT_SHARE:
             warnings.insert(
@@ -1017,7 +811,7 @@ def _fit_one(
                 f"one mode dominates: q = {d['q']:.4g} holds {100 * d['share']:.0f}% of the "
                 "fit's information, so kT/gamma_eff rests mostly on it",
             )
-    warnings += [n for n in fit.notes if not n.startswith("chi2_reduced")]
+    warnings += list(fit.notes)
     in_range = [v for v, m in zip(fi.verdicts, in_fit, strict=True) if m]
     counts = {v: in_range.count(v) for v in dict.fromkeys(in_range)}
     q_lowest = float(np.min(fi.q[np.isfinite(fi.q) & (fi.q > 0)]))
@@ -1144,6 +938,8 @@ def _expand_fit_inputs(inputs, t_min) -> tuple[list[str], list[FitInput]]:
 
 
 def _joint_cwt(inputs, loaded, results, q2_max, qr, weighted, naive, plot) -> dict:
+    from interfacelab.plot import unit_text  # matplotlib itself is imported only to draw
+
     rescale = all(r["kt"] is not None and r["gamma0"] is not None for r in results)
     units = {fi.units for fi in loaded}
     if not rescale and len(units) > 1:
@@ -1187,7 +983,7 @@ def _joint_cwt(inputs, loaded, results, q2_max, qr, weighted, naive, plot) -> di
         pooled_q.append(fi.q)
         pooled_y.append(factor * fi.mean)
         pooled_e.append(factor * err)
-        unit = {"um": " µm", "": ""}.get(fi.units or "", f" {fi.units}")
+        unit = f" {unit_text(fi.units)}".rstrip()
         label = p if "=" in str(p) else f"{Path(p).stem} (L = {fi.length:.4g}{unit})"
         curves.append((label, fi.q, factor * fi.mean, factor * err))
     q = np.concatenate(pooled_q)

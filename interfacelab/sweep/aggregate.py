@@ -27,7 +27,9 @@ _RANK = {"-": 0, "ok": 1, "short": 2, "drift": 3}
 
 
 def is_sweep_folder(path) -> bool:
-    return Path(path).is_dir() and (Path(path) / "manifest.json").is_file()
+    from interfacelab.sweep.manifest import MANIFEST
+
+    return Path(path).is_dir() and (Path(path) / MANIFEST).is_file()
 
 
 @dataclass(frozen=True)
@@ -46,7 +48,7 @@ def _label(params: dict, axes) -> str:
 
 def sweep_groups(folder) -> list[SweepGroup]:
     """Grid points of a sweep folder with at least one finished run that has a spectrum."""
-    from interfacelab.sweep.runner import read_manifest
+    from interfacelab.sweep.manifest import read_manifest
 
     folder = Path(folder)
     manifest = read_manifest(folder)
@@ -72,8 +74,8 @@ def sweep_groups(folder) -> list[SweepGroup]:
 
 
 def group_fit_input(group: SweepGroup, *, t_min: float | None = None):
-    """The replicate average of one grid point as a :class:`~interfacelab.pipeline.FitInput`."""
-    from interfacelab.pipeline import FitInput, load_spectrum_for_fit
+    """The replicate average of one grid point as a :class:`~interfacelab.fit_input.FitInput`."""
+    from interfacelab.fit_input import FitInput, load_spectrum_for_fit
 
     reps = [load_spectrum_for_fit(p, t_min=t_min) for p in group.spectra]
     q0 = reps[0].q

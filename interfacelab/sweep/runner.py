@@ -22,28 +22,14 @@ import time
 from pathlib import Path
 
 from interfacelab.errors import InputError
+from interfacelab.sweep.manifest import DONE, MANIFEST, read_manifest
 
 __all__ = ["execute_run", "plan_sweep", "read_manifest", "run_sweep"]
-
-MANIFEST = "manifest.json"
-DONE = "done.json"
-
 
 def _write_json(path: Path, data) -> None:
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
     os.replace(tmp, path)
-
-
-def read_manifest(folder) -> dict:
-    """The manifest of a sweep folder."""
-    p = Path(folder) / MANIFEST
-    if not p.is_file():
-        raise InputError(f"{folder}: not a sweep folder (no {MANIFEST})")
-    try:
-        return json.loads(p.read_text())
-    except json.JSONDecodeError as e:
-        raise InputError(f"{p}: not valid JSON ({e})") from None
 
 
 def _simulate(model: str, path: Path, params: dict, seed: int) -> dict:
