@@ -754,9 +754,9 @@ def choose_open_window(
     data (frames kept times ``b - a``) is taken instead when it keeps at least ``min_kept`` of
     the frames with polylines and is at least ``min_gain`` times longer than the common window
     (or the common window is empty); the frames that do not cover it are left out, and the
-    caller says so.  A contact line that grows through a movie leaves out too many frames for
-    this rule and keeps the common window (:func:`window_coverage` then suggests a
-    ``--t-min``).
+    caller says so.  For a contact line that grows through a movie the rule leaves out at most
+    a quarter of the frames (the shortest); the longer ones are still cut, and
+    :func:`window_coverage` says by how much and suggests a ``--t-min``.
 
     Parameters
     ----------

@@ -120,7 +120,8 @@ def test_choose_open_window_leaves_out_a_few_broken_frames():
     win = choose_open_window(ext, np.arange(24), 24)
     assert win.span == (0.0, 500.0) and win.common_length == 200.0
     assert np.flatnonzero(~win.keep).tolist() == [14, 16, 17]
-    # a growing contact line would lose more than a quarter of its frames: common window kept
+    # a growing contact line: at most a quarter of the frames (the shortest) are left out,
+    # and the window grows; the longer frames are still cut (window_coverage reports it)
     spans = np.linspace(50, 200, 12)
     grow = np.column_stack([100 - spans / 2, 100 + spans / 2])
     win = choose_open_window(grow, np.arange(12), 12)
