@@ -478,7 +478,7 @@ def fit_cwt(
     if p_chi2 < CHI2_P_WARN:
         notes.append(
             f"poor fit: chi2_reduced = {chi2:.3g} with {dof} dof, p = {p_chi2:.2g}: the modes "
-            "scatter more than their errors allow (the spectrum departs from B/q^2 in the "
+            "scatter more than their errors allow (the spectrum may deviate from B/q^2 in the "
             "window, e.g. blur or sharpening, or the errors are too small because frames are "
             "correlated); the interval comes from the scatter"
         )
