@@ -28,6 +28,10 @@ class InputError(InterfacelabError, ValueError):
         self.option = option
 
 
+class DiskFullError(InputError):
+    """A write failed, or would fail, for lack of disk space or a file-size limit."""
+
+
 def require_positive(name: str, value: float, *, strict: bool = True) -> float:
     """Return ``float(value)`` if it is finite and > 0 (>= 0 if not strict), else raise.
 

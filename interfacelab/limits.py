@@ -18,10 +18,12 @@ from interfacelab.errors import InputError
 
 #: Seeds are stored as signed 64-bit integers in the files' parameters.
 MAX_SEED = 2**63 - 1
+#: Longest run, in time steps (2^53: times stay exact in float64).
+MAX_STEPS = 2**53
 #: Fraction of the available memory one command may plan to allocate.
 MEMORY_FRACTION = 0.5
 #: Disk space kept free beyond what a file is estimated to need (bytes).
-DISK_MARGIN = 1 << 20
+DISK_MARGIN = 64 << 10
 
 
 def require_seed(value, option: str = "seed") -> int:
@@ -133,8 +135,16 @@ def disk_full_message(path, need: float | None = None) -> str:
     p = Path(path)
     have = free_space(p)
     limit = file_size_limit()
-    where = "the file-size limit (ulimit -f)" if limit is not None and have < DISK_MARGIN else "disk"
-    text = f"{p}: {where} is full ({human_bytes(have)} left)"
+    folder = p.parent if str(p.parent) else Path(".")
+    try:
+        disk = shutil.disk_usage(folder if folder.exists() else ".").free
+    except OSError:
+        disk = have
+    if limit is not None and have < disk:
+        text = f"{p}: the file-size limit (ulimit -f, {human_bytes(limit)}) is reached"
+        text += f" ({human_bytes(have)} left)"
+    else:
+        text = f"{p}: the disk is full ({human_bytes(have)} free)"
     if need is not None:
         text += f"; about {human_bytes(need)} more is needed"
     return text

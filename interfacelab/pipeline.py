@@ -8,6 +8,7 @@ costs nothing, and written atomically, so a failure leaves none.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import time
@@ -1126,6 +1127,10 @@ def info_file(input) -> dict:
 # --------------------------------------------------------------------------- voronoi
 
 
+#: Memory a simulated cell needs, bounded generously (bytes; positions, velocities,
+#: triangulation or vertex network, neighbour lists and work arrays).
+CELL_BYTES = 2048
+
 #: Parameters that must agree between a run and its ``--resume``.
 _RESUME_KEYS = (
     "length",
@@ -1143,6 +1148,17 @@ _RESUME_KEYS = (
     "seed",
     "save_every",
 )
+
+
+@contextlib.contextmanager
+def _setup_interrupted(output, resume: bool):
+    """Ctrl-C or SIGTERM while a run is being set up: one clean line, nothing left."""
+    try:
+        yield
+    except KeyboardInterrupt:
+        if resume:
+            raise InputError(f"interrupted; {output} was left as it was") from None
+        raise InputError("interrupted before the first frame; no output was written") from None
 
 
 def _open_for_resume(output, params: dict):
@@ -1163,6 +1179,13 @@ def _open_for_resume(output, params: dict):
                 f"being resumed ({old[key]})",
                 option=key,
             )
+    if int(params["steps"]) < ck.step:
+        writer.close()
+        raise InputError(
+            f"{output}: the run is already at step {ck.step}, beyond --steps {params['steps']}; "
+            f"pass --steps > {ck.step} to extend it",
+            option="steps",
+        )
     return writer, ck
 
 
@@ -1188,22 +1211,25 @@ def _voronoi_parameters(
     from interfacelab.models.voronoi import TENSION_CONVENTIONS
     from interfacelab.models.voronoi_dynamics import DYNAMICS, THERMOSTATS
 
+    from interfacelab.limits import MAX_STEPS, check_memory, require_count, require_seed
+
     length = require_positive("length", length)
+    if length > 1e5:
+        raise InputError(f"--length must be <= 100000; got {length:g}", option="length")
     n_cells = int(round(length * length))
     if n_cells < 16:
         raise InputError(
             f"--length must be >= 4 (N = round(L^2) >= 16 cells); got {length:g}", option="length"
         )
+    check_memory(n_cells * CELL_BYTES, f"--length {length:g} ({n_cells} cells)", "length")
+    seed = require_seed(seed)
+    steps = require_count("steps", steps, low=0, high=MAX_STEPS)
+    save_every = require_count("save_every", save_every, low=1, high=MAX_STEPS)
+    relax_steps = require_count("relax_steps", relax_steps, low=0, high=MAX_STEPS)
     for name, value in (("kt", kt), ("gamma0", gamma0)):
         require_positive(name, value, strict=False)
     for name, value in (("dt", dt), ("p0", p0), ("ka", ka), ("a0", a0)):
         require_positive(name, value)
-    if int(steps) < 0:
-        raise InputError(f"--steps must be >= 0; got {steps}", option="steps")
-    if int(save_every) < 1:
-        raise InputError(f"--save-every must be >= 1; got {save_every}", option="save_every")
-    if int(relax_steps) < 0:
-        raise InputError(f"--relax-steps must be >= 0; got {relax_steps}", option="relax_steps")
     for name, value, allowed in (
         ("dynamics", dynamics, DYNAMICS),
         ("tension_convention", tension_convention, TENSION_CONVENTIONS),
@@ -1260,6 +1286,7 @@ def simulate_voronoi_file(
     force: bool = False,
     progress: bool | None = None,
     command_line: str | None = None,
+    on_warning=None,
 ) -> dict:
     """Run the periodic Voronoi model (``interfacelab simulate voronoi``), streaming frames.
 
@@ -1311,61 +1338,62 @@ def simulate_voronoi_file(
         seed=params["seed"],
     )
     resumed_from = None
-    if resume:
-        writer, ck = _open_for_resume(output, params)
-        try:
-            types = writer.g["types"][...]
-            sim = VoronoiSimulation(
-                ck.arrays["positions"],
-                types,
-                box,
-                velocities=ck.arrays["velocities"],
-                step=ck.step,
-                time=ck.time,
-                xi=ck.xi,
-                eta=ck.eta,
-                triangles=ck.arrays["triangles"],
-                tri_nbr=ck.arrays["tri_nbr"],
-                n_flips=ck.n_flips,
-                n_rebuilds=ck.n_rebuilds,
-                **sim_kw,
+    with _setup_interrupted(output, resume):
+        if resume:
+            writer, ck = _open_for_resume(output, params)
+            try:
+                types = writer.g["types"][...]
+                sim = VoronoiSimulation(
+                    ck.arrays["positions"],
+                    types,
+                    box,
+                    velocities=ck.arrays["velocities"],
+                    step=ck.step,
+                    time=ck.time,
+                    xi=ck.xi,
+                    eta=ck.eta,
+                    triangles=ck.arrays["triangles"],
+                    tri_nbr=ck.arrays["tri_nbr"],
+                    n_flips=ck.n_flips,
+                    n_rebuilds=ck.n_rebuilds,
+                    **sim_kw,
+                )
+                writer.f["parameters"].attrs["steps"] = int(steps)
+            except BaseException:
+                writer.close()
+                raise
+            resumed_from = ck.step
+        else:
+            check_output(output, force=force)
+            positions = random_positions(params["n_cells"], box, params["seed"])
+            types = strip_types(positions, box)
+            sim = VoronoiSimulation(positions, types, box, **sim_kw)
+            if relax_steps:
+                sim.relax(relax_steps)
+            attrs = {
+                "model": "voronoi",
+                "units": "cell",
+                "time_units": "tau",
+                "dynamics": dynamics,
+                "tension_convention": tension_convention,
+            }
+            n, t = sim.n_cells, sim.delaunay.triangles.shape[0]
+            writer = TrajectoryWriter.create(
+                output,
+                types=types,
+                box=box,
+                frame_arrays={"positions": ((n, 2), np.float64)},
+                checkpoint_arrays={
+                    "positions": ((n, 2), np.float64),
+                    "velocities": ((n, 2), np.float64),
+                    "triangles": ((t, 3), np.int64),
+                    "tri_nbr": ((t, 3), np.int64),
+                },
+                attrs=attrs,
+                parameters=params,
+                provenance=make_provenance(command_line, seed=params["seed"]),
+                force=force,
             )
-            writer.f["parameters"].attrs["steps"] = int(steps)
-        except BaseException:
-            writer.close()
-            raise
-        resumed_from = ck.step
-    else:
-        check_output(output, force=force)
-        positions = random_positions(params["n_cells"], box, params["seed"])
-        types = strip_types(positions, box)
-        sim = VoronoiSimulation(positions, types, box, **sim_kw)
-        if relax_steps:
-            sim.relax(relax_steps)
-        attrs = {
-            "model": "voronoi",
-            "units": "cell",
-            "time_units": "tau",
-            "dynamics": dynamics,
-            "tension_convention": tension_convention,
-        }
-        n, t = sim.n_cells, sim.delaunay.triangles.shape[0]
-        writer = TrajectoryWriter.create(
-            output,
-            types=types,
-            box=box,
-            frame_arrays={"positions": ((n, 2), np.float64)},
-            checkpoint_arrays={
-                "positions": ((n, 2), np.float64),
-                "velocities": ((n, 2), np.float64),
-                "triangles": ((t, 3), np.int64),
-                "tri_nbr": ((t, 3), np.int64),
-            },
-            attrs=attrs,
-            parameters=params,
-            provenance=make_provenance(command_line, seed=params["seed"]),
-            force=force,
-        )
     res = _stream_run(
         sim,
         writer,
@@ -1375,6 +1403,7 @@ def simulate_voronoi_file(
         output=output,
         resumed_from=resumed_from,
         label="simulate voronoi",
+        on_warning=on_warning,
         frame=lambda: {"positions": sim.positions},
         checkpoint=lambda: {
             "positions": sim.positions,
@@ -1399,6 +1428,32 @@ def simulate_voronoi_file(
     return res
 
 
+def _frames_ahead(start: int, steps: int, save_every: int, first: bool) -> int:
+    """Frames a run from step ``start`` to ``steps`` writes (one every ``save_every`` steps
+    and one at the end; ``first``: also one at ``start``)."""
+    if steps <= start:
+        return int(first)
+    n = steps // save_every - start // save_every
+    if steps % save_every:
+        n += 1
+    return int(n) + int(first)
+
+
+def _space_warning(writer, frames: int) -> str | None:
+    """A warning when the disk (or the file-size limit) cannot hold the frames to come."""
+    from interfacelab.limits import free_space, human_bytes
+
+    need = frames * writer.frame_bytes_estimate
+    have = free_space(writer.path)
+    if need <= have:
+        return None
+    return (
+        f"{writer.path}: the run's {frames} frames need about {human_bytes(need)}, but only "
+        f"{human_bytes(have)} can be written there; it will stop when the disk is full, "
+        "keeping every frame written (raise --save-every to write fewer frames)"
+    )
+
+
 def _stream_run(
     sim,
     writer,
@@ -1412,19 +1467,25 @@ def _stream_run(
     frame,
     checkpoint,
     series,
+    warnings=(),
+    on_warning=None,
 ) -> dict:
     """Advance ``sim`` to ``steps``, saving a frame and a checkpoint every ``save_every``.
 
-    Ctrl-C and SIGTERM stop cleanly (every frame written is kept); a blow-up stops with a
-    message.  ``frame``, ``checkpoint`` and ``series`` return the model's arrays and extra
-    per-frame scalars.  Returns the common part of the JSON summary.
+    Ctrl-C and SIGTERM stop cleanly between frames (a signal that arrives while a frame
+    and its checkpoint are written is held until both are complete, so every per-frame
+    dataset has the same length); a blow-up or a full disk stops with a message, keeping
+    every frame written before.  ``frame``, ``checkpoint`` and ``series`` return the
+    model's arrays and extra per-frame scalars.  ``warnings`` (and one about disk space,
+    if the frames to come may not fit) are passed to ``on_warning`` as the run starts and
+    returned.  Returns the common part of the JSON summary.
     """
-    import signal
-
+    from interfacelab.errors import DiskFullError
     from interfacelab.io.trajectory import Checkpoint
     from interfacelab.models.delaunay import TriangulationError
     from interfacelab.models.voronoi_dynamics import SimulationError
     from interfacelab.progress import Progress
+    from interfacelab.signals import StopSignals
 
     def save() -> None:
         writer.append_frame(
@@ -1454,69 +1515,62 @@ def _stream_run(
             )
         )
 
-    # A signal that arrives while a frame and its checkpoint are being written is held until
-    # they are complete, so an interrupted file never has datasets of different lengths.
-    state = {"saving": False, "pending": False}
-
-    def on_signal(signum, frame_):  # SIGTERM and Ctrl-C stop cleanly, between frames
-        if state["saving"]:
-            state["pending"] = True
-            return
-        raise KeyboardInterrupt
-
-    def guarded_save() -> None:
-        state["saving"] = True
-        try:
-            save()
-        finally:
-            state["saving"] = False
-        if state["pending"]:
-            raise KeyboardInterrupt
-
-    import threading
-
-    # only the main thread may install handlers (a Dask worker runs tasks in a thread pool)
-    main = threading.current_thread() is threading.main_thread()
-    old_handlers = (
-        {sig: signal.signal(sig, on_signal) for sig in (signal.SIGTERM, signal.SIGINT)}
-        if main
-        else {}
-    )
+    warnings = list(warnings)
+    if resumed_from is not None and sim.step >= steps:
+        warnings.append(
+            f"{output}: the run is already at step {sim.step} = --steps; nothing to run "
+            "(pass a larger --steps to extend it)"
+        )
+    space = _space_warning(writer, _frames_ahead(sim.step, steps, save_every, resumed_from is None))
+    if space:
+        warnings.append(space)
+    if on_warning is not None:
+        for w in warnings:
+            on_warning(w)
     start_step = sim.step
     t0 = time.perf_counter()
     status = "done"
     message = None
-    try:
-        if resumed_from is None:
-            guarded_save()
-        total = max(steps - sim.step, 0)
-        with Progress(total, label, "steps", enabled=progress) as bar:
-            while sim.step < steps:
-                n = min(save_every - sim.step % save_every, steps - sim.step)
-                sim.run(n)
-                bar.advance(n)
-                if sim.step % save_every == 0 or sim.step == steps:
-                    guarded_save()
-    except KeyboardInterrupt:
-        status = "interrupted"
-    except (SimulationError, TriangulationError, InputError) as e:  # a rebuild that failed
-        status = "failed"
-        message = str(e) if isinstance(e, SimulationError) else f"step {sim.step}: {e}"
-    finally:
-        for sig, handler in old_handlers.items():
-            signal.signal(sig, handler)
-        frames = writer.n_frames
-        writer.close()
+    with StopSignals() as stop:
+        try:
+            writer.start()
+            if resumed_from is None:
+                with stop.deferred():
+                    save()
+            total = max(steps - sim.step, 0)
+            with Progress(total, label, "steps", enabled=progress) as bar:
+                while sim.step < steps:
+                    n = min(save_every - sim.step % save_every, steps - sim.step)
+                    sim.run(n)
+                    bar.advance(n)
+                    stop.check()
+                    if sim.step % save_every == 0 or sim.step == steps:
+                        with stop.deferred():
+                            save()
+        except KeyboardInterrupt:
+            status = "interrupted"
+        except DiskFullError as e:
+            status = "disk full"
+            message = str(e)
+        except (SimulationError, TriangulationError, InputError) as e:  # a blow-up
+            status = "failed"
+            message = str(e) if isinstance(e, SimulationError) else f"step {sim.step}: {e}"
+        finally:
+            writer.close()
+            frames = writer.committed
     wall = time.perf_counter() - t0
     done = sim.step - start_step
-    if status == "interrupted" and frames == 0 and resumed_from is None:
+    if status != "done" and frames == 0 and resumed_from is None:
         Path(output).unlink(missing_ok=True)
+    if status == "interrupted" and frames == 0 and resumed_from is None:
         raise InputError("interrupted before the first frame; no output was written")
     if status == "interrupted":
         raise InputError(
             f"interrupted at step {sim.step}; {frames} frames kept in {output}; "
             "continue with the same command and --resume"
         )
+    if status == "disk full":
+        raise DiskFullError(message)
     if status == "failed":
         raise InputError(f"{message}; {frames} frames up to the last good one kept in {output}")
     return {
@@ -1528,6 +1582,7 @@ def _stream_run(
         "wall_seconds": wall,
         "cell_steps_per_second": done * sim.n_cells / wall if wall > 0 and done else None,
         "energy": sim.energy,
+        "warnings": warnings,
     }
 
 
@@ -1665,6 +1720,7 @@ def simulate_vertex_file(
     force: bool = False,
     progress: bool | None = None,
     command_line: str | None = None,
+    on_warning=None,
 ) -> dict:
     """Run the periodic vertex model (``interfacelab simulate vertex``), streaming frames.
 
@@ -1719,70 +1775,71 @@ def simulate_vertex_file(
     )
     width = VERTEX_LOOP_WIDTH
     resumed_from = None
-    if resume:
-        writer, ck = _open_for_resume(output, params)
-        try:
-            a = ck.arrays
-            net = VertexNetwork(
-                vertices=a["vertices"],
-                vertex_vertices=a["vertex_vertices"],
-                vertex_cells=a["vertex_cells"],
-                cell_vertices=a["cell_vertices"],
-                cell_counts=a["cell_counts"],
+    with _setup_interrupted(output, resume):
+        if resume:
+            writer, ck = _open_for_resume(output, params)
+            try:
+                a = ck.arrays
+                net = VertexNetwork(
+                    vertices=a["vertices"],
+                    vertex_vertices=a["vertex_vertices"],
+                    vertex_cells=a["vertex_cells"],
+                    cell_vertices=a["cell_vertices"],
+                    cell_counts=a["cell_counts"],
+                    box=box,
+                )
+                sim = VertexSimulation(
+                    net,
+                    writer.g["types"][...],
+                    velocities=a["velocities"],
+                    step=ck.step,
+                    time=ck.time,
+                    xi=ck.xi,
+                    eta=ck.eta,
+                    n_t1=ck.n_t1,
+                    **sim_kw,
+                )
+                writer.f["parameters"].attrs["steps"] = int(steps)
+            except BaseException:
+                writer.close()
+                raise
+            resumed_from = ck.step
+        else:
+            check_output(output, force=force)
+            positions = random_positions(params["n_cells"], box, params["seed"])
+            types = _strip_types(positions, box)
+            sim = VertexSimulation(vertex_network_from_points(positions, box), types, **sim_kw)
+            if relax_steps:
+                sim.relax(relax_steps)
+            n, v = sim.n_cells, sim.n_vertices
+            writer = TrajectoryWriter.create(
+                output,
+                types=types,
                 box=box,
+                frame_arrays={
+                    "vertices": ((v, 2), np.float64),
+                    "cell_vertices": ((n, width), np.int64),
+                    "cell_counts": ((n,), np.int64),
+                },
+                checkpoint_arrays={
+                    "vertices": ((v, 2), np.float64),
+                    "velocities": ((v, 2), np.float64),
+                    "vertex_vertices": ((v, 3), np.int64),
+                    "vertex_cells": ((v, 3), np.int64),
+                    "cell_vertices": ((n, width), np.int64),
+                    "cell_counts": ((n,), np.int64),
+                },
+                attrs={
+                    "model": "vertex",
+                    "units": "cell",
+                    "time_units": "tau",
+                    "dynamics": dynamics,
+                    "tension_convention": "single",
+                },
+                parameters=params,
+                provenance=make_provenance(command_line, seed=params["seed"]),
+                force=force,
             )
-            sim = VertexSimulation(
-                net,
-                writer.g["types"][...],
-                velocities=a["velocities"],
-                step=ck.step,
-                time=ck.time,
-                xi=ck.xi,
-                eta=ck.eta,
-                n_t1=ck.n_t1,
-                **sim_kw,
-            )
-            writer.f["parameters"].attrs["steps"] = int(steps)
-        except BaseException:
-            writer.close()
-            raise
-        resumed_from = ck.step
-    else:
-        check_output(output, force=force)
-        positions = random_positions(params["n_cells"], box, params["seed"])
-        types = _strip_types(positions, box)
-        sim = VertexSimulation(vertex_network_from_points(positions, box), types, **sim_kw)
-        if relax_steps:
-            sim.relax(relax_steps)
-        n, v = sim.n_cells, sim.n_vertices
-        writer = TrajectoryWriter.create(
-            output,
-            types=types,
-            box=box,
-            frame_arrays={
-                "vertices": ((v, 2), np.float64),
-                "cell_vertices": ((n, width), np.int64),
-                "cell_counts": ((n,), np.int64),
-            },
-            checkpoint_arrays={
-                "vertices": ((v, 2), np.float64),
-                "velocities": ((v, 2), np.float64),
-                "vertex_vertices": ((v, 3), np.int64),
-                "vertex_cells": ((v, 3), np.int64),
-                "cell_vertices": ((n, width), np.int64),
-                "cell_counts": ((n,), np.int64),
-            },
-            attrs={
-                "model": "vertex",
-                "units": "cell",
-                "time_units": "tau",
-                "dynamics": dynamics,
-                "tension_convention": "single",
-            },
-            parameters=params,
-            provenance=make_provenance(command_line, seed=params["seed"]),
-            force=force,
-        )
 
     def loops() -> np.ndarray:
         if int(sim.network.cell_counts.max()) > width:
@@ -1798,6 +1855,7 @@ def simulate_vertex_file(
         output=output,
         resumed_from=resumed_from,
         label="simulate vertex",
+        on_warning=on_warning,
         frame=lambda: {
             "vertices": sim.vertices,
             "cell_vertices": loops(),

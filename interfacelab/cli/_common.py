@@ -53,6 +53,13 @@ def warn(lines, as_json: bool, limit: int = 20, prefix: str = "") -> None:
         )
 
 
+def stderr_warning(line: str) -> None:
+    """Print one warning line on stderr at once (for long runs; JSON mode too)."""
+    sys.stdout.flush()
+    sys.stderr.write(f"warning: {line}\n")
+    sys.stderr.flush()
+
+
 def fit_verdicts(res: dict) -> str:
     """One line qualifying a CWT fit: chi2_reduced and its p-value, a mode holding more than
     half of the information, the mode verdicts in the window and whether it is equilibrated."""

@@ -45,6 +45,7 @@ class _Group(TyperGroup):
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         prog = prog_name or "interfacelab"
+        _stop_on_sigterm()
         argv = list(sys.argv[1:] if args is None else args)
         _common.COMMAND_LINE = shlex.join(["interfacelab", *map(str, argv)])
         try:
@@ -69,16 +70,51 @@ class _Group(TyperGroup):
             _fail(prog, "interrupted; no output was written", 130)
         except click.ClickException as e:
             _fail(prog, e.format_message(), e.exit_code)
+        except PermissionError as e:
+            where = f"{e.filename}: " if e.filename else ""
+            _fail(prog, f"{where}permission denied", 2)
+        except MemoryError:
+            _fail(prog, "out of memory; use smaller inputs or options", 2)
+        except OSError as e:
+            from interfacelab.limits import disk_full_message, is_disk_full
+
+            if not is_disk_full(e):
+                _internal(prog, e)
+            _fail(prog, disk_full_message(e.filename or "."), 2)
         except Exception as e:  # noqa: BLE001 - the last line of defence
-            if os.environ.get("INTERFACELAB_DEBUG"):
-                raise
-            _fail(
-                prog,
-                f"internal error: {type(e).__name__}: {e} "
-                "(please report it; INTERFACELAB_DEBUG=1 shows the traceback)",
-                1,
-            )
+            _internal(prog, e)
+        if rv == 130:  # typer turns KeyboardInterrupt into exit code 130, silently
+            _fail(prog, "interrupted; no output was written", 130)
         sys.exit(rv if isinstance(rv, int) else 0)
+
+
+def _internal(prog: str, e: BaseException) -> None:
+    """A real bug: one line asking for a report (the traceback with INTERFACELAB_DEBUG=1)."""
+    if os.environ.get("INTERFACELAB_DEBUG"):
+        raise e
+    _fail(
+        prog,
+        f"internal error: {type(e).__name__}: {e} "
+        "(please report it; INTERFACELAB_DEBUG=1 shows the traceback)",
+        1,
+    )
+
+
+def _raise_interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
+def _stop_on_sigterm() -> None:
+    """SIGTERM and SIGHUP stop a command like Ctrl-C (cleanly, removing partial outputs)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return
+    for name in ("SIGTERM", "SIGHUP"):
+        sig = getattr(signal, name, None)
+        if sig is not None and signal.getsignal(sig) in (signal.SIG_DFL, None):
+            signal.signal(sig, _raise_interrupt)
 
 
 app = typer.Typer(

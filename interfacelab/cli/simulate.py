@@ -8,7 +8,15 @@ from typing import Annotated
 
 import typer
 
-from interfacelab.cli._common import FORCE_HELP, JSON_HELP, command_line, emit, fmt, set_threads
+from interfacelab.cli._common import (
+    FORCE_HELP,
+    JSON_HELP,
+    command_line,
+    emit,
+    fmt,
+    set_threads,
+    stderr_warning,
+)
 
 app = typer.Typer(
     help="Simulate models of an interface; write an interfaces file.",
@@ -192,6 +200,7 @@ def voronoi(
         force=force,
         progress=progress,
         command_line=command_line(),
+        on_warning=stderr_warning,
     )
     emit(
         res,
@@ -269,6 +278,7 @@ def vertex(
         force=force,
         progress=progress,
         command_line=command_line(),
+        on_warning=stderr_warning,
     )
     emit(
         res,

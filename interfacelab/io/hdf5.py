@@ -108,6 +108,29 @@ def _read_attrs(obj) -> dict:
 # --------------------------------------------------------------------------- opening
 
 
+def _open_read(h5py, p: Path):
+    """Open ``p`` read-only; a file being written in SWMR mode (or left marked "open for
+    write" by a writer that was killed) is opened as an SWMR reader."""
+    try:
+        return h5py.File(p, "r")
+    except OSError as e:
+        text = str(e)
+    if "already open for write" in text or "unable to lock" in text.lower():
+        try:
+            return h5py.File(p, "r", swmr=True)
+        except OSError:
+            from interfacelab.io.lock import busy_message, writer_pid
+
+            pid = writer_pid(p)
+            if pid is not None:
+                raise InputError(
+                    busy_message(p, pid) + "; it can be read once the run has started"
+                ) from None
+    if "Permission denied" in text or "errno = 13" in text:
+        raise InputError(f"{p}: cannot read it (permission denied)") from None
+    raise InputError(f"{p}: not an HDF5 file (or it is damaged)") from None
+
+
 def open_checked(path: str | os.PathLike):
     """Open an interfacelab file read-only after checking it is one we can read.
 
@@ -123,10 +146,7 @@ def open_checked(path: str | os.PathLike):
         raise InputError(f"{p}: no such file")
     if not p.is_file():
         raise InputError(f"{p}: not a file")
-    try:
-        f = h5py.File(p, "r")
-    except OSError:
-        raise InputError(f"{p}: not an HDF5 file (or it is damaged)") from None
+    f = _open_read(h5py, p)
     fmt = _from_attr(f.attrs.get("format"))
     if fmt != schema.FORMAT_NAME:
         f.close()

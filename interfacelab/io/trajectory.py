@@ -4,7 +4,10 @@ A trajectory file is an interfacelab file (``docs/format.md``) with a ``/snapsho
 group whose datasets grow along the frame axis (chunked, one frame per chunk) and a
 ``/checkpoint`` group holding everything needed to continue the run bit for bit.  After
 every frame the file is flushed, so a run stopped at any moment (Ctrl-C, SIGTERM, even
-``kill -9``) leaves a readable file with every frame written so far.
+``kill -9``) leaves a readable file with every frame written so far.  The writer streams
+in HDF5's SWMR mode, so other processes can read the frames of a running simulation, and
+holds a lock file so that no second process writes the same output.  A full disk ends
+the run at its last complete frame (:class:`~interfacelab.errors.DiskFullError`).
 
 The checkpoint has two slots written alternately.  A slot is marked invalid
 (``slot_step = -1``) and flushed before it is overwritten, and marked with its step only
@@ -15,15 +18,25 @@ run continues from that checkpoint.
 
 from __future__ import annotations
 
+import contextlib
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from interfacelab.errors import InputError
+from interfacelab.errors import DiskFullError, InputError
 from interfacelab.io.atomic import check_output
 from interfacelab.io.hdf5 import _from_attr, _read_attrs, _write_root, open_checked
+from interfacelab.io.lock import RESERVE, OutputLock, writer_pid
+from interfacelab.io.superblock import clear_status_flags, status_flags
+from interfacelab.limits import (
+    DISK_MARGIN,
+    disk_full_message,
+    file_size_limit,
+    free_space,
+    is_disk_full,
+)
 
 #: Per-frame scalar series of /snapshots.
 FRAME_SERIES = {
@@ -60,15 +73,46 @@ class Checkpoint:
 class TrajectoryWriter:
     """Append frames of a cell simulation to an HDF5 file, with checkpoints.
 
-    Use :meth:`create` for a new run and :meth:`resume` to continue one.
+    Use :meth:`create` for a new run and :meth:`resume` to continue one, then
+    :meth:`start` once the run's metadata are written.  The writer holds the file's
+    :class:`~interfacelab.io.lock.OutputLock` until :meth:`close`, and after
+    :meth:`start` writes in HDF5's single-writer/multiple-reader mode (SWMR), so that
+    readers can follow the run.
+
+    Before every frame the free space (and the file-size limit) is checked; when the
+    disk cannot take the frame, or a write fails for lack of space, the file is cut back
+    to its last complete frame and checkpoint and closed, and :class:`DiskFullError` says
+    how much space is needed.  :attr:`committed` is the number of frames with a
+    checkpoint that matches them: the frames a resumed run keeps.
     """
 
-    def __init__(self, f, path: Path):
+    def __init__(self, f, path: Path, lock: OutputLock):
         self.f = f
         self.path = path
+        self.lock = lock
         self.g = f["snapshots"]
-        self.n_frames = int(self.g["time"].shape[0])
+        self.n_frames = _common_length(self.g)
+        self.committed = self.n_frames
+        self.swmr = False
+        self.broken = False
         self._slot = 0
+        self._frame_bytes = sum(
+            int(np.prod(ds.shape[1:], dtype=np.int64)) * ds.dtype.itemsize
+            for name, ds in self.g.items()
+            if _per_frame(ds)
+        )
+        #: Bytes a frame adds to the file, estimated (compressed topology counted at 1/4).
+        self.frame_bytes_estimate = int(
+            sum(
+                int(np.prod(ds.shape[1:], dtype=np.int64))
+                * ds.dtype.itemsize
+                * (0.25 if ds.compression else 1.0)
+                for ds in self.g.values()
+                if _per_frame(ds)
+            )
+            * 1.05
+            + 256
+        )
 
     # -------------------------------------------------------------- opening
 
@@ -91,16 +135,34 @@ class TrajectoryWriter:
         ``frame_arrays`` maps a dataset name to ``(shape, dtype)`` of one frame (datasets of
         shape (F, *shape) growing along F); ``checkpoint_arrays`` maps a name to
         ``(shape, dtype)`` of a checkpointed array.
+
+        Raises
+        ------
+        InputError
+            If the output exists (without ``force``), another process writes it, its
+            folder cannot be written or the disk cannot hold the first frame.
         """
         import h5py
 
         p = check_output(path, force=force)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        if p.exists():
-            os.remove(p)
-        n = int(types.shape[0])
-        f = h5py.File(p, "w")
+        _make_folder(p)
+        lock = OutputLock(p, reserve=RESERVE).acquire()
+        f = None
         try:
+            check_output(p, force=force)  # again, now that no one else can write it
+            ck_bytes = sum(
+                int(np.prod(shape, dtype=np.int64)) * np.dtype(dt).itemsize
+                for shape, dt in checkpoint_arrays.values()
+            )
+            fr_bytes = sum(
+                int(np.prod(shape, dtype=np.int64)) * np.dtype(dt).itemsize
+                for shape, dt in frame_arrays.values()
+            )
+            _require_space(p, 2 * ck_bytes + fr_bytes + (16 << 10), replaced=True)
+            if p.exists():
+                os.remove(p)
+            n = int(types.shape[0])
+            f = h5py.File(p, "w", libver="latest")
             _write_root(f, provenance, parameters)
             g = f.create_group("snapshots")
             for name, (shape, dtype) in frame_arrays.items():
@@ -135,87 +197,230 @@ class TrajectoryWriter:
                 s.create_dataset("scalars", shape=(len(CHECKPOINT_SCALARS),), dtype=np.float64)
                 s.create_dataset("counters", shape=(len(CHECKPOINT_COUNTERS),), dtype=np.int64)
             f.flush()
-        except BaseException:
-            f.close()
-            p.unlink(missing_ok=True)
+        except BaseException as e:
+            if f is not None:
+                lock.free_reserve()
+                with contextlib.suppress(Exception):
+                    f.close()
+            if f is not None or not isinstance(e, InputError):
+                p.unlink(missing_ok=True)
+            lock.release()
+            _raise_write_error(e, p)
             raise
-        return cls(f, p)
+        return cls(f, p, lock)
 
     @classmethod
     def resume(cls, path) -> tuple[TrajectoryWriter, Checkpoint, dict]:
         """Open an interrupted run for appending; return the writer, checkpoint and parameters.
 
+        Frames written after the newest valid checkpoint are dropped (the resumed run
+        writes them again).  A file left marked "open for write" by a writer that was
+        killed is cleared first (the lock shows that writer is gone).
+
         Raises
         ------
         InputError
-            If the file has no valid checkpoint.
+            If the file has no valid checkpoint, is read-only, is being written by another
+            process, or stores fewer frames than its checkpoint counts.
         """
         import h5py
 
         p = Path(path)
-        with open_checked(p) as f:  # validates format and version
-            if "snapshots" not in f or "checkpoint" not in f:
-                raise InputError(f"{p}: not a resumable simulation (no /snapshots or /checkpoint)")
-        f = h5py.File(p, "a")
+        lock = OutputLock(p, reserve=RESERVE).acquire()
+        f = None
         try:
+            if p.is_file() and status_flags(p):
+                clear_status_flags(p)
+            with open_checked(p) as f0:  # validates format and version
+                if "snapshots" not in f0 or "checkpoint" not in f0:
+                    raise InputError(
+                        f"{p}: not a resumable simulation (no /snapshots or /checkpoint)"
+                    )
+            if not os.access(p, os.W_OK):
+                raise InputError(f"{p}: cannot --resume a read-only file (permission denied)")
+            f = h5py.File(p, "a", libver="latest")
             ck = read_checkpoint(f, p)
             params = _read_attrs(f["parameters"])
             g = f["snapshots"]
+            stored = _common_length(g)
+            if stored < ck.n_frames:
+                raise InputError(
+                    f"{p}: damaged: its checkpoint counts {ck.n_frames} frames but only "
+                    f"{stored} are stored; it cannot be resumed"
+                )
             # Frames saved after the checkpoint are redone by the resumed run.
-            for name, ds in g.items():
-                if name != "types" and ds.maxshape[0] is None and ds.shape[0] > ck.n_frames:
+            for ds in g.values():
+                if _per_frame(ds) and ds.shape[0] != ck.n_frames:
                     ds.resize(ck.n_frames, axis=0)
             f.flush()
-        except BaseException:
-            f.close()
+        except BaseException as e:
+            if f is not None:
+                with contextlib.suppress(Exception):
+                    f.close()
+            lock.release()
+            _raise_write_error(e, p)
             raise
-        w = cls(f, p)
+        w = cls(f, p, lock)
         w._slot = 1 - int(np.argmax(f["checkpoint/slot_step"][...]))
         return w, ck, params
+
+    def start(self) -> None:
+        """Begin streaming: SWMR mode (readers may follow), where the file's format allows.
+
+        Attributes cannot be changed after this; datasets can still grow.
+        """
+        try:
+            self.f.swmr_mode = True
+            self.swmr = True
+        except Exception:  # noqa: BLE001 - a file made before SWMR was used (old superblock)
+            self.swmr = False
 
     # -------------------------------------------------------------- writing
 
     def append_frame(self, arrays: dict, series: dict) -> None:
-        """Append one frame (``arrays``: name -> array of one frame; ``series``: scalars), flush."""
+        """Append one frame (``arrays``: name -> array of one frame; ``series``: scalars), flush.
+
+        Raises
+        ------
+        DiskFullError
+            If the disk (or the file-size limit) cannot take the frame; the file then ends
+            at its last complete frame and checkpoint and is closed.
+        """
+        self._require_space(self._frame_bytes + (16 << 10))
         g = self.g
         i = self.n_frames
-        for name, value in arrays.items():
-            ds = g[name]
-            ds.resize(i + 1, axis=0)
-            ds[i] = value
-        for name in FRAME_SERIES:
-            ds = g[name]
-            ds.resize(i + 1, axis=0)
-            ds[i] = series.get(name, 0)
+        try:
+            for name, value in arrays.items():
+                ds = g[name]
+                ds.resize(i + 1, axis=0)
+                ds[i] = value
+            for name in FRAME_SERIES:
+                ds = g[name]
+                ds.resize(i + 1, axis=0)
+                ds[i] = series.get(name, 0)
+            self.f.flush()
+        except Exception as e:  # noqa: BLE001 - cut back to the last frame, then re-raise
+            self._fail(e)
+            raise
         self.n_frames = i + 1
-        self.f.flush()
 
     def write_checkpoint(self, ck: Checkpoint) -> None:
         """Write ``ck`` into the older slot, safely (see the module docstring)."""
         c = self.f["checkpoint"]
         slot = self._slot
         steps = c["slot_step"]
-        steps[slot] = -1
-        self.f.flush()
-        s = c[f"slot{slot}"]
-        for name, value in ck.arrays.items():
-            s[name][...] = value
-        s["scalars"][...] = [getattr(ck, k) for k in CHECKPOINT_SCALARS]
-        s["counters"][...] = [getattr(ck, k) for k in CHECKPOINT_COUNTERS]
-        self.f.flush()
-        steps[slot] = ck.step
-        self.f.flush()
+        try:
+            steps[slot] = -1
+            self.f.flush()
+            s = c[f"slot{slot}"]
+            for name, value in ck.arrays.items():
+                s[name][...] = value
+            s["scalars"][...] = [getattr(ck, k) for k in CHECKPOINT_SCALARS]
+            s["counters"][...] = [getattr(ck, k) for k in CHECKPOINT_COUNTERS]
+            self.f.flush()
+            steps[slot] = ck.step
+            self.f.flush()
+        except Exception as e:  # noqa: BLE001
+            self._fail(e, slot=slot)
+            raise
         self._slot = 1 - slot
+        self.committed = int(ck.n_frames)
+
+    def _require_space(self, need: int) -> None:
+        have = free_space(self.path)
+        if have < need + DISK_MARGIN:
+            self._fail(None)
+            raise DiskFullError(self._full_message(need + DISK_MARGIN - have))
+
+    def _full_message(self, more: float) -> str:
+        return (
+            f"{disk_full_message(self.path, more)}; {self.committed} frames kept in "
+            f"{self.path}; free space and continue with --resume"
+        )
+
+    def _fail(self, exc: BaseException | None, slot: int | None = None) -> None:
+        """Cut the file back to its last committed frame and close it; turn a write that
+        failed for lack of space into :class:`DiskFullError`."""
+        if self.f.id.valid:
+            self.lock.free_reserve()  # room for the last metadata writes
+            try:
+                if slot is not None:
+                    self.f["checkpoint/slot_step"][slot] = -1
+                for ds in self.g.values():
+                    if _per_frame(ds) and ds.shape[0] != self.committed:
+                        ds.resize(self.committed, axis=0)
+                self.f.flush()
+            except Exception:  # noqa: BLE001 - the file could not be mended
+                self.broken = True
+            self.n_frames = self.committed
+            self.close()
+        if exc is not None and is_disk_full(exc):
+            message = self._full_message(self._frame_bytes + DISK_MARGIN)
+            if self.broken:
+                message += " (the file could not be closed cleanly and may be damaged)"
+            raise DiskFullError(message) from None
 
     def set_attrs(self, **attrs) -> None:
+        """Set attributes of ``/snapshots`` (only before :meth:`start`)."""
         for k, v in attrs.items():
             self.g.attrs[k] = v
         self.f.flush()
 
     def close(self) -> None:
-        if self.f.id.valid:
-            self.f.flush()
-            self.f.close()
+        """Flush and close the file and release its lock (idempotent)."""
+        try:
+            if self.f.id.valid:
+                if not self.broken:
+                    with contextlib.suppress(Exception):
+                        self.f.flush()
+                with contextlib.suppress(Exception):
+                    self.f.close()
+        finally:
+            self.lock.release()
+
+
+def _per_frame(ds) -> bool:
+    """Whether dataset ``ds`` of /snapshots grows with the frames."""
+    return getattr(ds, "maxshape", None) is not None and len(ds.maxshape) >= 1 and (
+        ds.maxshape[0] is None
+    )
+
+
+def _common_length(g) -> int:
+    """The number of frames every per-frame dataset of group ``g`` holds."""
+    lengths = [ds.shape[0] for ds in g.values() if _per_frame(ds)]
+    return int(min(lengths)) if lengths else 0
+
+
+def _make_folder(p: Path) -> None:
+    try:
+        p.parent.mkdir(parents=True, exist_ok=True)
+    except PermissionError:
+        raise InputError(
+            f"{p}: cannot create the folder {p.parent} (permission denied)", option="output"
+        ) from None
+    except OSError as e:
+        raise InputError(f"{p}: cannot create the folder {p.parent} ({e.strerror})") from None
+    if not os.access(p.parent, os.W_OK):
+        raise InputError(f"{p}: cannot write in {p.parent} (permission denied)", option="output")
+
+
+def _require_space(p: Path, need: int, *, replaced: bool = False) -> None:
+    have = free_space(p)
+    if replaced and p.is_file():
+        have += 0 if file_size_limit() is not None else p.stat().st_size
+    if have < need + DISK_MARGIN:
+        raise DiskFullError(disk_full_message(p, need + DISK_MARGIN - have))
+
+
+def _raise_write_error(e: BaseException, p: Path) -> None:
+    """Re-raise a failed write of ``p`` as one clean line, where it is the user's to fix."""
+    if isinstance(e, InputError | KeyboardInterrupt):
+        return
+    if is_disk_full(e):
+        raise DiskFullError(disk_full_message(p)) from None
+    if isinstance(e, PermissionError) or "Permission denied" in str(e) or "errno = 13" in str(e):
+        raise InputError(f"{p}: cannot write it (permission denied)", option="output") from None
 
 
 def read_checkpoint(f, path: Path) -> Checkpoint:
@@ -249,14 +454,62 @@ class Snapshots:
     parameters: dict
     index: np.ndarray  # (F,) frame numbers in the file of the frames read
     arrays: dict  # further per-frame arrays (vertex topology)
+    warnings: tuple = field(default=())  # a file being written, ragged datasets
 
     @property
     def model(self) -> str:
         return str(self.attrs.get("model", self.parameters.get("model", "")))
 
 
+def _newest_checkpoint_frames(f) -> int | None:
+    """Frames counted by the newest valid checkpoint of an open file (None: no checkpoint)."""
+    if "checkpoint" not in f or "slot_step" not in f["checkpoint"]:
+        return None
+    c = f["checkpoint"]
+    steps = c["slot_step"][...]
+    if np.all(steps < 0):
+        return 0
+    slot = int(np.argmax(steps))
+    try:
+        counters = c[f"slot{slot}/counters"][...]
+    except KeyError:
+        return None
+    return int(counters[CHECKPOINT_COUNTERS.index("n_frames")])
+
+
+def readable_frames(g, f, path: Path) -> tuple[int, list[str]]:
+    """How many frames of ``/snapshots`` group ``g`` may be read, with warnings.
+
+    Every per-frame dataset must hold a frame, and a frame written after the newest
+    checkpoint (a run stopped mid-write; it is redone by ``--resume``) is left out.
+    """
+    lengths = {name: ds.shape[0] for name, ds in g.items() if _per_frame(ds)}
+    n = min(lengths.values()) if lengths else 0
+    warnings = []
+    if lengths and max(lengths.values()) != n:
+        longer = sorted(k for k, v in lengths.items() if v > n)
+        warnings.append(
+            f"{path}: per-frame datasets of different lengths ({', '.join(longer)}: "
+            f"{max(lengths.values())}, the others {n}; a run interrupted by an older "
+            f"interfacelab): read the {n} frames they share"
+        )
+    ck = _newest_checkpoint_frames(f)
+    if ck is not None and ck < n:
+        n = ck
+    pid = writer_pid(path)
+    if pid is not None:
+        who = f"PID {pid}" if pid > 0 else "another process"
+        warnings.append(f"{path}: being written by {who}: read the {n} frames written so far")
+    return int(n), warnings
+
+
 def read_snapshots(path, *, frames: slice | None = None) -> Snapshots:
-    """Read (a slice of) the frames of a simulation file, validated."""
+    """Read (a slice of) the frames of a simulation file, validated.
+
+    A file being written (by ``simulate`` in another process) gives the frames written
+    so far; a file with per-frame datasets of different lengths gives the frames they
+    share.  Both are said in :attr:`Snapshots.warnings`.
+    """
     p = Path(path)
     with open_checked(p) as f:
         if "snapshots" not in f:
@@ -270,10 +523,10 @@ def read_snapshots(path, *, frames: slice | None = None) -> Snapshots:
         pos = g[main]
         if pos.ndim != 3 or pos.shape[2] != 2:
             raise InputError(f"{p}: /snapshots/{main} must have shape (F, n, 2); got {pos.shape}")
-        n_frames = int(g["time"].shape[0])
+        n_frames, warnings = readable_frames(g, f, p)
         idx = np.arange(n_frames)[frames if frames is not None else slice(None)]
         positions = pos[idx] if idx.size else np.zeros((0, pos.shape[1], 2))
-        series = {k: g[k][...][idx] for k in FRAME_SERIES if k in g}
+        series = {k: g[k][:n_frames][idx] for k in FRAME_SERIES if k in g}
         extra = {}
         for name in ("cell_vertices", "cell_counts"):
             if name in g:
@@ -287,4 +540,4 @@ def read_snapshots(path, *, frames: slice | None = None) -> Snapshots:
     if not np.all(np.isfinite(positions)):
         raise InputError(f"{p}: /snapshots/{main} contains NaN or infinite values")
     box = float(_from_attr(attrs["box"]))
-    return Snapshots(positions, types, box, series, attrs, params, idx, extra)
+    return Snapshots(positions, types, box, series, attrs, params, idx, extra, tuple(warnings))

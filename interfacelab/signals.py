@@ -1,0 +1,70 @@
+"""SIGTERM and Ctrl-C as a clean stop, never in the middle of a write.
+
+:class:`StopSignals` turns SIGTERM, SIGINT and SIGHUP into :class:`KeyboardInterrupt`
+for the duration of a command, so that ``finally`` blocks run and files are closed.  A
+signal that arrives inside :meth:`StopSignals.deferred` (a frame and its checkpoint
+being written) is held until the block ends.  Handlers can only be installed from the
+main thread; elsewhere (a Dask worker's thread pool) the class does nothing.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import threading
+
+_SIGNALS = tuple(
+    s for s in (getattr(signal, n, None) for n in ("SIGTERM", "SIGINT", "SIGHUP")) if s
+)
+
+
+class StopSignals:
+    """Context manager: stop signals raise KeyboardInterrupt, except in deferred blocks."""
+
+    def __init__(self) -> None:
+        self.received: int | None = None
+        self._depth = 0
+        self._pending = False
+        self._old: dict = {}
+
+    def _handle(self, signum, frame) -> None:
+        self.received = signum
+        if self._depth > 0:
+            self._pending = True
+            return
+        raise KeyboardInterrupt
+
+    def __enter__(self) -> StopSignals:
+        if threading.current_thread() is threading.main_thread():
+            for s in _SIGNALS:
+                with contextlib.suppress(ValueError, OSError):
+                    self._old[s] = signal.signal(s, self._handle)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for s, h in self._old.items():
+            with contextlib.suppress(ValueError, OSError, TypeError):
+                signal.signal(s, h)
+        self._old = {}
+
+    @property
+    def stop_requested(self) -> bool:
+        return self.received is not None
+
+    @contextlib.contextmanager
+    def deferred(self):
+        """Hold stop signals back until the block ends (then raise KeyboardInterrupt)."""
+        self._depth += 1
+        try:
+            yield
+        finally:
+            self._depth -= 1
+        if self._depth == 0 and self._pending:
+            self._pending = False
+            raise KeyboardInterrupt
+
+    def check(self) -> None:
+        """Raise KeyboardInterrupt if a stop signal arrived and was held back."""
+        if self._depth == 0 and (self._pending or self.received is not None):
+            self._pending = False
+            raise KeyboardInterrupt
