@@ -31,7 +31,9 @@ def require_seed(value, option: str = "seed") -> int:
     try:
         v = int(value)
     except (TypeError, ValueError, OverflowError):
-        raise InputError(f"--{_flag(option)} must be an integer; got {value!r}", option=option) from None
+        raise InputError(
+            f"--{_flag(option)} must be an integer; got {value!r}", option=option
+        ) from None
     if isinstance(value, float) and value != v:
         raise InputError(f"--{_flag(option)} must be an integer; got {value!r}", option=option)
     if not 0 <= v <= MAX_SEED:
@@ -46,7 +48,9 @@ def require_count(option: str, value, *, low: int = 1, high: int | None = None) 
     try:
         v = int(value)
     except (TypeError, ValueError, OverflowError):
-        raise InputError(f"--{_flag(option)} must be an integer; got {value!r}", option=option) from None
+        raise InputError(
+            f"--{_flag(option)} must be an integer; got {value!r}", option=option
+        ) from None
     if isinstance(value, float) and (not math.isfinite(value) or value != v):
         raise InputError(f"--{_flag(option)} must be an integer; got {value!r}", option=option)
     if v < low or (high is not None and v > high):

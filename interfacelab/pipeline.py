@@ -55,10 +55,11 @@ def simulate_bridge_file(
     period L (h(0) = h(L) = 0).  See :func:`interfacelab.models.bridge.simulate_bridge`.
     """
     from interfacelab.io.hdf5 import make_provenance, write_interfaces
-    from interfacelab.models.bridge import simulate_bridge
+    from interfacelab.models.bridge import check_bridge_size, simulate_bridge
     from interfacelab.progress import Progress
 
     check_output(output, force=force)
+    seed, samples, length = check_bridge_size(seed, samples, length, output)
     kwargs = dict(
         kt=kt,
         gamma=gamma,
@@ -73,16 +74,18 @@ def simulate_bridge_file(
     simulate_bridge(potential, samples=1, **kwargs)
     steps_per_chunk = 2_000_000 if method == "exact" else 100_000
     chunk = max(1, min(int(samples), steps_per_chunk // max(int(length), 1)))
-    parts = []
+    h = np.empty((samples, length))  # filled chunk by chunk: no second copy
     t0 = time.perf_counter()
     with Progress(samples, "simulate bridge", "samples", enabled=progress) as bar:
         for first in range(0, samples, chunk):
             n = min(chunk, samples - first)
-            parts.append(simulate_bridge(potential, samples=n, first_sample=first, **kwargs))
+            h[first : first + n] = simulate_bridge(
+                potential, samples=n, first_sample=first, **kwargs
+            )
             bar.advance(n)
     wall = time.perf_counter() - t0
-    h = np.concatenate(parts, axis=0)
     data = interfaces_from_profiles(h, period=float(length))
+    del h
     params = {
         "model": "bridge",
         "potential": potential,
@@ -1208,10 +1211,9 @@ def _voronoi_parameters(
     relax_steps,
 ) -> dict:
     from interfacelab.errors import require_positive
+    from interfacelab.limits import MAX_STEPS, check_memory, require_count, require_seed
     from interfacelab.models.voronoi import TENSION_CONVENTIONS
     from interfacelab.models.voronoi_dynamics import DYNAMICS, THERMOSTATS
-
-    from interfacelab.limits import MAX_STEPS, check_memory, require_count, require_seed
 
     length = require_positive("length", length)
     if length > 1e5:
@@ -1658,6 +1660,7 @@ def extract_snapshot_file(
         "period": float(snaps.box),
         "short_edge_fraction_mean": float(np.nanmean(sef)) if sef.size else None,
         "missing_frames": [int(x) for x in np.atleast_1d(diag.get("failed_frames", []))],
+        "warnings": list(snaps.warnings),
     }
 
 

@@ -313,6 +313,7 @@ def extract(
                 f"short-edge fraction {fmt(res['short_edge_fraction_mean'], 3)}"
             ],
         )
+        warn(res["warnings"], as_json)
         return
     res = extract_points_files(
         inputs,

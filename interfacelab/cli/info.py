@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from interfacelab.cli._common import JSON_HELP, emit
+from interfacelab.cli._common import JSON_HELP, emit, warn
 
 
 def info(
@@ -56,3 +56,4 @@ def info(
     if cl:
         lines.append(f"  command: {cl}")
     emit(res, as_json, lines)
+    warn(res.get("warnings", []), as_json)

@@ -39,15 +39,55 @@ def check_output(path: str | os.PathLike, *, force: bool = False, option: str = 
 
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike, *, force: bool = False) -> Iterator[Path]:
-    """Yield a temporary path; on success rename it onto ``path``, else delete it."""
+    """Yield a temporary path; on success rename it onto ``path``, else delete it.
+
+    The output is held (:class:`~interfacelab.io.lock.OutputLock`) while it is written,
+    so a second process writing the same output is refused with the first one's PID.  A
+    write that fails for lack of space, or of permission, ends in one clean line
+    (:class:`~interfacelab.errors.InputError`), with nothing left behind.
+    """
+    from interfacelab.io.lock import OutputLock
+
     target = check_output(path, force=force)
-    target.parent.mkdir(parents=True, exist_ok=True)
+    make_folder(target)
     tmp = target.with_name(f".{target.name}.tmp-{os.getpid()}")
+    with OutputLock(target):
+        try:
+            yield tmp
+            if target.exists() and not force:  # appeared while we worked
+                raise InputError(f"{target}: output exists; pass --force to overwrite it")
+            os.replace(tmp, target)
+        except OSError as e:
+            raise_write_error(e, target)
+            raise
+        finally:
+            with contextlib.suppress(FileNotFoundError):
+                tmp.unlink()
+
+
+def make_folder(p: Path) -> None:
+    """Create the folder of output ``p``; one clean line if that, or writing in it, fails."""
     try:
-        yield tmp
-        if target.exists() and not force:  # appeared while we worked
-            raise InputError(f"{target}: output exists; pass --force to overwrite it")
-        os.replace(tmp, target)
-    finally:
-        with contextlib.suppress(FileNotFoundError):
-            tmp.unlink()
+        p.parent.mkdir(parents=True, exist_ok=True)
+    except PermissionError:
+        raise InputError(
+            f"{p}: cannot create the folder {p.parent} (permission denied)", option="output"
+        ) from None
+    except OSError as e:
+        raise InputError(f"{p}: cannot create the folder {p.parent} ({e.strerror})") from None
+    if not os.access(p.parent, os.W_OK):
+        raise InputError(f"{p}: cannot write in {p.parent} (permission denied)", option="output")
+
+
+def raise_write_error(e: BaseException, p: Path) -> None:
+    """Raise a failed write of ``p`` again as one clean line where it is the user's to fix
+    (a full disk, a file-size limit, no permission); return for anything else."""
+    from interfacelab.errors import DiskFullError
+    from interfacelab.limits import disk_full_message, is_disk_full
+
+    if isinstance(e, InputError | KeyboardInterrupt):
+        return
+    if is_disk_full(e):
+        raise DiskFullError(disk_full_message(p)) from None
+    if isinstance(e, PermissionError) or "Permission denied" in str(e) or "errno = 13" in str(e):
+        raise InputError(f"{p}: cannot write it (permission denied)", option="output") from None

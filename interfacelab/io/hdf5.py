@@ -16,6 +16,7 @@ Layout (see ``docs/format.md``)::
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
 import json
 import os
@@ -106,6 +107,25 @@ def _read_attrs(obj) -> dict:
 
 
 # --------------------------------------------------------------------------- opening
+
+
+@contextlib.contextmanager
+def _in_memory(h5py, path: Path):
+    """An HDF5 file built in memory and written to ``path`` in one plain write on success.
+
+    The HDF5 library handles a full disk badly (errors at every later call, then a crash
+    when its objects are freed); a file built in memory and written with one ``write``
+    turns a full disk into one :class:`OSError`, which :func:`atomic_path` reports.
+    """
+    f = h5py.File(path.name, "w", driver="core", backing_store=False)
+    try:
+        yield f
+        f.flush()
+        image = f.id.get_file_image()
+    finally:
+        f.close()
+    with open(path, "wb") as fh:
+        fh.write(image)
 
 
 def _open_read(h5py, p: Path):
@@ -307,10 +327,9 @@ def write_interfaces(
     import h5py
 
     validate_interface_arrays(data, where="interfaces to write")
-    with atomic_path(path, force=force) as tmp:
-        with h5py.File(tmp, "w") as f:
-            _write_root(f, provenance, parameters)
-            _write_interfaces_group(f, data)
+    with atomic_path(path, force=force) as tmp, _in_memory(h5py, tmp) as f:
+        _write_root(f, provenance, parameters)
+        _write_interfaces_group(f, data)
     return Path(path)
 
 
@@ -434,21 +453,20 @@ def write_spectrum(
     """Write a spectrum file atomically; refuse to overwrite unless ``force``."""
     import h5py
 
-    with atomic_path(path, force=force) as tmp:
-        with h5py.File(tmp, "w") as f:
-            _write_root(f, provenance, parameters)
-            g = f.create_group("spectrum")
-            for name in schema.SPECTRUM_DATASETS:
-                arr = np.asarray(getattr(spec, name))
-                kw = {"compression": "gzip", "shuffle": True} if arr.size > 4096 else {}
-                g.create_dataset(name, data=arr, **kw)
-            for name, arr in spec.extra.items():
-                if name not in schema.SPECTRUM_OPTIONAL:
-                    raise ValueError(f"unknown optional spectrum dataset {name!r}")
-                arr = np.asarray(arr)
-                kw = {"compression": "gzip", "shuffle": True} if arr.size > 4096 else {}
-                g.create_dataset(name, data=arr, **kw)
-            _write_attrs(g, spec.attrs)
+    with atomic_path(path, force=force) as tmp, _in_memory(h5py, tmp) as f:
+        _write_root(f, provenance, parameters)
+        g = f.create_group("spectrum")
+        for name in schema.SPECTRUM_DATASETS:
+            arr = np.asarray(getattr(spec, name))
+            kw = {"compression": "gzip", "shuffle": True} if arr.size > 4096 else {}
+            g.create_dataset(name, data=arr, **kw)
+        for name, arr in spec.extra.items():
+            if name not in schema.SPECTRUM_OPTIONAL:
+                raise ValueError(f"unknown optional spectrum dataset {name!r}")
+            arr = np.asarray(arr)
+            kw = {"compression": "gzip", "shuffle": True} if arr.size > 4096 else {}
+            g.create_dataset(name, data=arr, **kw)
+        _write_attrs(g, spec.attrs)
     return Path(path)
 
 
@@ -518,10 +536,13 @@ def summarize(path: str | os.PathLike) -> dict:
                 out["interfaces"]["frames_found"] = int(found.sum())
                 out["interfaces"]["missing_frames"] = [int(v) for v in labels[~found]]
         if "snapshots" in f and "time" in f["snapshots"]:
+            from interfacelab.io.snapshot_frames import readable_frames
+
             g = f["snapshots"]
-            n_frames = int(g["time"].shape[0])
-            step = g["step"][...] if "step" in g else np.zeros(0)
+            n_frames, notes = readable_frames(g, f, p)
+            step = g["step"][:n_frames] if "step" in g else np.zeros(0)
             out["frames"] = max(out["frames"], n_frames)
+            out["warnings"] = out.get("warnings", []) + notes
             out["snapshots"] = {
                 "frames": n_frames,
                 "n_cells": int(g["types"].shape[0]) if "types" in g else None,

@@ -20,7 +20,7 @@ import os
 from pathlib import Path
 
 from interfacelab.errors import InputError
-from interfacelab.limits import file_size_limit, human_bytes
+from interfacelab.limits import free_space, human_bytes
 
 #: Disk space a streaming writer keeps in reserve (bytes).
 RESERVE = 2 << 20
@@ -122,10 +122,8 @@ class OutputLock:
         return self
 
     def _hold_reserve(self) -> None:
-        size = self.reserve
-        limit = file_size_limit()
-        if limit is not None:
-            size = min(size, limit // 8)
+        # at most an eighth of what may still be written: a small disk keeps a small reserve
+        size = min(self.reserve, free_space(self.lock) // 8)
         if size <= 0:
             return
         try:

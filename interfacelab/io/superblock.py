@@ -73,10 +73,8 @@ def lookup3(data: bytes, initval: int = 0) -> int:
     a = b = c = (0xDEADBEEF + n + initval) & _MASK
     i = 0
     while n - i > 12:
-        a = (a + data[i] + (data[i + 1] << 8) + (data[i + 2] << 16) + (data[i + 3] << 24)) & _MASK
-        b = (b + data[i + 4] + (data[i + 5] << 8) + (data[i + 6] << 16) + (data[i + 7] << 24)) & _MASK
-        c = (c + data[i + 8] + (data[i + 9] << 8) + (data[i + 10] << 16) + (data[i + 11] << 24)) & _MASK
-        a, b, c = _mix(a, b, c)
+        x, y, z = struct.unpack_from("<III", data, i)
+        a, b, c = _mix((a + x) & _MASK, (b + y) & _MASK, (c + z) & _MASK)
         i += 12
     rest = n - i
     if rest == 0:

@@ -26,9 +26,17 @@ from pathlib import Path
 import numpy as np
 
 from interfacelab.errors import DiskFullError, InputError
-from interfacelab.io.atomic import check_output
+from interfacelab.io.atomic import check_output, make_folder, raise_write_error
 from interfacelab.io.hdf5 import _from_attr, _read_attrs, _write_root, open_checked
-from interfacelab.io.lock import RESERVE, OutputLock, writer_pid
+from interfacelab.io.lock import RESERVE, OutputLock
+from interfacelab.io.snapshot_frames import (
+    CHECKPOINT_COUNTERS,
+    CHECKPOINT_SCALARS,
+    FRAME_SERIES,
+    readable_frames,
+)
+from interfacelab.io.snapshot_frames import common_length as _common_length
+from interfacelab.io.snapshot_frames import per_frame as _per_frame
 from interfacelab.io.superblock import clear_status_flags, status_flags
 from interfacelab.limits import (
     DISK_MARGIN,
@@ -37,22 +45,6 @@ from interfacelab.limits import (
     free_space,
     is_disk_full,
 )
-
-#: Per-frame scalar series of /snapshots.
-FRAME_SERIES = {
-    "time": np.float64,
-    "step": np.int64,
-    "energy": np.float64,
-    "energy_double": np.float64,
-    "energy_quad": np.float64,
-    "line_length": np.float64,
-    "kinetic": np.float64,
-    "n_flips": np.int64,
-    "n_rebuilds": np.int64,
-    "n_t1": np.int64,
-}
-CHECKPOINT_SCALARS = ("time", "xi", "eta")
-CHECKPOINT_COUNTERS = ("step", "n_flips", "n_rebuilds", "n_t1", "n_frames")
 
 
 @dataclass
@@ -145,7 +137,7 @@ class TrajectoryWriter:
         import h5py
 
         p = check_output(path, force=force)
-        _make_folder(p)
+        make_folder(p)
         lock = OutputLock(p, reserve=RESERVE).acquire()
         f = None
         try:
@@ -205,7 +197,7 @@ class TrajectoryWriter:
             if f is not None or not isinstance(e, InputError):
                 p.unlink(missing_ok=True)
             lock.release()
-            _raise_write_error(e, p)
+            raise_write_error(e, p)
             raise
         return cls(f, p, lock)
 
@@ -258,7 +250,7 @@ class TrajectoryWriter:
                 with contextlib.suppress(Exception):
                     f.close()
             lock.release()
-            _raise_write_error(e, p)
+            raise_write_error(e, p)
             raise
         w = cls(f, p, lock)
         w._slot = 1 - int(np.argmax(f["checkpoint/slot_step"][...]))
@@ -379,48 +371,12 @@ class TrajectoryWriter:
             self.lock.release()
 
 
-def _per_frame(ds) -> bool:
-    """Whether dataset ``ds`` of /snapshots grows with the frames."""
-    return getattr(ds, "maxshape", None) is not None and len(ds.maxshape) >= 1 and (
-        ds.maxshape[0] is None
-    )
-
-
-def _common_length(g) -> int:
-    """The number of frames every per-frame dataset of group ``g`` holds."""
-    lengths = [ds.shape[0] for ds in g.values() if _per_frame(ds)]
-    return int(min(lengths)) if lengths else 0
-
-
-def _make_folder(p: Path) -> None:
-    try:
-        p.parent.mkdir(parents=True, exist_ok=True)
-    except PermissionError:
-        raise InputError(
-            f"{p}: cannot create the folder {p.parent} (permission denied)", option="output"
-        ) from None
-    except OSError as e:
-        raise InputError(f"{p}: cannot create the folder {p.parent} ({e.strerror})") from None
-    if not os.access(p.parent, os.W_OK):
-        raise InputError(f"{p}: cannot write in {p.parent} (permission denied)", option="output")
-
-
 def _require_space(p: Path, need: int, *, replaced: bool = False) -> None:
     have = free_space(p)
     if replaced and p.is_file():
         have += 0 if file_size_limit() is not None else p.stat().st_size
     if have < need + DISK_MARGIN:
         raise DiskFullError(disk_full_message(p, need + DISK_MARGIN - have))
-
-
-def _raise_write_error(e: BaseException, p: Path) -> None:
-    """Re-raise a failed write of ``p`` as one clean line, where it is the user's to fix."""
-    if isinstance(e, InputError | KeyboardInterrupt):
-        return
-    if is_disk_full(e):
-        raise DiskFullError(disk_full_message(p)) from None
-    if isinstance(e, PermissionError) or "Permission denied" in str(e) or "errno = 13" in str(e):
-        raise InputError(f"{p}: cannot write it (permission denied)", option="output") from None
 
 
 def read_checkpoint(f, path: Path) -> Checkpoint:
@@ -459,48 +415,6 @@ class Snapshots:
     @property
     def model(self) -> str:
         return str(self.attrs.get("model", self.parameters.get("model", "")))
-
-
-def _newest_checkpoint_frames(f) -> int | None:
-    """Frames counted by the newest valid checkpoint of an open file (None: no checkpoint)."""
-    if "checkpoint" not in f or "slot_step" not in f["checkpoint"]:
-        return None
-    c = f["checkpoint"]
-    steps = c["slot_step"][...]
-    if np.all(steps < 0):
-        return 0
-    slot = int(np.argmax(steps))
-    try:
-        counters = c[f"slot{slot}/counters"][...]
-    except KeyError:
-        return None
-    return int(counters[CHECKPOINT_COUNTERS.index("n_frames")])
-
-
-def readable_frames(g, f, path: Path) -> tuple[int, list[str]]:
-    """How many frames of ``/snapshots`` group ``g`` may be read, with warnings.
-
-    Every per-frame dataset must hold a frame, and a frame written after the newest
-    checkpoint (a run stopped mid-write; it is redone by ``--resume``) is left out.
-    """
-    lengths = {name: ds.shape[0] for name, ds in g.items() if _per_frame(ds)}
-    n = min(lengths.values()) if lengths else 0
-    warnings = []
-    if lengths and max(lengths.values()) != n:
-        longer = sorted(k for k, v in lengths.items() if v > n)
-        warnings.append(
-            f"{path}: per-frame datasets of different lengths ({', '.join(longer)}: "
-            f"{max(lengths.values())}, the others {n}; a run interrupted by an older "
-            f"interfacelab): read the {n} frames they share"
-        )
-    ck = _newest_checkpoint_frames(f)
-    if ck is not None and ck < n:
-        n = ck
-    pid = writer_pid(path)
-    if pid is not None:
-        who = f"PID {pid}" if pid > 0 else "another process"
-        warnings.append(f"{path}: being written by {who}: read the {n} frames written so far")
-    return int(n), warnings
 
 
 def read_snapshots(path, *, frames: slice | None = None) -> Snapshots:

@@ -19,8 +19,8 @@ def wait_for_frames(path, n, proc, timeout=60.0, dataset="snapshots/positions"):
     """Poll a file that another process is writing until it holds ``n`` frames."""
     deadline = time.time() + timeout
     while time.time() < deadline and proc.poll() is None:
-        try:
-            with h5py.File(path, "r", locking=False) as f:
+        try:  # a running simulation streams in SWMR mode
+            with h5py.File(path, "r", swmr=True) as f:
                 if f[dataset].shape[0] >= n:
                     return
         except (OSError, KeyError):
@@ -106,8 +106,7 @@ def test_resume_after_sigkill_matches_an_uninterrupted_run(cli, tmp_path):
     wait_for_frames(part, 3, proc)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
-    with h5py.File(part, "r") as f:  # readable after kill -9
-        kept = f["snapshots/positions"].shape[0]
+    kept = read_snapshots(part).positions.shape[0]  # readable after kill -9
     assert 1 <= kept < 31, kept
     res = cli.json(*args, "-o", part, "--resume")
     assert res["resumed_from"] is not None and res["steps"] == 6000
