@@ -45,6 +45,14 @@ _DETRENDS = ("none", "chord", "linear")
 # that follows on a machine with few cores.
 _SERIAL_BELOW = 512
 
+#: Largest number of samples per interface ``n`` (``--points``): 2**20, far beyond the
+#: resolution of any traced or simulated line.
+MAX_POINTS = 2**20
+#: Peak memory per interface and sample point of :func:`compute_spectrum` and of the
+#: statistics and the file written after it (bytes; measured 40 B on 1000 interfaces of
+#: 20000 points: the samples, their FFT, |h_k|^2 and its per-mode statistics).
+MEMORY_PER_POINT = 48
+
 
 @dataclass(frozen=True)
 class Spectrum:
@@ -314,7 +322,22 @@ def _validate(points, offsets, periods, n_points, span, extent=None):
         lo, hi = _open_window(ymin, ymax, span)
         length, window = hi - lo, (lo, hi)
     n = _check_n_points(n_points, length)
+    _check_size(n, o.shape[0] - 1, n_points is None)
     return p, o, period, lo, length, window, n
+
+
+def _check_size(n: int, n_lines: int, default: bool) -> None:
+    """``n`` samples per line within :data:`MAX_POINTS` and the memory of ``n_lines`` lines."""
+    from interfacelab.limits import check_memory
+
+    what = f"n = round(L) = {n} (the default)" if default else f"--points {n}"
+    if n > MAX_POINTS:
+        raise InputError(
+            f"--points must be <= {MAX_POINTS} (2^20); got {what}", option="points"
+        )
+    check_memory(
+        float(n) * n_lines * MEMORY_PER_POINT, f"{what} for {n_lines} interfaces", "points"
+    )
 
 
 # ----------------------------------------------------------------------------------------

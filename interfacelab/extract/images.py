@@ -63,6 +63,11 @@ class Roi:
     x1: int
     y1: int
 
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(rows, columns) of the rectangle."""
+        return self.y1 - self.y0, self.x1 - self.x0
+
     def check(self, height: int, width: int, where: str) -> None:
         if not (0 <= self.x0 < self.x1 <= width and 0 <= self.y0 < self.y1 <= height):
             raise InputError(

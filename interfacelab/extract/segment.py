@@ -98,6 +98,8 @@ MODES = ("two-channel", "one-label", "sheet", "mask")
 #: to which an automatic tissue scale is added unless ``sigma`` is given).
 DEFAULT_SIGMA = {"two-channel": 1.0, "one-label": 1.0, "sheet": 4.0, "mask": 1.0}
 THRESHOLD_METHODS = ("otsu", "triangle")
+#: ``sigma`` must be smaller than this fraction of the frame's smaller side.
+MAX_SIGMA_FRACTION = 0.25
 
 #: Class numbers in :attr:`Segmentation.classes`.
 EMPTY, CLASS_A, CLASS_B = 0, 1, 2
@@ -244,6 +246,27 @@ class SegmentationParams:
         if self.mode == "mask":
             return int(self.populations)
         return 1
+
+    def check_frame(self, height: int, width: int, where: str) -> None:
+        """Check the smoothing scale against the analysed frames (``height x width`` px;
+        ``where`` names them, e.g. "the frames of movie.tif").
+
+        ``sigma`` must be below :data:`MAX_SIGMA_FRACTION` of the smaller side: a wider
+        Gaussian (two-channel mode reads local levels over 4 sigma) smooths the whole
+        field into one level, and its cost grows with sigma (an 8 sigma wide kernel).
+
+        Raises
+        ------
+        InputError
+            Naming ``--sigma``, the limit and the frame size.
+        """
+        limit = MAX_SIGMA_FRACTION * min(height, width)
+        if not self.sigma < limit:
+            raise InputError(
+                f"--sigma must be < {limit:g} pixels (a quarter of the smaller side of "
+                f"{where}: {width} x {height} px); got {self.sigma:g}",
+                option="sigma",
+            )
 
     def sieve_area(self, shape: tuple[int, int]) -> float:
         if self.min_area is not None:

@@ -46,7 +46,13 @@ from interfacelab.errors import InputError, require_positive
 from interfacelab.models import _bridge_kernels as _k
 from interfacelab.models import _rng
 
-__all__ = ["POTENTIALS", "METHODS", "simulate_bridge", "slope_relaxation_time"]
+__all__ = [
+    "POTENTIALS",
+    "METHODS",
+    "check_bridge_size",
+    "simulate_bridge",
+    "slope_relaxation_time",
+]
 
 METHODS = ("exact", "langevin")
 
@@ -59,6 +65,17 @@ ROBERT_FROM_A = 0.25
 MAX_INNER_STEPS = 10_000_000
 
 _MAX_INDEX = 2**63 - 1
+
+#: Peak memory of ``simulate bridge`` per unit step (bytes): the (S, L) profiles, the
+#: (S L, 2) points of the interfaces file and the temporaries made while writing it
+#: (measured: 38 B per step above the baseline, 2e7 steps).
+MEMORY_PER_STEP = 40
+#: Memory per sample (one frame: offsets, frame, interface, period, time, label).
+MEMORY_PER_SAMPLE = 64
+#: Size of the written file per unit step (bytes; gzip gains little on random profiles:
+#: measured 10.5 B per step, 2e7 steps) and per sample.
+FILE_PER_STEP = 11
+FILE_PER_SAMPLE = 56
 
 
 def slope_relaxation_time(
@@ -223,3 +240,55 @@ def _simulate_exact(out, potential, kt, gamma, cusp, seed_u, first_sample):
             *_rng.ZIG_NORMAL,
             *_rng.ZIG_EXP,
         )
+
+
+def check_bridge_size(seed, samples, length, output=None) -> tuple[int, int, int]:
+    """Check ``--seed``, ``--samples`` and ``--length`` of ``simulate bridge`` before any work.
+
+    Parameters
+    ----------
+    seed, samples, length : int
+        The options; seed in 0..2**63 - 1, samples >= 1, length >= 2.
+    output : path, optional
+        The file to be written; if given, its disk (and ``ulimit -f``) must hold the
+        estimated file size.
+
+    Returns
+    -------
+    (int, int, int)
+        ``seed, samples, length``.
+
+    Raises
+    ------
+    InputError
+        Naming the option and the limit: a value out of range, samples x length needing
+        more memory than this command may use (:func:`interfacelab.limits.check_memory`,
+        :data:`MEMORY_PER_STEP` bytes per step), or a file larger than the free space.
+    """
+    from interfacelab.limits import (
+        check_memory,
+        free_space,
+        human_bytes,
+        require_count,
+        require_seed,
+    )
+
+    seed = require_seed(seed)
+    samples = require_count("samples", samples, low=1)
+    length = require_count("length", length, low=2)
+    steps = samples * length
+    what = f"--samples {samples} x --length {length} ({steps:.3g} steps)"
+    try:
+        check_memory(steps * MEMORY_PER_STEP + samples * MEMORY_PER_SAMPLE, what)
+    except InputError as e:
+        raise InputError(f"{e}; lower --samples or --length", option="samples") from None
+    if output is not None:
+        need = steps * FILE_PER_STEP + samples * FILE_PER_SAMPLE
+        free = free_space(output)
+        if need > free:
+            raise InputError(
+                f"{output}: {what} would write about {human_bytes(need)}, more than the "
+                f"{human_bytes(free)} free there; lower --samples or --length",
+                option="samples",
+            )
+    return seed, samples, length
