@@ -336,6 +336,11 @@ def extract_images_file(
             )
         if region is not None:
             region.check(source.height, source.width, where)
+        rows, cols = (source.height, source.width) if region is None else region.shape
+        if sigma is not None:  # a given --sigma against the field it smooths
+            seg_params.check_frame(
+                rows, cols, f"the frames of {where}" if region is None else f"the --roi in {where}"
+            )
         out_units, scale, px_um = _image_scale(
             pixel_size, cell_size, units, source.pixel_size, where
         )
