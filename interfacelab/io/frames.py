@@ -23,8 +23,10 @@ naming the file or option.
 
 from __future__ import annotations
 
+import contextlib
 import fnmatch
 import glob
+import logging
 import math
 import os
 import re
@@ -657,6 +659,13 @@ def _bgr_to_rgb(frame: np.ndarray) -> np.ndarray:
     return frame
 
 
+def _quiet_ffmpeg() -> None:
+    """Keep FFmpeg's own log lines ("moov atom not found") off stderr: a video that cannot
+    be read is reported in one line of ours.  OpenCV reads the level once, when its FFmpeg
+    backend first opens a file; a level the user set is kept."""
+    os.environ.setdefault("OPENCV_FFMPEG_LOGLEVEL", "-8")  # AV_LOG_QUIET
+
+
 class _VideoReader:
     """A video read frame by frame with ``cv2.VideoCapture``."""
 
@@ -687,6 +696,7 @@ class _VideoReader:
         self.dtype = np.dtype(np.uint8)
 
     def _open_capture(self):
+        _quiet_ffmpeg()
         import cv2
 
         self.close()
@@ -781,6 +791,9 @@ def _warn(warns: list[str], message: str) -> None:
 # --------------------------------------------------------------------------------------
 
 
+_ENDS_EARLY = "the file ends before this page"
+
+
 class _TiffReader:
     """A TIFF's first series, read page by page (frames x channel pages)."""
 
@@ -790,9 +803,13 @@ class _TiffReader:
         self._tif = None
         self._series = None
         self._raw = None
-        tif = self._open()
+        self._damaged = False
+        self._ended = False
+        with _library_log(warns, path):
+            tif = self._open()
         try:
-            self._layout(tif)
+            with _library_log(warns, path):
+                self._layout(tif)
             self.pixel_size = _tiff_pixel_size(tif, self._series.keyframe)
             self.frame_interval = _tiff_interval(tif) if len(self._frame_axes) <= 1 else None
         except InputError:
@@ -828,6 +845,13 @@ class _TiffReader:
         axes, shape = str(series.axes), tuple(int(v) for v in series.shape)
         page_axes, page_shape = str(kf.axes), tuple(int(v) for v in kf.shape)
         k = len(page_axes)
+        described = _imagej_layout(tif, page_axes, page_shape)
+        if described is not None and math.prod(shape[: len(shape) - k]) != math.prod(
+            described[1][: len(described[1]) - k]
+        ):
+            # tifffile fell back to the pages it found: the ImageJ description says more
+            axes, shape = described
+            self._damaged = True
         if (
             k == 0
             or not axes.endswith(page_axes)
@@ -865,23 +889,35 @@ class _TiffReader:
         else:
             self.channel_names = tuple(f"{c}:{s}" for c in range(n_lead_ch) for s in samples)
         self._n_pages = math.prod(lead_shape)
-        self._use_raw = len(series.pages) < self._n_pages
+        # pages missing from the IFD chain: ImageJ > 4 GB writes one IFD, a truncated file
+        # has lost the IFDs at its end (tifffile's series may still count them)
+        present = min(len(series.pages), len(tif.pages))
+        self._use_raw = present < self._n_pages and self._raw_possible(kf)
         if self._use_raw:
-            self._check_raw(tif, kf)
+            present = self._raw_layout()[3]
+        elif len(series.pages) < self._n_pages:
+            damage = "; the file is truncated or damaged" if self._damaged else ""
+            raise _unreadable(
+                self.path, f"only {present} of {self._n_pages} pages are present{damage}"
+            )
+        if present < self._n_pages:
+            dims = " x ".join(f"{n} {a}" for a, n in zip(lead_axes, lead_shape, strict=True))
+            per = self._n_pages // max(self.n_frames, 1)
+            _warn(
+                self._warns,
+                f"{self.path}: truncated or damaged: it describes {self._n_pages} planes "
+                f"({dims}), {present} are in the file; frames from {present // per} on "
+                "are missing",
+            )
 
-    def _check_raw(self, tif, kf) -> None:
-        """Pages missing from the IFD chain (ImageJ > 4 GB): need contiguous raw data."""
-        series = self._series
-        ok = (
-            series.dataoffset is not None
+    def _raw_possible(self, kf) -> bool:
+        """Whether pages can be read at their offsets from the first (contiguous raw data)."""
+        return (
+            self._series.dataoffset is not None
             and int(kf.compression) == 1
             and kf.bitspersample % 8 == 0
             and bool(kf.is_contiguous)
         )
-        if not ok:
-            raise _unreadable(
-                self.path, f"only {len(series.pages)} of {self._n_pages} pages are present"
-            )
 
     def _raw_layout(self):
         """(dtype, bytes per page, data offset, pages present) of contiguous raw pages."""
@@ -899,19 +935,20 @@ class _TiffReader:
         whatever the length of the stack (a memory map would keep every page read resident)."""
         dtype, page_bytes, offset, n_avail = self._raw_layout()
         if i >= n_avail:
-            raise _Undecodable("the file ends before this page")
+            raise _Undecodable(_ENDS_EARLY)
         fh = self._tif.filehandle
         fh.seek(offset + i * page_bytes)
         buf = fh.read(page_bytes)
         if len(buf) != page_bytes:
-            raise _Undecodable("the file ends before this page")
+            raise _Undecodable(_ENDS_EARLY)
         return np.frombuffer(buf, dtype=dtype).reshape(self._page_shape).copy()
 
     # -- reading -------------------------------------------------------------------------
 
     def _ensure_open(self) -> None:
         if self._tif is None:
-            self._open()
+            with _library_log(self._warns, self.path):
+                self._open()
 
     def _page_index(self, frame: int, lead_channel: int) -> int:
         if not self._lead_shape:
@@ -969,14 +1006,20 @@ class _TiffReader:
         self._ensure_open()
         for t, label in zip(indices, labels, strict=True):
             try:
-                frame = self._frame(int(t), channels)
+                with _library_log(self._warns, self.path):
+                    frame = self._frame(int(t), channels)
             except InputError:
                 raise
             except Exception as e:
-                _warn(
-                    self._warns,
-                    f"{self.path}: frame {int(label)} could not be decoded ({_reason(e)})",
-                )
+                if not (isinstance(e, _Undecodable) and str(e) == _ENDS_EARLY):
+                    text = f"frame {int(label)} could not be decoded ({_reason(e)})"
+                elif not self._ended:  # one line for all the frames past the end
+                    text = f"the file ends before frame {int(label)}; later frames are missing"
+                    self._ended = True
+                else:
+                    text = None
+                if text is not None:
+                    _warn(self._warns, f"{self.path}: {text}")
                 frame = None
             yield frame
 
@@ -989,6 +1032,62 @@ class _TiffReader:
         tif, self._tif, self._series = self._tif, None, None
         if tif is not None:
             tif.close()
+
+
+def _imagej_layout(tif, page_axes: str, page_shape: tuple) -> tuple[str, tuple] | None:
+    """(axes, shape) of the series an ImageJ file's description declares, or None.
+
+    ImageJ hyperstacks order their planes T, Z, C (outermost first); ``images`` is their
+    number.  Used to tell a truncated or damaged file, whose pages tifffile can no longer
+    find, from a shorter movie.
+    """
+    try:
+        meta = tif.imagej_metadata if tif.is_imagej else None
+    except Exception:
+        meta = None
+    if not meta:
+        return None
+    try:
+        images = int(meta.get("images", 1))
+        dims = [(a, int(meta.get(key, 1))) for a, key in (("T", "frames"), ("Z", "slices"))]
+        dims.append(("C", int(meta.get("channels", 1))))
+    except (TypeError, ValueError):
+        return None
+    if images <= 1:
+        return None
+    dims = [(a, n) for a, n in dims if n > 1]
+    if math.prod(n for _, n in dims) != images:
+        dims = [("I", images)]
+    axes = "".join(a for a, _ in dims) + page_axes
+    return axes, tuple(n for _, n in dims) + tuple(page_shape)
+
+
+class _LogLines(logging.Handler):
+    """Collects a library's log records as warning lines of one input."""
+
+    def __init__(self, warns: list[str], path: Path):
+        super().__init__(logging.WARNING)
+        self._warns, self._path = warns, path
+
+    def emit(self, record: logging.LogRecord) -> None:
+        text = " ".join(record.getMessage().split())
+        text = re.sub(r"^<[^>]*>\s*", "", text)  # tifffile's "<tifffile.TiffFile 'x'>"
+        _warn(self._warns, f"{self._path}: {text}")
+
+
+@contextlib.contextmanager
+def _library_log(warns: list[str], path: Path):
+    """Route tifffile's log messages into ``warns`` instead of stderr while reading."""
+    log = logging.getLogger("tifffile")
+    handler = _LogLines(warns, path)
+    propagate = log.propagate
+    log.addHandler(handler)
+    log.propagate = False
+    try:
+        yield
+    finally:
+        log.removeHandler(handler)
+        log.propagate = propagate
 
 
 def _invert(a: np.ndarray) -> np.ndarray:
