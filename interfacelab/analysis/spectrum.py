@@ -332,9 +332,7 @@ def _check_size(n: int, n_lines: int, default: bool) -> None:
 
     what = f"n = round(L) = {n} (the default)" if default else f"--points {n}"
     if n > MAX_POINTS:
-        raise InputError(
-            f"--points must be <= {MAX_POINTS} (2^20); got {what}", option="points"
-        )
+        raise InputError(f"--points must be <= {MAX_POINTS} (2^20); got {what}", option="points")
     check_memory(
         float(n) * n_lines * MEMORY_PER_POINT, f"{what} for {n_lines} interfaces", "points"
     )

@@ -360,6 +360,8 @@ def extract_image_frames(
         scales.append(float(seg.sigma) if seg is not None else np.nan)
         if overlay is not None:
             img = frame if frame is not None else np.zeros((8, 8), np.uint8)
+            if np.issubdtype(img.dtype, np.floating):
+                img = np.nan_to_num(img, nan=0.0, posinf=0.0, neginf=0.0)
             extra = _diagnostic(seg) if (reason is not None and seg is not None) else {}
             overlay.add(
                 int(label),
@@ -430,11 +432,35 @@ def _segment_and_trace(frame, seg_params: SegmentationParams, trace_params: Trac
     """(Segmentation or None, pieces, reason or None) of one (cropped) frame."""
     if frame is None:
         return None, [], "could not be decoded"
+    bad = _non_finite(frame)
+    if bad is not None:
+        return None, [], bad
     seg = segment_frame(frame, seg_params)
     if seg.missing is not None:
         return seg, [], seg.missing
     pieces = trace_boundaries(seg, trace_params, seg.sigma)  # the scale used in this frame
     return seg, pieces, None if pieces else _no_boundary(seg.pair)
+
+
+def _non_finite(frame: np.ndarray) -> str | None:
+    """Why a float frame cannot be segmented (NaN or infinite pixels), or None.
+
+    NaN marks "no data" in float images (a registered or stitched movie's borders, a
+    ratio image where the denominator is 0); segmentation cannot guess values there, so
+    the frame is listed missing with this reason and a remedy.
+    """
+    if not np.issubdtype(frame.dtype, np.floating):
+        return None
+    finite = np.isfinite(frame).all(axis=-1) if frame.ndim == 3 else np.isfinite(frame)
+    if finite.all():
+        return None
+    n = int(finite.size - np.count_nonzero(finite))
+    row, col = np.unravel_index(int(np.argmin(finite)), finite.shape)
+    return (
+        f"{n} NaN or infinite pixel(s), the first at x={col}, y={row} (in the analysed "
+        "region); crop them away with --roi or replace them (Fiji: Process > Math > "
+        "Remove NaNs)"
+    )
 
 
 def _ordered_profiles(pieces, own_axes, axis: str, fold_tol: float) -> list:

@@ -698,7 +698,7 @@ def cell_centres(vertices, cell_vertices, cell_counts, box: float) -> np.ndarray
 
 
 def extract_vertex_frames(
-    vertices, cell_vertices, cell_counts, types, box: float, time, **kwargs
+    vertices, cell_vertices, cell_counts, types, box: float, time, *, where=None, **kwargs
 ) -> tuple[InterfaceData, dict]:
     """Interfaces of every frame of a vertex-model simulation (same rules as
     :func:`extract_voronoi_frames`, one shared tracer).
@@ -711,12 +711,21 @@ def extract_vertex_frames(
     cell_counts : (F, N) int array_like
     types, box, time, **kwargs
         As for :func:`extract_voronoi_frames`.
+    where : str, optional
+        The file read, named in the messages of :func:`check_vertex_topology`.
     """
     from interfacelab.models.vertex import network_from_cells
 
     verts = np.asarray(vertices, dtype=np.float64)
     cvs = np.asarray(cell_vertices, dtype=np.int64)
     counts = np.asarray(cell_counts, dtype=np.int64)
+    check_vertex_topology(
+        cvs,
+        counts,
+        verts.shape[1] if verts.ndim == 3 else -1,
+        where=where,
+        frame_label=kwargs.get("frame_label"),
+    )
     centres = np.stack(
         [cell_centres(verts[f], cvs[f], counts[f], box) for f in range(verts.shape[0])]
     )
@@ -726,3 +735,62 @@ def extract_vertex_frames(
         return vc, vv, np.mod(verts[f], box)
 
     return extract_voronoi_frames(centres, types, box, time, networks=networks, **kwargs)
+
+
+def check_vertex_topology(
+    cell_vertices, cell_counts, n_vertices: int, *, where=None, frame_label=None
+) -> None:
+    """Check the cell-vertex index arrays of a vertex-model file before they are used.
+
+    Parameters
+    ----------
+    cell_vertices : (F, N, K) ndarray of int64
+        Each cell's vertex loop per frame, padded with -1.
+    cell_counts : (F, N) ndarray of int64
+        Vertices per loop, 3..K.
+    n_vertices : int
+        V: the loops' indices must lie in 0..V-1.
+    where : str, optional
+        The file, to start the messages with.
+    frame_label : (F,) array_like of int, optional
+        Frame numbers to name in the messages (default 0..F-1).
+
+    Raises
+    ------
+    InputError
+        Naming ``snapshots/cell_vertices`` or ``snapshots/cell_counts``, the first frame and
+        cell that is wrong, and how (damaged vertex topology).  Loops whose indices are in
+        range but do not fit together are found per frame by the tracer, which lists such a
+        frame as missing.
+    """
+    cv, cc = cell_vertices, cell_counts
+    at = f"{where}: " if where else ""
+
+    def label(f: int) -> int:
+        return int(frame_label[f]) if frame_label is not None else f
+
+    if cv.ndim != 3 or n_vertices < 0:
+        raise InputError(
+            f"{at}snapshots/cell_vertices must have shape (frames, cells, K); got {cv.shape}"
+        )
+    if cc.shape != cv.shape[:2]:
+        raise InputError(
+            f"{at}snapshots/cell_counts must have shape {cv.shape[:2]} (frames, cells); "
+            f"got {cc.shape}"
+        )
+    k = cv.shape[2]
+    bad = (cc < 3) | (cc > k)
+    if bad.any():
+        f, c = (int(i) for i in np.argwhere(bad)[0])
+        raise InputError(
+            f"{at}snapshots/cell_counts: frame {label(f)}, cell {c} has {int(cc[f, c])} "
+            f"vertices; a loop needs 3..{k} (damaged vertex topology)"
+        )
+    used = np.arange(k)[None, None, :] < cc[:, :, None]
+    bad = used & ((cv < 0) | (cv >= n_vertices))
+    if bad.any():
+        f, c, j = (int(i) for i in np.argwhere(bad)[0])
+        raise InputError(
+            f"{at}snapshots/cell_vertices: frame {label(f)}, cell {c} names vertex "
+            f"{int(cv[f, c, j])}, outside 0..{n_vertices - 1} (damaged vertex topology)"
+        )
