@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -52,6 +53,7 @@ def atomic_path(path: str | os.PathLike, *, force: bool = False) -> Iterator[Pat
     make_folder(target)
     tmp = target.with_name(f".{target.name}.tmp-{os.getpid()}")
     with OutputLock(target):
+        remove_stale_temporaries(target)  # left by a process that was killed
         try:
             yield tmp
             if target.exists() and not force:  # appeared while we worked
@@ -91,3 +93,48 @@ def raise_write_error(e: BaseException, p: Path) -> None:
         raise DiskFullError(disk_full_message(p)) from None
     if isinstance(e, PermissionError) or "Permission denied" in str(e) or "errno = 13" in str(e):
         raise InputError(f"{p}: cannot write it (permission denied)", option="output") from None
+
+
+def remove_stale_temporaries(target: str | os.PathLike) -> list[Path]:
+    """Delete the temporary files of ``target`` that processes no longer running left behind.
+
+    A process killed while writing (SIGKILL, a crash, power loss) cannot remove its
+    temporary file ``.NAME.tmp-PID`` (or ``.STEM.tmp-PID.SUFFIX``); the next run writing
+    ``target`` removes those whose PID is not a running process.  Temporaries of running
+    processes are kept.
+
+    Returns
+    -------
+    list of Path
+        The files removed.
+    """
+    t = Path(target)
+    name, stem, suffix = (re.escape(v) for v in (t.name, t.stem, t.suffix))
+    pattern = re.compile(rf"\.(?:{name}\.tmp-(\d+)|{stem}\.tmp-(\d+){suffix})")
+    removed = []
+    try:
+        names = [e.name for e in os.scandir(t.parent) if e.name.startswith(".")]
+    except OSError:
+        return removed
+    for entry in names:
+        m = pattern.fullmatch(entry)
+        if m is None:
+            continue
+        pid = int(m.group(1) or m.group(2))
+        if pid == os.getpid() or _running(pid):
+            continue
+        with contextlib.suppress(OSError):
+            (t.parent / entry).unlink()
+            removed.append(t.parent / entry)
+    return removed
+
+
+def _running(pid: int) -> bool:
+    """Whether a process ``pid`` exists (one of another user counts)."""
+    try:
+        os.kill(pid, 0)
+    except (ProcessLookupError, OverflowError, ValueError):
+        return False
+    except PermissionError:
+        return True
+    return True
