@@ -9,6 +9,33 @@ import typer
 
 from interfacelab.cli._common import JSON_HELP, emit
 
+#: The most worker processes of the local cluster.
+MAX_WORKERS = 1024
+#: The most retries of a failed run.
+MAX_RETRIES = 100
+
+
+def _interrupted(output: Path) -> None:
+    """One line saying how far the sweep got; exit code 130 (as for Ctrl-C)."""
+    import json
+    import sys
+
+    from interfacelab.sweep.manifest import MANIFEST
+
+    text = "interrupted; no run was started, nothing was written"
+    try:
+        runs = json.loads((output / MANIFEST).read_text())["runs"]
+        n_done = sum(r.get("status") == "done" for r in runs)
+        text = (
+            f"interrupted; {n_done} of {len(runs)} runs done and kept in {output}; "
+            "run the same command again to resume"
+        )
+    except (OSError, ValueError, KeyError, TypeError):
+        pass
+    sys.stderr.write(f"interfacelab: error: {text}\n")
+    sys.stderr.flush()
+    raise SystemExit(130)
+
 
 def sweep(
     spec: Annotated[Path, typer.Argument(metavar="SPEC.toml", help="The sweep specification.")],
@@ -38,19 +65,22 @@ def sweep(
     listed with their parameters, and the exit code is 1 if any failed.
     """
     from interfacelab.errors import InputError
+    from interfacelab.limits import require_count
     from interfacelab.sweep.runner import run_sweep
     from interfacelab.sweep.spec import load_spec
 
     if scheduler is not None and workers is not None:
         raise InputError("give --scheduler or --workers, not both", option="workers")
-    if workers is not None and workers < 1:
-        raise InputError(f"--workers must be >= 1; got {workers}", option="workers")
-    if retries < 0:
-        raise InputError(f"--retries must be >= 0; got {retries}", option="retries")
+    if workers is not None:
+        require_count("workers", workers, low=1, high=MAX_WORKERS)
+    require_count("retries", retries, low=0, high=MAX_RETRIES)
     s = load_spec(spec)
-    res = run_sweep(
-        s, output, scheduler=scheduler, workers=workers, retries=retries, progress=progress
-    )
+    try:
+        res = run_sweep(
+            s, output, scheduler=scheduler, workers=workers, retries=retries, progress=progress
+        )
+    except KeyboardInterrupt:  # Ctrl-C or SIGTERM: the cluster is shut down by now
+        _interrupted(output)
     lines = [
         f"sweep {s.name} ({s.model}): {res['runs']} runs, {res['done']} done now, "
         f"{res['skipped']} already done, {len(res['failed'])} failed; "

@@ -12,41 +12,250 @@ Each task (:func:`execute_run`) is idempotent: it skips the steps whose output e
 resumes a simulation from its last checkpoint (``--resume``), so a task retried after its
 worker died loses at most the steps since the last saved frame, and re-running a sweep
 skips finished runs without starting a cluster.
+
+Everything is checked before any folder is made or cluster started (:func:`check_sweep`):
+every run's options, the output folder, the scheduler's address.  The local cluster talks
+TLS with credentials made for it alone (``distributed.Security.temporary()``), so no other
+process, of this user or another, can connect to it and run code.  A run that finds the disk
+full stops the sweep with one line; Ctrl-C and SIGTERM close the cluster and its worker
+processes.  Either way the manifest stays valid, and the same command resumes the sweep.
 """
 
 from __future__ import annotations
 
+import contextlib
+import inspect
 import json
 import os
+import re
+import signal
+import threading
 import time
 from pathlib import Path
 
-from interfacelab.errors import InputError
+from interfacelab.errors import DiskFullError, InputError
 from interfacelab.sweep.manifest import DONE, MANIFEST, read_manifest
+from interfacelab.sweep.spec import simulate_options
 
-__all__ = ["execute_run", "plan_sweep", "read_manifest", "run_sweep"]
+__all__ = [
+    "check_output_folder",
+    "check_runs",
+    "check_scheduler",
+    "check_sweep",
+    "execute_run",
+    "plan_sweep",
+    "read_manifest",
+    "run_sweep",
+]
+
+#: Seconds between two writes of the manifest while runs finish (it is written at the end too).
+MANIFEST_EVERY = 1.0
+#: Schemes a scheduler's address may have.
+SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
+#: Bytes of memory the sweep process holds per run (task, manifest entry, future).
+RUN_BYTES = 4096
+
 
 def _write_json(path: Path, data) -> None:
+    """Write ``data`` to ``path`` atomically: a full disk leaves the old file intact."""
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
-    os.replace(tmp, path)
+    try:
+        tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
+        os.replace(tmp, path)
+    except OSError as e:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        from interfacelab.limits import disk_full_message, is_disk_full
+
+        if is_disk_full(e):
+            raise DiskFullError(disk_full_message(path)) from None
+        raise InputError(f"{path}: cannot write ({e.strerror or e})", option="output") from None
 
 
-def _simulate(model: str, path: Path, params: dict, seed: int) -> dict:
+# --------------------------------------------------------------------------- checks
+
+
+def _defaults(function) -> dict:
+    """The keyword defaults of ``function``."""
+    return {
+        k: p.default
+        for k, p in inspect.signature(function).parameters.items()
+        if p.default is not inspect.Parameter.empty
+    }
+
+
+def _check_bridge(opts: dict, output: Path) -> None:
+    from interfacelab.analysis.bridge_theory import check_bridge_parameters
+    from interfacelab.errors import require_positive
+    from interfacelab.models.bridge import MAX_INNER_STEPS, METHODS, check_bridge_size
+    from interfacelab.pipeline import simulate_bridge_file
+
+    o = {**_defaults(simulate_bridge_file), **opts}
+    check_bridge_parameters(o["potential"], o["kt"], o["gamma"], o["cusp"])
+    if o["method"] not in METHODS:
+        raise InputError(
+            f"`method` must be one of {', '.join(METHODS)}; got {o['method']!r}", option="method"
+        )
+    relax = require_positive("relax", o["relax"])
+    inner_dt = require_positive("inner_dt", o["inner_dt"])
+    if o["method"] == "langevin" and round(relax / inner_dt) > MAX_INNER_STEPS:
+        raise InputError(
+            f"`inner_dt` must be >= relax / {MAX_INNER_STEPS}; got {inner_dt!r}", option="inner_dt"
+        )
+    # ranges, memory, and the file against the free space and ulimit -f (seeds are in range)
+    check_bridge_size(0, o["samples"], o["length"], output)
+
+
+def _check_cell(model: str, opts: dict) -> None:
+    from interfacelab import pipeline
+    from interfacelab.errors import require_positive
+
+    run = pipeline.simulate_voronoi_file if model == "voronoi" else pipeline.simulate_vertex_file
+    o = {**_defaults(run), **opts}
+    if model == "vertex":
+        require_positive("t1_length", o["t1_length"])
+        o["tension_convention"] = "single"
+    names = inspect.signature(pipeline._voronoi_parameters).parameters
+    pipeline._voronoi_parameters(**{k: o[k] for k in names if k in o})
+
+
+def _point_text(params: dict, axes) -> str:
+    keys = [k for k in axes if k in params]
+    if not keys:
+        return "[grid]"
+    return "[grid] point " + ", ".join(f"{k} = {json.dumps(params[k])}" for k in keys)
+
+
+def check_runs(spec, out=None) -> None:
+    """Check the options of every run of ``spec`` (ranges, memory) before any work.
+
+    Each distinct run is checked as its simulate command would check it, with the
+    options it gets (:func:`interfacelab.sweep.spec.simulate_options`); an option of the
+    grid that no run uses is an error too.  With the output folder ``out``, a bridge
+    run's file is checked against the free space and the file-size limit there.
+
+    Raises
+    ------
+    InputError
+        One line naming the spec file, the grid point and the option.
+    """
+    from interfacelab.sweep.spec import run_folder_name
+
+    axes = list(spec.axes)
+    points = spec.points()
+    for params in points:
+        opts = simulate_options(spec.model, params)
+        file = None
+        if out is not None:
+            file = Path(out) / "runs" / run_folder_name(params, 0) / "interfaces.h5"
+        try:
+            if spec.model == "bridge":
+                _check_bridge(opts, file)
+            else:
+                _check_cell(spec.model, opts)
+        except InputError as e:
+            raise InputError(
+                f"{spec.source}: {_point_text(params, axes)}: {e}", option=e.option
+            ) from None
+    used = set().union(*(p.keys() for p in points))
+    for key in spec.grid:
+        if key not in used:
+            from interfacelab.sweep.spec import USED_ONLY_WITH
+
+            selector, using, _ = USED_ONLY_WITH[spec.model][key]
+            raise InputError(
+                f"{spec.source}: [grid] `{key}` is used by no run: only {selector} "
+                f"{' or '.join(using)} uses it"
+            )
+    from interfacelab.limits import check_memory
+
+    check_memory(len(points) * spec.replicates * RUN_BYTES, "the sweep's runs")
+
+
+def check_output_folder(out) -> Path:
+    """Check that the folder ``out`` exists and is writable, or can be made; make nothing."""
+    out = Path(out)
+    if out.exists():
+        if not out.is_dir():
+            raise InputError(f"-o {out}: exists and is not a folder", option="output")
+        if not os.access(out, os.W_OK | os.X_OK):
+            raise InputError(f"-o {out}: the folder is not writable", option="output")
+        return out
+    for parent in out.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise InputError(f"-o {out}: {parent} is not a folder", option="output")
+            if not os.access(parent, os.W_OK | os.X_OK):
+                raise InputError(
+                    f"-o {out}: cannot make the folder ({parent} is not writable)", option="output"
+                )
+            break
+    return out
+
+
+_ADDRESS = re.compile(
+    r"^(?:(?P<scheme>[A-Za-z][A-Za-z0-9+.-]*)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[^:/\[\]\s]+):(?P<port>[0-9]{1,5})/?$"
+)
+
+
+def check_scheduler(address: str) -> str:
+    """Check the syntax of a scheduler address (``tcp://host:8786``); return it.
+
+    Raises
+    ------
+    InputError
+        Naming ``--scheduler`` and the expected form.
+    """
+    form = "give SCHEME://HOST:PORT, e.g. tcp://login1:8786"
+    m = _ADDRESS.match(address)
+    if m is None:
+        raise InputError(
+            f"--scheduler {address!r}: not a scheduler address; {form}", option="scheduler"
+        )
+    scheme = (m["scheme"] or "tcp").lower()
+    if scheme not in SCHEMES:
+        raise InputError(
+            f"--scheduler {address!r}: unknown scheme {scheme!r} (one of {', '.join(SCHEMES)}); "
+            f"{form}",
+            option="scheduler",
+        )
+    if not 1 <= int(m["port"]) <= 65535:
+        raise InputError(
+            f"--scheduler {address!r}: the port must lie in 1..65535; {form}", option="scheduler"
+        )
+    return address
+
+
+def check_sweep(spec, out, scheduler: str | None = None) -> Path:
+    """Everything :func:`run_sweep` checks before it makes a folder or starts a cluster."""
+    out = check_output_folder(out)
+    if scheduler is not None:
+        check_scheduler(scheduler)
+    check_runs(spec, out)
+    return out
+
+
+# --------------------------------------------------------------------------- one run
+
+
+def _simulate(model: str, path: Path, params: dict, seed: int, warnings: list) -> dict:
     from interfacelab import pipeline
 
+    opts = simulate_options(model, params)
     if model == "bridge":
         return pipeline.simulate_bridge_file(
-            path, seed=seed, force=True, progress=False, command_line=None, **params
+            path, seed=seed, force=True, progress=False, command_line=None, **opts
         )
     run = pipeline.simulate_voronoi_file if model == "voronoi" else pipeline.simulate_vertex_file
-    resume = path.exists()
-    if resume:
+    kw = dict(seed=seed, progress=False, on_warning=warnings.append, **opts)
+    if path.exists():
         try:
-            return run(path, seed=seed, resume=True, progress=False, **params)
+            return run(path, resume=True, **kw)
+        except DiskFullError:
+            raise
         except InputError:
             path.unlink()  # killed before its first checkpoint: start again
-    return run(path, seed=seed, progress=False, **params)
+    return run(path, **kw)
 
 
 def execute_run(task: dict) -> dict:
@@ -60,7 +269,8 @@ def execute_run(task: dict) -> dict:
     Returns
     -------
     dict
-        The run's result (also written to ``done.json``): files, wall time, the key numbers.
+        The run's result (also written to ``done.json``): files, wall time, the key
+        numbers, the simulation's warnings.
     """
     from interfacelab import pipeline
 
@@ -73,15 +283,16 @@ def execute_run(task: dict) -> dict:
     model, params, seed, analysis = task["model"], task["params"], task["seed"], task["analysis"]
     files = {}
     summary: dict = {}
+    warnings: list[str] = []
     if model == "bridge":
         ifc = folder / "interfaces.h5"
         if not ifc.exists():
-            sim = _simulate(model, ifc, params, seed)
+            sim = _simulate(model, ifc, params, seed, warnings)
             summary["simulate"] = {k: sim.get(k) for k in ("frames", "steps_per_second")}
         files["interfaces"] = str(ifc)
     else:
         sim_path = folder / "simulation.h5"
-        sim = _simulate(model, sim_path, params, seed)
+        sim = _simulate(model, sim_path, params, seed, warnings)
         summary["simulate"] = {
             k: sim.get(k) for k in ("frames", "cell_steps_per_second", "wall_seconds")
         }
@@ -109,6 +320,7 @@ def execute_run(task: dict) -> dict:
     result = {
         "files": files,
         "summary": summary,
+        "warnings": warnings,
         "wall_seconds": time.perf_counter() - t0,
         "worker_pid": os.getpid(),
     }
@@ -162,8 +374,26 @@ def _done_entry(folder: Path, out: Path) -> dict:
     return {"files": files, "wall_seconds": res.get("wall_seconds"), "error": None}
 
 
+def local_security():
+    """TLS credentials made for one local cluster: a throw-away CA, key and certificate.
+
+    The scheduler and the workers accept only peers holding them, and they live in the
+    sweep's processes alone (the workers get them through the process that starts them,
+    not through files or the environment).
+    """
+    from distributed import Security
+
+    try:
+        return Security.temporary()
+    except ImportError:
+        raise InputError(
+            "the local cluster's TLS credentials need the `cryptography` package; "
+            "install it (pip install cryptography)"
+        ) from None
+
+
 def _client(scheduler: str | None, workers: int | None, stack):
-    """A Dask client: a loopback LocalCluster by default, or the scheduler at ADDRESS."""
+    """A Dask client: a loopback LocalCluster speaking TLS, or the scheduler at ADDRESS."""
     import logging
 
     from distributed import Client, LocalCluster
@@ -172,7 +402,7 @@ def _client(scheduler: str | None, workers: int | None, stack):
     if scheduler is not None:
         try:
             return stack.enter_context(Client(scheduler, timeout=10))
-        except (OSError, TimeoutError) as e:
+        except (OSError, TimeoutError, ValueError, TypeError) as e:
             raise InputError(
                 f"--scheduler {scheduler}: cannot reach the Dask scheduler ({e})",
                 option="scheduler",
@@ -185,12 +415,55 @@ def _client(scheduler: str | None, workers: int | None, stack):
             threads_per_worker=1,
             processes=True,
             host="127.0.0.1",
+            protocol="tls://",
+            security=local_security(),
             dashboard_address=None,
             env=env,
             silence_logs=logging.CRITICAL,
         )
     )
     return stack.enter_context(Client(cluster))
+
+
+class _SignalHold:
+    """Context: after :meth:`hold`, Ctrl-C and SIGTERM are ignored until the block ends.
+
+    Entered before the cluster, held from the moment it starts closing, so that an
+    impatient second Ctrl-C cannot leave worker processes behind.  Main thread only.
+    """
+
+    def __init__(self) -> None:
+        self._old: dict = {}
+
+    def hold(self) -> None:
+        if threading.current_thread() is not threading.main_thread():
+            return
+        for s in (signal.SIGINT, signal.SIGTERM):
+            self._old[s] = signal.signal(s, signal.SIG_IGN)
+
+    def __enter__(self) -> _SignalHold:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for s, h in self._old.items():
+            signal.signal(s, h)
+        self._old = {}
+
+
+def _write_json_quietly(path: Path, data) -> None:
+    with contextlib.suppress(InputError, OSError):
+        if path.parent.is_dir():
+            _write_json(path, data)
+
+
+def _failure_text(e: BaseException) -> str:
+    return f"{type(e).__name__}: {e}".splitlines()[0]
+
+
+def _is_disk_full(e: BaseException) -> bool:
+    from interfacelab.limits import is_disk_full
+
+    return isinstance(e, DiskFullError) or is_disk_full(e)
 
 
 def run_sweep(
@@ -211,7 +484,8 @@ def run_sweep(
     out : path
         Output folder (created); re-running with the same spec resumes it.
     scheduler : str, optional
-        Address of a running Dask scheduler (``tcp://host:8786``); default a LocalCluster.
+        Address of a running Dask scheduler (``tcp://host:8786``); default a LocalCluster
+        on 127.0.0.1 that speaks TLS with credentials of its own (:func:`local_security`).
     workers : int, optional
         Workers of the LocalCluster (default the number of cores).
     client : distributed.Client, optional
@@ -225,35 +499,56 @@ def run_sweep(
     dict
         ``runs``, ``done``, ``skipped``, ``failed`` (with each failed run's parameters and
         error), ``output``, ``wall_seconds`` (DESIGN's sweep keys).
+
+    Raises
+    ------
+    InputError
+        Before any folder is made or cluster started: a bad option of a run, an output
+        folder that cannot be made, a bad or unreachable scheduler address.
+    DiskFullError
+        A run (or the manifest) found the disk full or the file-size limit reached: the
+        sweep stops, every finished run and the manifest are kept, and the same call
+        resumes it once there is space.
+    KeyboardInterrupt
+        Ctrl-C (or SIGTERM, where the caller turns it into KeyboardInterrupt): the cluster
+        is shut down, finished runs are kept and the manifest written.
     """
     from contextlib import ExitStack
 
     from interfacelab.sweep.progress import SweepProgress
 
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"{out}: exists and is not a folder", option="output")
     t0 = time.perf_counter()
+    out = check_sweep(spec, out, scheduler if client is None else None)
     tasks, manifest = plan_sweep(spec, out)
-    out.mkdir(parents=True, exist_ok=True)
-    _write_json(out / MANIFEST, manifest)
     skipped = len(manifest["runs"]) - len(tasks)
     failed: list[dict] = []
     done = 0
     by_id = {e["id"]: e for e in manifest["runs"]}
-    if tasks:
+    if not tasks:
+        out.mkdir(parents=True, exist_ok=True)
+        _write_json(out / MANIFEST, manifest)
+    else:
         with ExitStack() as stack:
+            # On the way out, in this order: stop signals held, the runs cancelled, the
+            # client and cluster closed, signals restored, the manifest written.
+            stack.callback(_write_json_quietly, out / MANIFEST, manifest)
+            hold = stack.enter_context(_SignalHold())
             if client is None:
                 client = _client(scheduler, workers, stack)
             from distributed import as_completed
 
+            out.mkdir(parents=True, exist_ok=True)
+            _write_json(out / MANIFEST, manifest)
             futures = {}
+            stack.callback(lambda: futures and client.cancel(list(futures)))
+            stack.callback(hold.hold)
             for t in tasks:
                 f = client.submit(
                     execute_run, t, key=f"interfacelab-{t['id']}", retries=retries, pure=False
                 )
                 futures[f] = t
             bar = stack.enter_context(SweepProgress(len(tasks), enabled=progress))
+            last_write = time.monotonic()
             for fut in as_completed(futures):
                 t = futures[fut]
                 entry = by_id[t["id"]]
@@ -263,14 +558,25 @@ def run_sweep(
                     done += 1
                     bar.update(done=1)
                 except Exception as e:  # noqa: BLE001 - every failure is reported, not raised
-                    msg = f"{type(e).__name__}: {e}".splitlines()[0]
+                    msg = _failure_text(e)
                     entry.update(status="failed", error=msg)
+                    if _is_disk_full(e):
+                        _write_json(out / MANIFEST, manifest)
+                        why = re.sub(r"; free space and continue with --resume$", "", str(e))
+                        raise DiskFullError(
+                            f"run {t['id']}: {why}; {done + skipped} of {len(by_id)} runs done "
+                            f"and kept in {out}; free some space (or raise the limit) and run "
+                            "the same command to resume"
+                        ) from None
                     failed.append(
                         {"id": t["id"], "params": t["params"], "seed": t["seed"], "error": msg}
                     )
                     bar.update(failed=1)
                     bar.report(f"run {t['id']} {json.dumps(t['params'])} failed: {msg}")
-                _write_json(out / MANIFEST, manifest)
+                if time.monotonic() - last_write >= MANIFEST_EVERY:
+                    _write_json(out / MANIFEST, manifest)
+                    last_write = time.monotonic()
+            _write_json(out / MANIFEST, manifest)
     return {
         "output": str(out),
         "manifest": str(out / MANIFEST),

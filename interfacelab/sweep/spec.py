@@ -22,6 +22,12 @@
 A run's seed is derived from the base seed, its replicate number and its parameters
 (:func:`run_seed`), so adding a grid value does not change the seeds of existing runs and
 a run can be repeated with the single command (the manifest records every seed).
+
+A run's parameters are its grid point less the options its model does not use there
+(:data:`USED_ONLY_WITH`): a grid over ``potential = ["harmonic", "cusp", "combined"]`` with
+one ``gamma`` and one ``cusp`` gives the harmonic runs no ``cusp`` and the cusp runs no
+``gamma``, so points that differ only in an unused option are one run.  The options a
+point leaves out get the defaults of ``interfacelab simulate MODEL`` (:func:`simulate_options`).
 """
 
 from __future__ import annotations
@@ -29,14 +35,33 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from interfacelab.errors import InputError
 
-__all__ = ["MODELS", "RunSpec", "SweepSpec", "load_spec", "parse_spec", "run_seed"]
+__all__ = [
+    "MAX_RUNS",
+    "MODELS",
+    "RunSpec",
+    "SweepSpec",
+    "load_spec",
+    "parse_spec",
+    "run_params",
+    "run_seed",
+    "simulate_options",
+]
 
 MODELS = ("voronoi", "vertex", "bridge")
+#: The most runs one sweep may hold (grid points x replicates).
+MAX_RUNS = 100_000
+#: The largest specification file read (bytes): a spec holds lists of values, not data.
+MAX_SPEC_BYTES = 1 << 20
+#: Seeds are stored as signed 64-bit integers.
+MAX_SEED = 2**63 - 1
+#: The most samples per interface a sweep's spectra may ask for ([analysis] points).
+MAX_POINTS = 1 << 20
 
 _NUM = (int, float)
 _COMMON_CELL = {
@@ -85,6 +110,58 @@ ANALYSIS_KEYS = {
 }
 TOP_KEYS = {"model", "replicates", "seed", "grid", "analysis", "name"}
 
+_MD_ONLY = ("dynamics", ("md",), "brownian")
+#: Options a run uses only for some values of another option: option -> (that option,
+#: the values that use it, its default).  Elsewhere the option is left out of the run.
+USED_ONLY_WITH = {
+    "bridge": {
+        "gamma": ("potential", ("harmonic", "combined"), None),
+        "cusp": ("potential", ("cusp", "combined"), None),
+        "relax": ("method", ("langevin",), "exact"),
+        "inner_dt": ("method", ("langevin",), "exact"),
+    },
+    "voronoi": {"thermostat": _MD_ONLY, "thermostat_tau": _MD_ONLY},
+    "vertex": {"thermostat": _MD_ONLY, "thermostat_tau": _MD_ONLY},
+}
+
+
+def run_params(model: str, point: dict) -> dict:
+    """A grid point less the options its model does not use there (see :data:`USED_ONLY_WITH`).
+
+    >>> run_params("bridge", {"potential": "cusp", "gamma": 0.01, "cusp": 0.008})
+    {'potential': 'cusp', 'cusp': 0.008}
+    """
+    rules = USED_ONLY_WITH.get(model, {})
+    out = {}
+    for key, value in point.items():
+        rule = rules.get(key)
+        if rule is not None:
+            selector, using, default = rule
+            if point.get(selector, default) not in using:
+                continue
+        out[key] = value
+    return out
+
+
+def simulate_options(model: str, params: dict) -> dict:
+    """The keyword arguments of the model's simulate function for a run's parameters.
+
+    The parameters, plus, for a bridge, ``gamma`` and ``cusp`` where its potential uses
+    them and the point gives none: the defaults of ``interfacelab simulate bridge``
+    (the other options left out take the simulate functions' defaults, which are the
+    command's; a test compares them all).
+    """
+    opts = dict(params)
+    if model == "bridge":
+        from interfacelab.cli.simulate import DEFAULT_CUSP, DEFAULT_GAMMA
+
+        pot = opts.get("potential")
+        if pot in ("harmonic", "combined"):
+            opts.setdefault("gamma", DEFAULT_GAMMA)
+        if pot in ("cusp", "combined"):
+            opts.setdefault("cusp", DEFAULT_CUSP)
+    return opts
+
 
 @dataclass(frozen=True)
 class RunSpec:
@@ -121,13 +198,23 @@ class SweepSpec:
         """The grid's axes: keys whose value is a list."""
         return {k: v for k, v in self.grid.items() if isinstance(v, list)}
 
-    def runs(self) -> list[RunSpec]:
-        """Every run, grid points in order (the last axis fastest), replicates innermost."""
+    def points(self) -> list[dict]:
+        """The distinct runs' parameters (:func:`run_params`), in grid order (last axis fastest)."""
         keys = list(self.grid)
         values = [v if isinstance(v, list) else [v] for v in self.grid.values()]
-        runs = []
+        seen, out = set(), []
         for point in itertools.product(*values):
-            params = dict(zip(keys, point, strict=True))
+            params = run_params(self.model, dict(zip(keys, point, strict=True)))
+            key = _canonical(params)
+            if key not in seen:
+                seen.add(key)
+                out.append(params)
+        return out
+
+    def runs(self) -> list[RunSpec]:
+        """Every run, grid points in order (the last axis fastest), replicates innermost."""
+        runs = []
+        for params in self.points():
             for r in range(self.replicates):
                 seed = run_seed(self.seed, r, params)
                 runs.append(RunSpec(_run_id(params, r), params, r, seed))
@@ -148,8 +235,9 @@ class SweepSpec:
         cell = self.model != "bridge"
         out = {"extract": cell, "spectrum": True, "t_min": None, "window": None, "points": None}
         out.update(self.analysis)
-        if out.get("window") in (0, 0.0):
-            out["window"] = None
+        for key in ("window", "points"):  # 0: the spectrum's default
+            if out.get(key) in (0, 0.0):
+                out[key] = None
         return out
 
 
@@ -161,6 +249,11 @@ def run_seed(base: int, replicate: int, params: dict) -> int:
     """The seed of one run: a hash of the base seed, the replicate and the parameters."""
     text = f"{int(base)}|{int(replicate)}|{_canonical(params)}"
     return int.from_bytes(hashlib.sha256(text.encode()).digest()[:4], "little") & 0x7FFFFFFF
+
+
+def run_folder_name(params: dict, replicate: int) -> str:
+    """The id of a run, which names its folder: ``run-<hash of the parameters>-r<replicate>``."""
+    return _run_id(params, replicate)
 
 
 def _run_id(params: dict, replicate: int) -> str:
@@ -191,6 +284,17 @@ def _suggest(key: str, allowed) -> str:
     return f" (did you mean `{close[0]}`?)" if close else ""
 
 
+def _check_size(where: str, grid: dict, replicates: int) -> None:
+    """Refuse a grid of more than :data:`MAX_RUNS` runs before its values are looked at."""
+    points = math.prod(len(v) for v in grid.values() if isinstance(v, list))
+    runs = points * replicates
+    if runs > MAX_RUNS:
+        raise InputError(
+            f"{where}: {points} grid points x {replicates} replicates = {runs} runs, more than "
+            f"the {MAX_RUNS} a sweep may hold; split it into several sweeps"
+        )
+
+
 def parse_spec(data: dict, where: str = "spec") -> SweepSpec:
     """Validate a parsed TOML document (a dict) as a sweep specification.
 
@@ -210,13 +314,19 @@ def parse_spec(data: dict, where: str = "spec") -> SweepSpec:
         raise InputError(f"{where}: `model` must be one of {', '.join(MODELS)}; got {model!r}")
     replicates = data.get("replicates", 1)
     _check_value(where, "replicates", replicates, int)
-    if replicates < 1:
-        raise InputError(f"{where}: `replicates` must be >= 1; got {replicates}")
+    if not 1 <= replicates <= MAX_RUNS:
+        raise InputError(
+            f"{where}: `replicates` must lie in 1..{MAX_RUNS} (the most runs a sweep may "
+            f"hold); got {replicates}"
+        )
     seed = data.get("seed", 1)
     _check_value(where, "seed", seed, int)
+    if not 0 <= seed <= MAX_SEED:
+        raise InputError(f"{where}: `seed` must lie in 0..{MAX_SEED} (2^63 - 1); got {seed}")
     grid = data.get("grid")
     if not isinstance(grid, dict) or not grid:
         raise InputError(f"{where}: the [grid] table is missing or empty")
+    _check_size(where, grid, replicates)
     allowed = GRID_KEYS[model]
     for key, value in grid.items():
         if key not in allowed:
@@ -246,6 +356,7 @@ def parse_spec(data: dict, where: str = "spec") -> SweepSpec:
                 f"allowed: {', '.join(sorted(ANALYSIS_KEYS))}"
             )
         _check_value(where, f"analysis.{key}", value, ANALYSIS_KEYS[key])
+        _check_analysis_value(where, key, value)
     if model == "bridge" and analysis.get("extract"):
         raise InputError(
             f"{where}: [analysis] `extract` is for cell models; bridges write interfaces"
@@ -263,6 +374,16 @@ def parse_spec(data: dict, where: str = "spec") -> SweepSpec:
     )
 
 
+def _check_analysis_value(where: str, key: str, value) -> None:
+    if key in ("t_min", "window") and not (math.isfinite(value) and value >= 0):
+        raise InputError(f"{where}: [analysis] `{key}` must be finite and >= 0; got {value!r}")
+    if key == "points" and value != 0 and not 4 <= value <= MAX_POINTS:
+        raise InputError(
+            f"{where}: [analysis] `points` must be 0 (round(L)) or lie in 4..{MAX_POINTS}; "
+            f"got {value}"
+        )
+
+
 def load_spec(path) -> SweepSpec:
     """Read and validate a TOML sweep specification."""
     import tomllib
@@ -270,6 +391,12 @@ def load_spec(path) -> SweepSpec:
     p = Path(path)
     if not p.is_file():
         raise InputError(f"{p}: no such file")
+    size = p.stat().st_size
+    if size > MAX_SPEC_BYTES:
+        raise InputError(
+            f"{p}: {size} bytes, larger than the {MAX_SPEC_BYTES} bytes a sweep specification "
+            "may have (it lists values; split a larger sweep into several)"
+        )
     try:
         data = tomllib.loads(p.read_text())
     except tomllib.TOMLDecodeError as e:

@@ -19,10 +19,10 @@ pytest.importorskip("distributed")
 
 BRIDGE = """
 model = "bridge"
-replicates = 2
+replicates = 1
 seed = 7
 [grid]
-potential = "combined"
+potential = ["harmonic", "cusp", "combined"]
 kt = 0.01
 gamma = [0.01, 0.02]
 cusp = 0.008
@@ -56,48 +56,51 @@ def _points(path):
         return f["interfaces/points"][...]
 
 
+def _single_bridge(cli, run, path):
+    """The single command of a bridge run: only the options its potential uses."""
+    p = run["params"]
+    args = ["--potential", p["potential"], "--kt", p["kt"], "--length", p["length"]]
+    for key in ("gamma", "cusp"):
+        if key in p:
+            args += [f"--{key}", p[key]]
+    cli("simulate", "bridge", *args, "--samples", p["samples"], "--seed", run["seed"], "-o", path)
+
+
 def test_bridge_sweep_matches_single_commands_and_resumes(cli, tmp_path):
+    """A grid over the three potentials with shared gamma and cusp: each run gets only the
+    options its potential uses (the cusp runs no gamma, so their two gamma values are one
+    run), every run completes and equals the single command with the same seed."""
     spec = _write(tmp_path, "b.toml", BRIDGE)
     out = tmp_path / "out"
     res = cli.json("sweep", spec, "-o", out, "--workers", "2", "--no-progress")
-    assert res["runs"] == 4 and res["done"] == 4 and res["skipped"] == 0
+    assert res["runs"] == 5 and res["done"] == 5 and res["skipped"] == 0
     assert res["failed"] == []
     manifest = json.loads((out / "manifest.json").read_text())
     assert {r["status"] for r in manifest["runs"]} == {"done"}
-    assert len({r["seed"] for r in manifest["runs"]}) == 4  # seeds derived, distinct
-    run = manifest["runs"][0]
-    p = run["params"]
-    single = tmp_path / "single.h5"
-    cli(
-        "simulate",
-        "bridge",
-        "--potential",
-        p["potential"],
-        "--kt",
-        p["kt"],
-        "--gamma",
-        p["gamma"],
-        "--cusp",
-        p["cusp"],
-        "--length",
-        p["length"],
-        "--samples",
-        p["samples"],
-        "--seed",
-        run["seed"],
-        "-o",
-        single,
+    assert len({r["seed"] for r in manifest["runs"]}) == 5  # seeds derived, distinct
+    used = [
+        (r["params"]["potential"], "gamma" in r["params"], "cusp" in r["params"])
+        for r in manifest["runs"]
+    ]
+    assert (
+        used
+        == [("harmonic", True, False)] * 2
+        + [("cusp", False, True)]
+        + [("combined", True, True)] * 2
     )
-    assert np.array_equal(_points(out / run["files"]["interfaces"]), _points(single))
-    assert (out / run["files"]["spectrum"]).is_file()
+    for i, run in enumerate(manifest["runs"]):
+        single = tmp_path / f"single{i}.h5"
+        _single_bridge(cli, run, single)
+        assert np.array_equal(_points(out / run["files"]["interfaces"]), _points(single))
+        assert (out / run["files"]["spectrum"]).is_file()
     # a second invocation does no work
     mtimes = {f: f.stat().st_mtime_ns for f in out.rglob("*.h5")}
     again = cli.json("sweep", spec, "-o", out, "--workers", "2")
-    assert again["done"] == 0 and again["skipped"] == 4
+    assert again["done"] == 0 and again["skipped"] == 5
     assert again["wall_seconds"] < 2.0  # no cluster is started when nothing is left
     assert {f: f.stat().st_mtime_ns for f in out.rglob("*.h5")} == mtimes
     # the same folder with another spec is refused
-    other = _write(tmp_path, "c.toml", BRIDGE.replace("replicates = 2", "replicates = 3"))
+    other = _write(tmp_path, "c.toml", BRIDGE.replace("replicates = 1", "replicates = 3"))
     cli.fails("sweep", other, "-o", out, match="another specification")
 
 
@@ -195,7 +198,7 @@ def test_killed_worker_is_retried_from_its_checkpoint(cli, tmp_path):
             'model = "bridge"\n[grid]\npotential = "cusp"\nkt = 0.1\nlength = 8\nsampels = 3',
             "did you mean `samples`",
         ),
-        ('model = "bridge"\nreplicates = 0\n[grid]\nkt = 1', "`replicates` must be >= 1"),
+        ('model = "bridge"\nreplicates = 0\n[grid]\nkt = 1', "`replicates` must lie in 1..100000"),
         ('model = "bridge"\n[grid]\npotential = "cusp"\nkt = 0.1\nlength = 8', "needs `samples`"),
         ("model = [", "not valid TOML"),
     ],
@@ -261,20 +264,26 @@ def test_fits_over_a_sweep_folder(cli, tmp_path):
 
 
 def test_failed_runs_are_reported_with_their_parameters(cli, tmp_path):
+    """A run whose interfaces file is damaged fails (its options are all valid, so only
+    the run can tell); it is reported with its parameters, the other run completes."""
+    from interfacelab.sweep.spec import load_spec
+
     spec = _write(
         tmp_path,
         "f.toml",
-        BRIDGE.replace('potential = "combined"', 'potential = ["combined", "quartic"]')
-        .replace("gamma = [0.01, 0.02]", "gamma = 0.01")
-        .replace("replicates = 2", "replicates = 1"),
+        BRIDGE.replace('potential = ["harmonic", "cusp", "combined"]', 'potential = "combined"'),
     )
     out = tmp_path / "fout"
+    bad_run = load_spec(spec).runs()[1]
+    (out / "runs" / bad_run.run_id).mkdir(parents=True)
+    (out / "runs" / bad_run.run_id / "interfaces.h5").write_bytes(b"not an hdf5 file")
     r = cli("sweep", spec, "-o", out, "--workers", "2", "--retries", "0", "--json", code=1)
     res = json.loads(r.stdout)
     assert res["runs"] == 2 and res["done"] == 1 and len(res["failed"]) == 1
     bad = res["failed"][0]
-    assert bad["params"]["potential"] == "quartic" and "potential" in bad["error"]
-    assert "quartic" in r.stderr  # reported on stderr as it happens
+    assert bad["id"] == bad_run.run_id and bad["params"]["gamma"] == 0.02
+    assert "interfaces.h5" in bad["error"]
+    assert bad_run.run_id in r.stderr  # reported on stderr as it happens
     manifest = json.loads((out / "manifest.json").read_text())
     assert sorted(e["status"] for e in manifest["runs"]) == ["done", "failed"]
     # a second invocation retries only the failed run
