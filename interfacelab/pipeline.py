@@ -1523,23 +1523,24 @@ def _stream_run(
         )
 
     warnings = list(warnings)
-    if resumed_from is not None and sim.step >= steps:
-        warnings.append(
-            f"{output}: the run is already at step {sim.step} = --steps; nothing to run "
-            "(pass a larger --steps to extend it)"
-        )
-    space = _space_warning(writer, _frames_ahead(sim.step, steps, save_every, resumed_from is None))
-    if space:
-        warnings.append(space)
-    if on_warning is not None:
-        for w in warnings:
-            on_warning(w)
     start_step = sim.step
     t0 = time.perf_counter()
     status = "done"
     message = None
     with StopSignals() as stop:
         try:
+            if resumed_from is not None and sim.step >= steps:
+                warnings.append(
+                    f"{output}: the run is already at step {sim.step} = --steps; nothing to "
+                    "run (pass a larger --steps to extend it)"
+                )
+            ahead = _frames_ahead(sim.step, steps, save_every, resumed_from is None)
+            space = _space_warning(writer, ahead)
+            if space:
+                warnings.append(space)
+            if on_warning is not None:
+                for w in warnings:
+                    on_warning(w)
             writer.start()
             if resumed_from is None:
                 with stop.deferred():

@@ -37,6 +37,11 @@ def _fail(prefix: str, message: str, code: int) -> None:
     one_line = " ".join(str(message).split())
     sys.stderr.write(f"{prefix}: error: {one_line}\n")
     sys.stderr.flush()
+    trajectory = sys.modules.get("interfacelab.io.trajectory")
+    if trajectory is not None and trajectory.ABANDONED:
+        # a file whose writes failed: the HDF5 library would crash freeing it at exit
+        sys.stdout.flush()
+        os._exit(code)
     sys.exit(code)
 
 
@@ -46,6 +51,7 @@ class _Group(TyperGroup):
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         prog = prog_name or "interfacelab"
         _stop_on_sigterm()
+        _quiet_hdf5_teardown()
         argv = list(sys.argv[1:] if args is None else args)
         _common.COMMAND_LINE = shlex.join(["interfacelab", *map(str, argv)])
         try:
@@ -98,6 +104,20 @@ def _internal(prog: str, e: BaseException) -> None:
         "(please report it; INTERFACELAB_DEBUG=1 shows the traceback)",
         1,
     )
+
+
+def _quiet_hdf5_teardown() -> None:
+    """Errors h5py reports while freeing the objects of a file whose writes failed (a full
+    disk, already reported in one line) are not shown; every other one is."""
+    default = sys.unraisablehook
+
+    def hook(unraisable) -> None:
+        where = repr(getattr(unraisable, "object", ""))
+        if "h5py" in where and "dealloc" in where:
+            return
+        default(unraisable)
+
+    sys.unraisablehook = hook
 
 
 def _raise_interrupt(signum, frame) -> None:

@@ -130,22 +130,25 @@ def _in_memory(h5py, path: Path):
 
 def _open_read(h5py, p: Path):
     """Open ``p`` read-only; a file being written in SWMR mode (or left marked "open for
-    write" by a writer that was killed) is opened as an SWMR reader."""
+    write" by a writer that was killed, or cut short by a full disk) is opened as an SWMR
+    reader."""
     try:
         return h5py.File(p, "r")
     except OSError as e:
         text = str(e)
+    # being written in SWMR mode, or left so by a writer that was killed or ran out of space
+    try:
+        return h5py.File(p, "r", swmr=True)
+    except OSError:
+        pass
     if "already open for write" in text or "unable to lock" in text.lower():
-        try:
-            return h5py.File(p, "r", swmr=True)
-        except OSError:
-            from interfacelab.io.lock import busy_message, writer_pid
+        from interfacelab.io.lock import busy_message, writer_pid
 
-            pid = writer_pid(p)
-            if pid is not None:
-                raise InputError(
-                    busy_message(p, pid) + "; it can be read once the run has started"
-                ) from None
+        pid = writer_pid(p)
+        if pid is not None:
+            raise InputError(
+                busy_message(p, pid) + "; it can be read once the run has started"
+            ) from None
     if "Permission denied" in text or "errno = 13" in text:
         raise InputError(f"{p}: cannot read it (permission denied)") from None
     raise InputError(f"{p}: not an HDF5 file (or it is damaged)") from None

@@ -125,15 +125,26 @@ def status_flags(path) -> int:
 def clear_status_flags(path) -> bool:
     """Clear the "open for write" marks of ``path``'s superblock; return whether any were set.
 
-    Only call this when no process has the file open for writing.
+    A writer stopped by a full disk may also leave the file shorter than the end of file
+    its superblock records (its last write failed); the file is then extended with zeros
+    to that length, which is what HDF5 needs to open it again (``h5clear --increment``
+    does the same).  Only call this when no process has the file open for writing.
     """
     p = Path(path)
     with open(p, "r+b") as fh:
         offset = _locate(fh)
         found = _read(fh, offset) if offset is not None else None
-        if found is None or found[0][11] == 0:
+        if found is None:
             return False
         body = bytearray(found[0])
+        size_offsets = body[9]
+        eof_at = 12 + 2 * size_offsets
+        stored_eof = int.from_bytes(body[eof_at : eof_at + size_offsets], "little")
+        base = int.from_bytes(body[12 : 12 + size_offsets], "little")
+        if os.fstat(fh.fileno()).st_size < base + stored_eof:
+            fh.truncate(base + stored_eof)
+        if body[11] == 0:
+            return False
         body[11] = 0
         fh.seek(offset)
         fh.write(bytes(body) + struct.pack("<I", lookup3(bytes(body))))

@@ -37,7 +37,7 @@ from interfacelab.io.snapshot_frames import (
 )
 from interfacelab.io.snapshot_frames import common_length as _common_length
 from interfacelab.io.snapshot_frames import per_frame as _per_frame
-from interfacelab.io.superblock import clear_status_flags, status_flags
+from interfacelab.io.superblock import clear_status_flags
 from interfacelab.limits import (
     DISK_MARGIN,
     disk_full_message,
@@ -45,6 +45,11 @@ from interfacelab.limits import (
     free_space,
     is_disk_full,
 )
+
+#: Writers of files whose writes failed and that cannot be closed safely; a process holding
+#: any should end with ``os._exit`` (the command line does) rather than a normal exit,
+#: during which the HDF5 library would try to flush and free them.
+ABANDONED: list = []
 
 
 @dataclass
@@ -83,6 +88,12 @@ class TrajectoryWriter:
         self.path = path
         self.lock = lock
         self.g = f["snapshots"]
+        # Datasets stay open for the writer's life: a dataset closed after a failed write
+        # would make the HDF5 library report errors (and crash) while freeing it.
+        self._ds = {name: ds for name, ds in self.g.items() if _per_frame(ds)}
+        c = f["checkpoint"]
+        self._slot_step = c["slot_step"]
+        self._slots = [{name: ds for name, ds in c[f"slot{k}"].items()} for k in (0, 1)]
         self.n_frames = _common_length(self.g)
         self.committed = self.n_frames
         self.swmr = False
@@ -221,8 +232,8 @@ class TrajectoryWriter:
         lock = OutputLock(p, reserve=RESERVE).acquire()
         f = None
         try:
-            if p.is_file() and status_flags(p):
-                clear_status_flags(p)
+            if p.is_file():
+                clear_status_flags(p)  # a writer that was killed or ran out of space
             with open_checked(p) as f0:  # validates format and version
                 if "snapshots" not in f0 or "checkpoint" not in f0:
                     raise InputError(
@@ -279,15 +290,14 @@ class TrajectoryWriter:
             at its last complete frame and checkpoint and is closed.
         """
         self._require_space(self._frame_bytes + (16 << 10))
-        g = self.g
         i = self.n_frames
         try:
             for name, value in arrays.items():
-                ds = g[name]
+                ds = self._ds[name]
                 ds.resize(i + 1, axis=0)
                 ds[i] = value
             for name in FRAME_SERIES:
-                ds = g[name]
+                ds = self._ds[name]
                 ds.resize(i + 1, axis=0)
                 ds[i] = series.get(name, 0)
             self.f.flush()
@@ -298,13 +308,12 @@ class TrajectoryWriter:
 
     def write_checkpoint(self, ck: Checkpoint) -> None:
         """Write ``ck`` into the older slot, safely (see the module docstring)."""
-        c = self.f["checkpoint"]
         slot = self._slot
-        steps = c["slot_step"]
+        steps = self._slot_step
         try:
             steps[slot] = -1
             self.f.flush()
-            s = c[f"slot{slot}"]
+            s = self._slots[slot]
             for name, value in ck.arrays.items():
                 s[name][...] = value
             s["scalars"][...] = [getattr(ck, k) for k in CHECKPOINT_SCALARS]
@@ -337,9 +346,9 @@ class TrajectoryWriter:
             self.lock.free_reserve()  # room for the last metadata writes
             try:
                 if slot is not None:
-                    self.f["checkpoint/slot_step"][slot] = -1
-                for ds in self.g.values():
-                    if _per_frame(ds) and ds.shape[0] != self.committed:
+                    self._slot_step[slot] = -1
+                for ds in self._ds.values():
+                    if ds.shape[0] != self.committed:
                         ds.resize(self.committed, axis=0)
                 self.f.flush()
             except Exception:  # noqa: BLE001 - the file could not be mended
@@ -359,12 +368,19 @@ class TrajectoryWriter:
         self.f.flush()
 
     def close(self) -> None:
-        """Flush and close the file and release its lock (idempotent)."""
+        """Flush and close the file and release its lock (idempotent).
+
+        A file whose last writes failed is not closed: the HDF5 library crashes when it
+        frees such a file's objects, so it is abandoned (see :data:`ABANDONED`), as it
+        stands on disk after its last successful flush.
+        """
         try:
-            if self.f.id.valid:
-                if not self.broken:
-                    with contextlib.suppress(Exception):
-                        self.f.flush()
+            if self.broken:
+                if self not in ABANDONED:
+                    ABANDONED.append(self)
+            elif self.f.id.valid:
+                with contextlib.suppress(Exception):
+                    self.f.flush()
                 with contextlib.suppress(Exception):
                     self.f.close()
         finally:

@@ -1,0 +1,418 @@
+"""Nothing lost: cell simulations under a file-size limit, SIGTERM at random moments, two
+writers of one file, readers of a running simulation, ragged files of older versions,
+and the bounds of the size-like options."""
+
+from __future__ import annotations
+
+import os
+import resource
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+from interfacelab.errors import DiskFullError, InputError
+from interfacelab.io.lock import OutputLock, lock_path
+from interfacelab.io.superblock import lookup3, status_flags
+from interfacelab.io.trajectory import read_snapshots
+from interfacelab.pipeline import extract_snapshot_file, simulate_vertex_file, simulate_voronoi_file
+from tests.cli.test_cli_voronoi import wait_for_frames
+
+VORONOI = dict(length=8, kt=0.005, gamma0=0.02, dt=0.01, seed=3)
+ARGS = ["--length", "8", "--kt", "0.005", "--gamma0", "0.02", "--dt", "0.01", "--seed", "3"]
+
+
+def _limited(nbytes):
+    """preexec_fn: a file-size limit of ``nbytes`` with SIGXFSZ ignored (no root needed)."""
+
+    def set_limit():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (nbytes, nbytes))
+
+    return set_limit
+
+
+def run_cli(*args, limit=None, timeout=120):
+    """Run ``interfacelab ARGS`` in a subprocess (under a file-size limit); wait for it."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "interfacelab", *map(str, args)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_limited(limit) if limit else None,
+    )
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    return proc.returncode, out, err
+
+
+def assert_one_error_line(err: str, *words: str) -> str:
+    errors = [line for line in err.splitlines() if "error:" in line]
+    assert len(errors) == 1, err
+    assert "Traceback" not in err and "internal error" not in err, err
+    for w in words:
+        assert w in errors[0], (w, errors[0])
+    return errors[0]
+
+
+def assert_consistent(path, frames: int | None = None) -> int:
+    """Every per-frame dataset equally long, matching the checkpoint; no frame of zeros."""
+    with h5py.File(path, "r") as f:
+        g = f["snapshots"]
+        lengths = {k: d.shape[0] for k, d in g.items() if d.maxshape and d.maxshape[0] is None}
+        n = set(lengths.values())
+        assert len(n) == 1, lengths
+        (n,) = n
+        steps = f["checkpoint/slot_step"][...]
+        slot = int(np.argmax(steps))
+        assert steps[slot] >= 0
+        assert int(f[f"checkpoint/slot{slot}/counters"][-1]) == n
+        main = "vertices" if "vertices" in g else "positions"
+        pos = g[main][...]
+        assert np.all(np.abs(pos).reshape(n, -1).max(axis=1) > 0)  # no frame of zeros
+        assert int(g["step"][-1]) == int(steps[slot])
+    if frames is not None:
+        assert n == frames
+    return n
+
+
+# ---------------------------------------------------------------- full disk / size limit
+
+
+@pytest.mark.parametrize("model", ["voronoi", "vertex"])
+def test_file_size_limit_keeps_every_reported_frame_and_resume_is_bit_identical(
+    model, tmp_path
+):
+    steps, every = 6000, 100
+    args = ["simulate", model, *ARGS, "--steps", steps, "--save-every", every, "--no-progress"]
+    whole = tmp_path / "whole.h5"
+    run = {"voronoi": simulate_voronoi_file, "vertex": simulate_vertex_file}[model]
+    run(whole, steps=steps, save_every=every, progress=False, **VORONOI)
+    part = tmp_path / "part.h5"
+    limit = 260_000 if model == "voronoi" else 330_000
+    code, out, err = run_cli(*args, "-o", part, limit=limit)
+    assert code == 2 and out == "", (code, out, err)
+    line = assert_one_error_line(err, "file-size limit", "frames kept", "--resume")
+    kept = int(line.split("; ")[-2].split()[0])
+    assert 3 <= kept < steps // every + 1, line
+    assert_consistent(part, kept)
+    assert part.stat().st_size <= limit
+    extracted = extract_snapshot_file(part, tmp_path / "i.h5")
+    assert extracted["frames"] == kept
+    # the limit lifted, the run continues and ends exactly as the uninterrupted one
+    res = run(part, steps=steps, save_every=every, progress=False, resume=True, **VORONOI)
+    assert res["frames"] == steps // every + 1
+    a, b = read_snapshots(whole), read_snapshots(part)
+    np.testing.assert_array_equal(a.positions, b.positions)
+    np.testing.assert_array_equal(a.series["energy"], b.series["energy"])
+    assert not lock_path(part).exists()
+
+
+def test_a_write_that_fails_for_lack_of_space_ends_at_the_last_complete_frame(tmp_path):
+    """The space check is bypassed, so HDF5 itself hits the limit mid-frame: the file is
+    cut back to its last frame with a checkpoint, and resumes bit for bit."""
+    part = tmp_path / "part.h5"
+    script = f"""
+import resource, signal, sys
+signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+import interfacelab.io.trajectory as t
+t.free_space = lambda path: 1 << 40
+t.TrajectoryWriter._require_space = lambda self, need: None
+from interfacelab.cli.main import run
+resource.setrlimit(resource.RLIMIT_FSIZE, (150_000, 150_000))
+sys.argv = ["interfacelab", "simulate", "voronoi", *{ARGS!r}, "--steps", "6000",
+            "--save-every", "100", "-o", {str(part)!r}, "--no-progress"]
+run()
+"""
+    proc = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=120
+    )
+    assert proc.returncode == 2, (proc.returncode, proc.stdout, proc.stderr[-2000:])
+    assert proc.stderr.count("\n") == 1, proc.stderr  # no library noise before our line
+    line = assert_one_error_line(proc.stderr, "file-size limit", "frames kept")
+    kept = int(line.split("; ")[-2].split()[0])
+    assert kept >= 3
+    assert read_snapshots(part).positions.shape[0] == kept
+    whole = tmp_path / "whole.h5"
+    simulate_voronoi_file(whole, steps=6000, save_every=100, progress=False, **VORONOI)
+    simulate_voronoi_file(
+        tmp_path / "part.h5", steps=6000, save_every=100, progress=False, resume=True, **VORONOI
+    )
+    a, b = read_snapshots(whole), read_snapshots(tmp_path / "part.h5")
+    np.testing.assert_array_equal(a.positions, b.positions)
+
+
+def test_a_disk_that_cannot_hold_the_run_is_announced_and_ends_cleanly(tmp_path, monkeypatch):
+    import interfacelab.io.trajectory as t
+    import interfacelab.limits as limits
+
+    # a disk with 300 kB free that fills as the file grows
+    room = 300_000
+    real = limits.free_space
+
+    def fake_free(path):
+        size = sum(p.stat().st_size for p in tmp_path.glob("*.h5"))
+        return min(real(path), max(room - size, 0))
+
+    monkeypatch.setattr(t, "free_space", fake_free)
+    monkeypatch.setattr(limits, "free_space", fake_free)
+    warnings = []
+    out = tmp_path / "v.h5"
+    with pytest.raises(DiskFullError, match="frames kept") as e:
+        simulate_voronoi_file(
+            out, steps=20000, save_every=100, progress=False, on_warning=warnings.append,
+            **VORONOI,
+        )
+    assert len(warnings) == 1 and "201 frames need about" in warnings[0]
+    kept = int(str(e.value).split("; ")[-2].split()[0])
+    assert_consistent(out, kept)
+
+
+# ---------------------------------------------------------------- signals
+
+
+def _sigterm_trial(path, delay):
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "interfacelab", "simulate", "voronoi", *ARGS,
+         "--steps", "10000000", "--save-every", "100", "-o", str(path), "--no-progress"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        time.sleep(delay)
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    return proc.returncode, err
+
+
+def _check_stopped_run(path, code, err, reference):
+    if code == -signal.SIGTERM:  # before Python set up its handlers: nothing was written
+        assert not path.exists()
+        return None
+    assert code in (2, 130), (code, err)  # 130: while Python was still importing
+    assert_one_error_line(err, "interrupted")
+    if code == 130 or not path.exists():
+        assert "no output was written" in err
+        return None
+    n = assert_consistent(path)
+    assert f"{n} frames kept" in err
+    assert not lock_path(path).exists()
+    res = extract_snapshot_file(path, path.with_suffix(".i.h5"))
+    assert res["frames"] == n and res["missing_frames"] == []
+    # resume two frames further: bit-identical with the uninterrupted reference
+    last = int(read_snapshots(path).series["step"][-1])
+    simulate_voronoi_file(
+        path, steps=last + 200, save_every=100, progress=False, resume=True, **VORONOI
+    )
+    got = read_snapshots(path)
+    assert got.positions.shape[0] == n + 2
+    np.testing.assert_array_equal(got.positions, reference.positions[: n + 2])
+    return n
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ref") / "ref.h5"
+    simulate_voronoi_file(out, steps=60000, save_every=100, progress=False, **VORONOI)
+    return read_snapshots(out)
+
+
+@pytest.mark.parametrize("delay", [0.05, 1.3, 2.2])
+def test_sigterm_leaves_a_consistent_file_that_resumes_bit_for_bit(tmp_path, reference, delay):
+    path = tmp_path / "t.h5"
+    code, err = _sigterm_trial(path, delay)
+    _check_stopped_run(path, code, err, reference)
+
+
+@pytest.mark.physics
+def test_sigterm_at_twenty_random_moments(tmp_path, reference):
+    rng = np.random.default_rng(12)
+    delays = np.concatenate([rng.uniform(0, 1, 6), rng.uniform(1, 4, 14)])
+    kept = []
+    for i, delay in enumerate(delays):
+        path = tmp_path / f"t{i}.h5"
+        code, err = _sigterm_trial(path, float(delay))
+        kept.append(_check_stopped_run(path, code, err, reference))
+    assert sum(k is not None for k in kept) >= 12, kept
+
+
+# ---------------------------------------------------------------- concurrency
+
+
+def test_a_second_writer_is_refused_and_a_reader_follows_the_run(cli, tmp_path):
+    path = tmp_path / "same.h5"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "interfacelab", "simulate", "voronoi", *ARGS,
+         "--steps", "10000000", "--save-every", "100", "-o", str(path), "--no-progress"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        wait_for_frames(path, 3, proc)
+        err = cli.fails(
+            "simulate", "voronoi", *ARGS, "--steps", "400", "-o", path, "--force",
+            match="being written by another interfacelab process",
+        )
+        assert f"PID {proc.pid}" in err
+        err = cli.fails(
+            "simulate", "voronoi", *ARGS, "--steps", "20000000", "--save-every", "100",
+            "-o", path, "--resume", match=f"PID {proc.pid}",
+        )
+        info = cli("info", path)
+        assert f"being written by PID {proc.pid}" in info.stderr
+        s = read_snapshots(path)
+        assert s.positions.shape[0] >= 3 and any("being written" in w for w in s.warnings)
+        res = cli.json("extract", path, "-o", tmp_path / "live.h5")
+        assert res["frames"] >= 3 and any(f"PID {proc.pid}" in w for w in res["warnings"])
+        assert proc.poll() is None  # the run went on
+    finally:
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 2 and "frames kept" in err
+    assert_consistent(path)
+
+
+def test_atomic_outputs_refuse_a_second_writer(tmp_path):
+    from interfacelab.io.points import write_spectrum_csv
+
+    out = tmp_path / "s.csv"
+    with OutputLock(out):  # taken and given back
+        assert lock_path(out).read_text().strip() == str(os.getpid())
+    assert not lock_path(out).exists()
+    child = subprocess.Popen(
+        [sys.executable, "-c",
+         "import sys, time; from interfacelab.io.lock import OutputLock;"
+         f"l = OutputLock({str(out)!r}).acquire(); print('held', flush=True); time.sleep(30)"],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert child.stdout.readline().strip() == "held"
+        with pytest.raises(InputError, match=f"PID {child.pid}"):
+            write_spectrum_csv(out, np.ones(3), np.ones(3), np.ones(3))
+        assert not out.exists()
+    finally:
+        child.kill()
+        child.wait()
+        child.stdout.close()
+    write_spectrum_csv(out, np.ones(3), np.ones(3), np.ones(3))  # the dead holder is no obstacle
+    assert out.exists() and not lock_path(out).exists()
+
+
+# ---------------------------------------------------------------- damaged and old files
+
+
+def test_a_ragged_file_of_an_older_version_reads_the_common_frames(cli, tmp_path):
+    path = tmp_path / "r.h5"
+    simulate_voronoi_file(path, steps=1400, save_every=100, progress=False, **VORONOI)
+    with h5py.File(path, "a") as f:  # as left by SIGTERM in version 0.2.0
+        for name in ("positions", "time"):
+            d = f["snapshots"][name]
+            d.resize(16, axis=0)
+            d[15] = d[14]
+    s = read_snapshots(path)
+    assert s.positions.shape[0] == 15
+    assert any("different lengths" in w for w in s.warnings)
+    res = cli.json("extract", path, "-o", tmp_path / "i.h5")
+    assert res["frames"] == 15
+
+
+def test_a_killed_writer_leaves_a_file_that_resume_and_readers_open(tmp_path):
+    path = tmp_path / "k.h5"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "interfacelab", "simulate", "voronoi", *ARGS,
+         "--steps", "10000000", "--save-every", "100", "-o", str(path), "--no-progress"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        wait_for_frames(path, 3, proc)
+    finally:
+        proc.kill()
+        proc.wait()
+    assert status_flags(path) != 0  # marked "open for write" by the killed writer
+    n = read_snapshots(path).positions.shape[0]
+    assert n >= 3
+    last = int(read_snapshots(path).series["step"][-1])
+    simulate_voronoi_file(
+        path, steps=last + 100, save_every=100, progress=False, resume=True, **VORONOI
+    )
+    assert status_flags(path) == 0
+    assert_consistent(path)
+
+
+def test_lookup3_matches_the_reference_values():
+    # Bob Jenkins' lookup3.c self-test values of hashlittle()
+    assert lookup3(b"") == 0xDEADBEEF
+    assert lookup3(b"", 0xDEADBEEF) == 0xBD5B7DDE
+    assert lookup3(b"Four score and seven years ago") == 0x17770551
+    assert lookup3(b"Four score and seven years ago", 1) == 0xCD628161
+
+
+# ---------------------------------------------------------------- bounds and resume
+
+
+@pytest.mark.parametrize(
+    "extra, match",
+    [
+        (["--seed", "-1"], "--seed must lie in 0.."),
+        (["--seed", "99999999999999999999"], "--seed must lie in 0.."),
+        (["--steps", str(10**27)], "--steps must lie in 0.."),
+        (["--length", "1e9"], "--length must be <= 100000"),
+        (["--length", "30000"], "of memory"),
+        (["--save-every", "0"], "--save-every must lie in 1.."),
+    ],
+)
+def test_absurd_options_are_one_clean_line(cli, tmp_path, extra, match):
+    out = tmp_path / "x.h5"
+    t0 = time.perf_counter()
+    cli.fails("simulate", "voronoi", *ARGS, *extra, "-o", out, match=match)
+    assert time.perf_counter() - t0 < 10
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_resume_with_fewer_steps_says_why_not(cli, tmp_path):
+    out = tmp_path / "v.h5"
+    cli("simulate", "voronoi", *ARGS, "--steps", "400", "--save-every", "100", "-o", out)
+    cli.fails(
+        "simulate", "voronoi", *ARGS, "--steps", "200", "--save-every", "100", "-o", out,
+        "--resume", match="already at step 400, beyond --steps 200",
+    )
+    res = cli.json(
+        "simulate", "voronoi", *ARGS, "--steps", "400", "--save-every", "100", "-o", out,
+        "--resume",
+    )
+    assert res["steps_run"] == 0 and "nothing to run" in res["warnings"][0]
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root may write read-only files")
+def test_resume_of_a_read_only_file_is_one_clean_line(cli, tmp_path):
+    out = tmp_path / "v.h5"
+    cli("simulate", "voronoi", *ARGS, "--steps", "200", "--save-every", "100", "-o", out)
+    out.chmod(0o444)
+    cli.fails(
+        "simulate", "voronoi", *ARGS, "--steps", "400", "--save-every", "100", "-o", out,
+        "--resume", match="read-only",
+    )
+
+
+def test_an_output_under_a_file_is_one_clean_line(cli, tmp_path):
+    (tmp_path / "plain").write_text("x")
+    cli.fails(
+        "simulate", "voronoi", *ARGS, "--steps", "20", "-o", tmp_path / "plain" / "v.h5",
+        match="is not a folder",
+    )
