@@ -57,7 +57,13 @@ RUN_BYTES = 4096
 
 
 def _write_json(path: Path, data) -> None:
-    """Write ``data`` to ``path`` atomically: a full disk leaves the old file intact."""
+    """Write ``data`` to ``path`` atomically: a full disk leaves the old file intact.
+
+    Temporary files of ``path`` that killed processes left behind are removed first.
+    """
+    from interfacelab.io.atomic import remove_stale_temporaries
+
+    remove_stale_temporaries(path)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:
         tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
