@@ -68,9 +68,11 @@ def _write_json(path: Path, data) -> None:
     try:
         tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
         os.replace(tmp, path)
-    except OSError as e:
+    except BaseException as e:
         with contextlib.suppress(OSError):
             tmp.unlink()
+        if not isinstance(e, OSError):
+            raise
         from interfacelab.limits import disk_full_message, is_disk_full
 
         if is_disk_full(e):
@@ -435,7 +437,8 @@ class _SignalHold:
     """Context: after :meth:`hold`, Ctrl-C and SIGTERM are ignored until the block ends.
 
     Entered before the cluster, held from the moment it starts closing, so that an
-    impatient second Ctrl-C cannot leave worker processes behind.  Main thread only.
+    impatient second Ctrl-C cannot leave worker processes behind; while the cluster
+    starts, a stop signal is held back (:meth:`deferred`).  Main thread only.
     """
 
     def __init__(self) -> None:
@@ -445,7 +448,26 @@ class _SignalHold:
         if threading.current_thread() is not threading.main_thread():
             return
         for s in (signal.SIGINT, signal.SIGTERM):
-            self._old[s] = signal.signal(s, signal.SIG_IGN)
+            old = signal.signal(s, signal.SIG_IGN)
+            self._old.setdefault(s, old)
+
+    @contextlib.contextmanager
+    def deferred(self):
+        """Within the block, a stop signal is noted; at its end it raises KeyboardInterrupt."""
+        if threading.current_thread() is not threading.main_thread():
+            yield
+            return
+        got = []
+        old = {
+            s: signal.signal(s, lambda n, f: got.append(n)) for s in (signal.SIGINT, signal.SIGTERM)
+        }
+        try:
+            yield
+        finally:
+            for s, h in old.items():
+                signal.signal(s, h)
+        if got:
+            raise KeyboardInterrupt
 
     def __enter__(self) -> _SignalHold:
         return self
@@ -536,15 +558,16 @@ def run_sweep(
     else:
         with ExitStack() as stack:
             # On the way out, in this order: stop signals held, the runs cancelled, the
-            # client and cluster closed, signals restored, the manifest written.
-            stack.callback(_write_json_quietly, out / MANIFEST, manifest)
+            # manifest written, the client and cluster closed, signals restored.
             hold = stack.enter_context(_SignalHold())
             if client is None:
-                client = _client(scheduler, workers, stack)
+                with hold.deferred():  # a cluster half started cannot be closed
+                    client = _client(scheduler, workers, stack)
             from distributed import as_completed
 
             out.mkdir(parents=True, exist_ok=True)
             _write_json(out / MANIFEST, manifest)
+            stack.callback(_write_json_quietly, out / MANIFEST, manifest)
             futures = {}
             stack.callback(lambda: futures and client.cancel(list(futures)))
             stack.callback(hold.hold)

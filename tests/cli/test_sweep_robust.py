@@ -436,21 +436,26 @@ def test_file_size_limit_stops_a_running_sweep_and_it_resumes_bit_identically(cl
             assert np.array_equal(a["snapshots/positions"][...], b["snapshots/positions"][...])
 
 
-SIGNAL_WHEN = {"started": "runs/*", "simulating": "runs/*/simulation.h5"}
+def _moment(out: Path, pid: int, when: str) -> bool:
+    """Whether a sweep writing ``out`` (process ``pid``) has reached the moment ``when``."""
+    if when == "starting":  # worker processes exist, the cluster is not up yet
+        return len(_group_processes(pid)) >= 3 and not (out / "manifest.json").exists()
+    pattern = {"started": "runs/*", "simulating": "runs/*/simulation.h5"}[when]
+    return bool(list(out.glob(pattern)))
 
 
 def _signal_sweep(tmp_path, signum, when):
-    """Start a Voronoi sweep, send ``signum`` once ``when`` (SIGNAL_WHEN) holds, check that
-    it ends with one line, exit 130, a valid manifest and no process left behind."""
+    """Start a Voronoi sweep, send ``signum`` at the moment ``when`` (:func:`_moment`),
+    check that it ends with one line, exit 130, a valid manifest and no process left."""
     spec = _write(tmp_path, "v.toml", VORONOI)
     out = tmp_path / "vout"
     p = _spawn(["sweep", spec, "-o", out, "--workers", "2", "--no-progress"])
     try:
         deadline = time.monotonic() + 120
-        while not list(out.glob(SIGNAL_WHEN[when])) and time.monotonic() < deadline:
+        while not _moment(out, p.pid, when) and time.monotonic() < deadline:
             assert p.poll() is None, p.communicate()
-            time.sleep(0.05)
-        assert list(out.glob(SIGNAL_WHEN[when])), f"not {when} within 120 s"
+            time.sleep(0.02)
+        assert _moment(out, p.pid, when), f"not {when} within 120 s"
         assert len(_group_processes(p.pid)) >= 3  # the sweep, its workers, their tracker
         p.send_signal(signum)
         stdout, stderr = p.communicate(timeout=60)
@@ -459,6 +464,12 @@ def _signal_sweep(tmp_path, signum, when):
         _kill_group(p)
     assert left == [], left
     assert p.returncode == 130, (p.returncode, stderr)
+    if when == "starting":
+        assert (
+            stderr == "interfacelab: error: interrupted; no run was started, nothing was written\n"
+        )
+        assert not out.exists()
+        return
     assert stderr == (
         f"interfacelab: error: interrupted; 0 of 2 runs done and kept in {out}; "
         "run the same command again to resume\n"
@@ -467,11 +478,14 @@ def _signal_sweep(tmp_path, signum, when):
     assert [r["status"] for r in manifest["runs"]] == ["pending", "pending"]
 
 
-@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
-def test_signal_shuts_the_cluster_down(tmp_path, signum):
-    """Ctrl-C or SIGTERM as soon as a run has started on a worker: the cluster (workers,
-    nannies) is shut down, one line, exit 130, a valid manifest."""
-    _signal_sweep(tmp_path, signum, "started")
+@pytest.mark.parametrize(
+    ("signum", "when"),
+    [(signal.SIGINT, "started"), (signal.SIGTERM, "started"), (signal.SIGINT, "starting")],
+)
+def test_signal_shuts_the_cluster_down(tmp_path, signum, when):
+    """Ctrl-C or SIGTERM while the cluster starts or as soon as a run has started on a
+    worker: the cluster (workers, nannies) is shut down, one line, exit 130."""
+    _signal_sweep(tmp_path, signum, when)
 
 
 @pytest.mark.physics
