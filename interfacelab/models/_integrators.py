@@ -24,14 +24,21 @@ def _wrap(x, box):
 
 
 @njit(cache=True, parallel=True)
-def _brownian_move(positions, forces, box, dt, noise, seed, step, states, kn, wn, fn):
+def _brownian_move(positions, forces, box, dt, noise, seed, step, states, kn, wn, fn, stats):
     """Overdamped step r += F dt + noise * xi, xi unit Gaussian (noise = sqrt(2 kT dt), mu = 1).
 
-    Returns False if a coordinate became NaN or infinite.
+    ``stats`` (5,) float64: on return stats[0] is the number of points whose new
+    coordinates are NaN or infinite (left unchanged), stats[1] and stats[2] the largest
+    and the summed squared displacement |dr|^2 of the step (before wrapping); stats[3]
+    and stats[4] are the limits of those two (set by the caller, for the blow-up checks
+    of :mod:`interfacelab.models.stability`).  Returns True when no point is bad and
+    neither limit is exceeded.
     """
     n = positions.shape[0]
     base = np.uint64(step) * np.uint64(n)
     bad = 0
+    max_d2 = 0.0
+    sum_d2 = 0.0
     for i in prange(n):
         st = states[i]
         dx = dt * forces[i, 0]
@@ -45,25 +52,41 @@ def _brownian_move(positions, forces, box, dt, noise, seed, step, states, kn, wn
         if not (math.isfinite(x) and math.isfinite(y)):
             bad += 1
             continue
+        d2 = dx * dx + dy * dy
+        max_d2 = max(max_d2, d2)
+        sum_d2 += d2
         positions[i, 0] = _wrap(x, box)
         positions[i, 1] = _wrap(y, box)
-    return bad == 0
+    stats[0] = bad
+    stats[1] = max_d2
+    stats[2] = sum_d2
+    return bad == 0 and max_d2 <= stats[3] and sum_d2 <= stats[4]
 
 
 @njit(cache=True, parallel=True)
-def _drift(positions, velocities, box, dt):
-    """r += v dt, wrapped; returns False on a non-finite coordinate."""
+def _drift(positions, velocities, box, dt, stats):
+    """r += v dt, wrapped; ``stats`` and the result as for :func:`_brownian_move`."""
     n = positions.shape[0]
     bad = 0
+    max_d2 = 0.0
+    sum_d2 = 0.0
     for i in prange(n):
-        x = positions[i, 0] + dt * velocities[i, 0]
-        y = positions[i, 1] + dt * velocities[i, 1]
+        dx = dt * velocities[i, 0]
+        dy = dt * velocities[i, 1]
+        x = positions[i, 0] + dx
+        y = positions[i, 1] + dy
         if not (math.isfinite(x) and math.isfinite(y)):
             bad += 1
             continue
+        d2 = dx * dx + dy * dy
+        max_d2 = max(max_d2, d2)
+        sum_d2 += d2
         positions[i, 0] = _wrap(x, box)
         positions[i, 1] = _wrap(y, box)
-    return bad == 0
+    stats[0] = bad
+    stats[1] = max_d2
+    stats[2] = sum_d2
+    return bad == 0 and max_d2 <= stats[3] and sum_d2 <= stats[4]
 
 
 @njit(cache=True)

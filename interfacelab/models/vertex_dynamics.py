@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from interfacelab.models.voronoi_dynamics import ParticleDynamics, SimulationError
+from interfacelab.models.voronoi_dynamics import ParticleDynamics
 
 #: Default T1 threshold.  cellGPU uses 0.01 by default and 0.04 in its two-type example;
 #: 0.01 keeps short edges (the near-four-fold vertices that topological sharpening is about)
@@ -100,6 +100,7 @@ class VertexSimulation(ParticleDynamics):
             gamma0=gamma0,
         )
         self._init_dynamics(self.n_vertices, velocities)
+        self._init_checks(self.n_vertices, self.n_cells, ka, a0, p0, "vertices")
         self._compute_forces()
 
     @property
@@ -126,11 +127,8 @@ class VertexSimulation(ParticleDynamics):
             net.vertex_vertices,
             net.vertex_cells,
         )
-        if not (math.isfinite(self.e_quad) and math.isfinite(self.l_het)):
-            raise SimulationError(
-                f"non-finite energy at step {self.step} (time {self.time:g}); "
-                "the integration blew up: use a smaller --dt"
-            )
+        if not (self.e_quad <= self._e_limit and math.isfinite(self.l_het)):
+            self._check_energy(self.e_quad, self.l_het)
 
     @property
     def coordinates(self) -> np.ndarray:

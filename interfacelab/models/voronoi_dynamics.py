@@ -26,13 +26,31 @@ import math
 import numpy as np
 
 from interfacelab.errors import InterfacelabError
+from interfacelab.models import stability
 
 DYNAMICS = ("brownian", "md")
 THERMOSTATS = ("nose-hoover", "none")
 
 
 class SimulationError(InterfacelabError):
-    """The integration blew up (NaN coordinates or energy); the last good state is kept."""
+    """The integration blew up: cells moved too far, or the energy ran away or is not finite.
+
+    Parameters
+    ----------
+    message : str
+        One line, naming the step and ``--dt``.
+    step : int, optional
+        The step whose state is bad.
+    last_good_step : int, optional
+        The last step whose state passed every check: ``step - 1`` for a check that
+        trips at once, the step before the streak of wild steps otherwise (see
+        :mod:`interfacelab.models.stability`); frames saved after it may show the blow-up.
+    """
+
+    def __init__(self, message: str, *, step: int | None = None, last_good_step=None):
+        super().__init__(message)
+        self.step = step
+        self.last_good_step = last_good_step
 
 
 def strip_types(positions: np.ndarray, box: float) -> np.ndarray:
@@ -77,6 +95,64 @@ class ParticleDynamics:
         self.time = float(time)
         self.xi = float(xi)
         self.eta = float(eta)
+
+    def _init_checks(self, n: int, n_cells: int, ka: float, a0: float, p0: float, what: str):
+        """Blow-up checks (:mod:`interfacelab.models.stability`) for ``n`` degrees of
+        freedom named ``what`` ("cells", "vertices") in a sheet of ``n_cells`` cells."""
+        self._limits = stability.StepLimits(n)
+        # (n_bad, max |dr|^2, sum |dr|^2) of the last move, then the limits of the last two
+        self._move_stats = np.array([0.0, 0.0, 0.0, self._limits.max2, self._limits.sum2])
+        self._e_limit = stability.energy_limit(n_cells, ka, a0, p0, self.kt)
+        self._n_cells_e = max(int(n_cells), 1)
+        self._what = what
+        self._wild = 0  # wild steps in a row
+        self._in_step = 0  # 1 while a step runs: the state being checked is step + 1
+        self._phase = ""
+
+    def _blew_up(self, what: str, *, streak: int = 0) -> SimulationError:
+        """The SimulationError of a blow-up found at the state after the current step."""
+        step = self.step + self._in_step
+        where = f"{self._phase} step {step}" if self._phase else f"step {step}"
+        return SimulationError(
+            f"{where}: {what} — the run blew up; use a smaller --dt (now {self.dt:g})",
+            step=step,
+            last_good_step=step - 1 - streak,
+        )
+
+    def _check_move(self) -> None:
+        """Slow path of the per-step displacement check (a wild or non-finite step)."""
+        lim = self._limits
+        bad, max_d2, sum_d2 = int(self._move_stats[0]), *self._move_stats[1:3]
+        if bad:
+            raise self._blew_up(f"{bad} coordinates became infinite or NaN")
+        if sum_d2 > lim.jump_sum2:
+            raise self._blew_up(f"{lim.describe(max_d2, sum_d2, self._what)} in one step")
+        self._wild += 1
+        if self._wild >= stability.WILD_STEPS:
+            raise self._blew_up(
+                f"{lim.describe(max_d2, sum_d2, self._what)} in one step, the last of "
+                f"{self._wild} steps in a row above {stability.STEP_RMS_LIMIT:g} (rms) "
+                f"or {stability.STEP_MAX_LIMIT:g} cell sizes",
+                streak=self._wild - 1,
+            )
+
+    def _check_energy(self, e_quad: float, l_het: float) -> None:
+        """Raise SimulationError unless the energy is finite and below the bound."""
+        if e_quad <= self._e_limit and math.isfinite(l_het):
+            return
+        if not (math.isfinite(e_quad) and math.isfinite(l_het)):
+            raise self._blew_up("the energy is not finite")
+        raise self._blew_up(
+            f"energy per cell {e_quad / self._n_cells_e:.3g}, above the bound "
+            f"{self._e_limit / self._n_cells_e:.3g}"
+        )
+
+    #: Errors of :meth:`_after_move` that mean the points moved too far in one step.
+    _topology_errors: tuple = ()
+
+    def _topology_failed(self, exc: Exception) -> SimulationError:
+        """The SimulationError for one of :attr:`_topology_errors`."""
+        return self._blew_up(f"the topology cannot be restored ({exc})")
 
     def _init_dynamics(self, n: int, velocities) -> None:
         from interfacelab.models._rng import ZIG_NORMAL
@@ -131,12 +207,16 @@ class ParticleDynamics:
         small = self.coordinates.shape[0] < PARALLEL_MIN_CELLS and threads > 1
         if small:
             numba.set_num_threads(1)
+        self._in_step = 1
         try:
             for _ in range(int(n_steps)):
                 step_fn()
                 self.step += 1
                 self.time += self.dt
+        except self._topology_errors as exc:
+            raise self._topology_failed(exc) from None
         finally:
+            self._in_step = 0
             if small:
                 numba.set_num_threads(threads)
 
@@ -144,7 +224,7 @@ class ParticleDynamics:
         from interfacelab.models._integrators import _brownian_move
 
         noise = math.sqrt(2.0 * self.kt * self.dt) if self.kt > 0 else 0.0
-        ok = _brownian_move(
+        calm = _brownian_move(
             self.coordinates,
             self.forces,
             self.box,
@@ -154,9 +234,12 @@ class ParticleDynamics:
             self.step,
             self._states,
             *self._zig,
+            self._move_stats,
         )
-        if not ok:
-            raise SimulationError(f"non-finite position at step {self.step}; use a smaller --dt")
+        if not calm:
+            self._check_move()
+        elif self._wild:
+            self._wild = 0
         self._after_move()
         self._compute_forces()
 
@@ -176,8 +259,10 @@ class ParticleDynamics:
         if nh:
             self._thermostat_half(half)
         self.velocities += half * self.forces
-        if not _drift(self.coordinates, self.velocities, self.box, self.dt):
-            raise SimulationError(f"non-finite position at step {self.step}; use a smaller --dt")
+        if not _drift(self.coordinates, self.velocities, self.box, self.dt, self._move_stats):
+            self._check_move()
+        elif self._wild:
+            self._wild = 0
         self._after_move()
         self._compute_forces()
         self.velocities += half * self.forces
@@ -189,22 +274,38 @@ class ParticleDynamics:
         from interfacelab.models._integrators import _brownian_move
 
         h = self.dt if dt is None else float(dt)
-        for _ in range(int(n_steps)):
-            ok = _brownian_move(
-                self.coordinates,
-                self.forces,
-                self.box,
-                h,
-                0.0,
-                self.seed,
-                0,
-                self._states,
-                *self._zig,
-            )
-            if not ok:
-                raise SimulationError("non-finite position during the zero-temperature relaxation")
-            self._after_move()
-            self._compute_forces()
+        saved = self.step
+        self._phase = "relaxation"
+        self._wild = 0
+        try:
+            for k in range(int(n_steps)):
+                self.step = k  # only for the messages of the checks
+                self._in_step = 1
+                calm = _brownian_move(
+                    self.coordinates,
+                    self.forces,
+                    self.box,
+                    h,
+                    0.0,
+                    self.seed,
+                    0,
+                    self._states,
+                    *self._zig,
+                    self._move_stats,
+                )
+                if not calm:
+                    self._check_move()
+                else:
+                    self._wild = 0
+                self._after_move()
+                self._compute_forces()
+        except self._topology_errors as exc:
+            raise self._topology_failed(exc) from None
+        finally:
+            self.step = saved
+            self._in_step = 0
+            self._phase = ""
+            self._wild = 0
 
 
 class VoronoiSimulation(ParticleDynamics):
@@ -262,9 +363,10 @@ class VoronoiSimulation(ParticleDynamics):
         n_flips: int = 0,
         n_rebuilds: int = 0,
     ):
-        from interfacelab.models.delaunay import DelaunayState
+        from interfacelab.models.delaunay import DelaunayState, TriangulationError
         from interfacelab.models.voronoi import VoronoiForces
 
+        self._topology_errors = (TriangulationError,)
         self.box = float(box)
         self.positions = np.array(positions, dtype=np.float64) % self.box
         self.types = np.asarray(types, dtype=np.int64).copy()
@@ -287,6 +389,7 @@ class VoronoiSimulation(ParticleDynamics):
             tension_convention=tension_convention,
         )
         self._init_dynamics(self.n_cells, velocities)
+        self._init_checks(self.n_cells, self.n_cells, ka, a0, p0, "cells")
         self._compute_forces()
 
     # ------------------------------------------------------------------ observables
@@ -324,14 +427,10 @@ class VoronoiSimulation(ParticleDynamics):
         self.e_quad, self.l_het = self.model.compute(
             self.positions, self.delaunay.triangles, self.delaunay.tri_nbr
         )
-        if self.model.n_degenerate or not (
-            math.isfinite(self.e_quad) and math.isfinite(self.l_het)
-        ):
-            raise SimulationError(
-                f"degenerate cells or a non-finite energy at step {self.step} "
-                f"(time {self.time:g}); "
-                "the integration blew up: use a smaller --dt"
-            )
+        if self.model.n_degenerate:
+            raise self._blew_up(f"{self.model.n_degenerate} degenerate Delaunay triangles")
+        if not (self.e_quad <= self._e_limit and math.isfinite(self.l_het)):
+            self._check_energy(self.e_quad, self.l_het)
 
     @property
     def coordinates(self) -> np.ndarray:
@@ -339,3 +438,8 @@ class VoronoiSimulation(ParticleDynamics):
 
     def _after_move(self) -> None:
         self.delaunay.repair(self.positions)
+
+    def _topology_failed(self, exc: Exception) -> SimulationError:
+        return self._blew_up(
+            f"the Delaunay triangulation cannot be repaired ({exc}); cells moved too far"
+        )
