@@ -127,8 +127,8 @@ def test_non_positive_kt_or_length(cli, tmp_path):
     o = tmp_path / "o.h5"
     cli.fails("simulate", "bridge", "--kt", "0", "-o", o, match="`kt` must be")
     cli.fails("simulate", "bridge", "--kt", "-0.5", "-o", o, match="`kt` must be")
-    cli.fails("simulate", "bridge", "--length", "0", "-o", o, match="`length`")
-    cli.fails("simulate", "bridge", "--length", "-10", "-o", o, match="`length`")
+    cli.fails("simulate", "bridge", "--length", "0", "-o", o, match="--length must")
+    cli.fails("simulate", "bridge", "--length", "-10", "-o", o, match="--length must")
     src = write_points_csv(tmp_path / "p.csv", sine_rows(frames=1))
     cli.fails("extract", src, "--period", "-3", "-o", o, match="`period` must be finite and > 0")
     cli.fails("extract", src, "--kt", "0", "-o", o, match="`kt` must be finite and > 0")
