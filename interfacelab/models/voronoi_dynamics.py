@@ -129,10 +129,11 @@ class ParticleDynamics:
             raise self._blew_up(f"{lim.describe(max_d2, sum_d2, self._what)} in one step")
         self._wild += 1
         if self._wild >= stability.WILD_STEPS:
+            first = self.step + self._in_step - self._wild + 1
             raise self._blew_up(
-                f"{lim.describe(max_d2, sum_d2, self._what)} in one step, the last of "
-                f"{self._wild} steps in a row above {stability.STEP_RMS_LIMIT:g} (rms) "
-                f"or {stability.STEP_MAX_LIMIT:g} cell sizes",
+                f"{lim.describe(max_d2, sum_d2, self._what)} in one step, {self._wild} "
+                f"steps in a row (since step {first}) above {stability.STEP_RMS_LIMIT:g} "
+                f"(rms) or {stability.STEP_MAX_LIMIT:g} cell sizes",
                 streak=self._wild - 1,
             )
 
@@ -247,6 +248,8 @@ class ParticleDynamics:
         g = 2 * self.coordinates.shape[0]
         q = g * self.kt * self.thermostat_tau**2
         self.xi += 0.5 * half_dt * (2.0 * self.kinetic_energy - g * self.kt) / q
+        if not -self.xi * half_dt < 700.0:  # exp would overflow (or xi is NaN)
+            raise self._blew_up("the Nose-Hoover thermostat ran away")
         self.velocities *= math.exp(-self.xi * half_dt)
         self.eta += half_dt * self.xi
         self.xi += 0.5 * half_dt * (2.0 * self.kinetic_energy - g * self.kt) / q
