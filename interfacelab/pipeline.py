@@ -247,7 +247,11 @@ def extract_images_file(
 
     from interfacelab.errors import require_positive
     from interfacelab.extract.boundary import TraceParams
-    from interfacelab.extract.images import extract_image_frames, parse_roi
+    from interfacelab.extract.images import (
+        check_interface_count,
+        extract_image_frames,
+        parse_roi,
+    )
     from interfacelab.extract.segment import SegmentationParams
     from interfacelab.io.frames import open_frames
     from interfacelab.io.hdf5 import make_provenance, write_interfaces
@@ -341,6 +345,7 @@ def extract_images_file(
             seg_params.check_frame(
                 rows, cols, f"the frames of {where}" if region is None else f"the --roi in {where}"
             )
+        check_interface_count(trace_params.n_interfaces, rows, cols, source.n_frames, where)
         out_units, scale, px_um = _image_scale(
             pixel_size, cell_size, units, source.pixel_size, where
         )

@@ -80,6 +80,31 @@ class Roi:
             raise InputError("--roi must be at least 8 x 8 pixels", option="roi")
 
 
+def check_interface_count(n, height: int, width: int, n_frames: int, where: str) -> None:
+    """Check ``--interfaces N`` against the frames before any is read.
+
+    At most one interface per pixel of the longer side of the analysed frames, and the
+    per-frame, per-interface diagnostics (4 float64 arrays of frames x N) within memory.
+
+    Raises
+    ------
+    InputError
+        Naming ``--interfaces`` and the limit.
+    """
+    from interfacelab.limits import check_memory
+
+    if not isinstance(n, int) or isinstance(n, bool):
+        return  # "auto": as many as span the field
+    limit = max(height, width)
+    if n > limit:
+        raise InputError(
+            f"--interfaces must be <= {limit}, the longer side of the frames of {where} "
+            f"({width} x {height} px); got {n}",
+            option="interfaces",
+        )
+    check_memory(32.0 * n * n_frames, f"--interfaces {n} for {n_frames} frames", "interfaces")
+
+
 def parse_roi(spec: str | None) -> Roi | None:
     """``X0,Y0,X1,Y1`` (pixels, columns then rows, end exclusive) as a :class:`Roi`."""
     if spec is None:

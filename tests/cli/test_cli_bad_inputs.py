@@ -184,6 +184,20 @@ def test_extract_sigma_against_the_roi(cli, movie, out):
     )
 
 
+def test_extract_interfaces_against_the_frame(cli, movie, out):
+    fails_cleanly(
+        cli,
+        out,
+        "extract",
+        movie,
+        "--interfaces",
+        "1000000000",
+        "-o",
+        out / "e.h5",
+        match="--interfaces must be <= 64, the longer side of the frames of",
+    )
+
+
 def test_float_tiff_with_nan_is_a_missing_frame_and_a_clean_error(cli, tmp_path, out):
     import tifffile
 
