@@ -330,7 +330,8 @@ def _check_size(n: int, n_lines: int, default: bool) -> None:
     """``n`` samples per line within :data:`MAX_POINTS` and the memory of ``n_lines`` lines."""
     from interfacelab.limits import check_memory
 
-    what = f"n = round(L) = {n} (the default)" if default else f"--points {n}"
+    shown = str(n) if n < 10**12 else f"{float(n):.3g}"
+    what = f"n = round(L) = {shown} (the default; give --points)" if default else f"--points {n}"
     if n > MAX_POINTS:
         raise InputError(f"--points must be <= {MAX_POINTS} (2^20); got {what}", option="points")
     check_memory(
