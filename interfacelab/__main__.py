@@ -1,6 +1,6 @@
 """``python -m interfacelab`` runs the command-line interface."""
 
-from interfacelab.cli.main import run
+from interfacelab.cli.entry import run
 
 if __name__ == "__main__":
     run()

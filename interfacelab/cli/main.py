@@ -30,6 +30,7 @@ from interfacelab.cli import pipeline_command as _pipeline
 from interfacelab.cli import simulate as _simulate
 from interfacelab.cli import spectrum as _spectrum
 from interfacelab.cli import sweep as _sweep
+from interfacelab.cli.entry import stop_on_signals
 from interfacelab.errors import InterfacelabError
 
 
@@ -50,7 +51,7 @@ class _Group(TyperGroup):
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         prog = prog_name or "interfacelab"
-        _stop_on_sigterm()
+        stop_on_signals()
         _quiet_hdf5_teardown()
         argv = list(sys.argv[1:] if args is None else args)
         _common.COMMAND_LINE = shlex.join(["interfacelab", *map(str, argv)])
@@ -118,23 +119,6 @@ def _quiet_hdf5_teardown() -> None:
         default(unraisable)
 
     sys.unraisablehook = hook
-
-
-def _raise_interrupt(signum, frame) -> None:
-    raise KeyboardInterrupt
-
-
-def _stop_on_sigterm() -> None:
-    """SIGTERM and SIGHUP stop a command like Ctrl-C (cleanly, removing partial outputs)."""
-    import signal
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        return
-    for name in ("SIGTERM", "SIGHUP"):
-        sig = getattr(signal, name, None)
-        if sig is not None and signal.getsignal(sig) in (signal.SIG_DFL, None):
-            signal.signal(sig, _raise_interrupt)
 
 
 app = typer.Typer(

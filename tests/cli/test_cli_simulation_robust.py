@@ -416,3 +416,60 @@ def test_an_output_under_a_file_is_one_clean_line(cli, tmp_path):
         "simulate", "voronoi", *ARGS, "--steps", "20", "-o", tmp_path / "plain" / "v.h5",
         match="is not a folder",
     )
+
+
+# ---------------------------------------------------------------- Ctrl-C everywhere
+
+
+@pytest.fixture(scope="module")
+def interfaces_file(tmp_path_factory):
+    d = tmp_path_factory.mktemp("sig")
+    sim = d / "sim.h5"
+    simulate_voronoi_file(sim, steps=4000, save_every=10, progress=False, **VORONOI)
+    extract_snapshot_file(sim, d / "i.h5")
+    return d / "i.h5"
+
+
+def wait_for_handler(pid, sig, timeout=30.0):
+    """Wait until process ``pid`` catches ``sig`` (its Python code has started); Linux."""
+    status = f"/proc/{pid}/status"
+    if not os.path.exists(status):
+        time.sleep(0.5)
+        return
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        try:
+            with open(status) as fh:
+                caught = next(int(x.split()[1], 16) for x in fh if x.startswith("SigCgt:"))
+        except (OSError, StopIteration):
+            return
+        if caught & (1 << (int(sig) - 1)):
+            return
+        time.sleep(0.005)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+@pytest.mark.parametrize("delay", [0.0, 0.3, 0.8])
+def test_an_interrupted_spectrum_says_so_and_leaves_nothing(tmp_path, interfaces_file, sig, delay):
+    out = tmp_path / "s.h5"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "interfacelab", "spectrum", str(interfaces_file), "-o", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        wait_for_handler(proc.pid, signal.SIGTERM)
+        time.sleep(delay)
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    if proc.returncode == 0:  # it finished first: a whole output
+        assert out.exists()
+    else:
+        assert proc.returncode == 130, (proc.returncode, err)
+        assert err == "interfacelab: error: interrupted; no output was written\n"
+        assert list(tmp_path.iterdir()) == []
