@@ -67,9 +67,9 @@ MAX_INNER_STEPS = 10_000_000
 _MAX_INDEX = 2**63 - 1
 
 #: Peak memory of ``simulate bridge`` per unit step (bytes): the (S, L) profiles, the
-#: (S L, 2) points of the interfaces file and the temporaries made while writing it
-#: (measured: 38 B per step above the baseline, 2e7 steps).
-MEMORY_PER_STEP = 40
+#: (S L, 2) points of the interfaces file, the temporaries made while writing it and the
+#: file's image, built in memory (measured: 43 B per step above the baseline, 2e7 steps).
+MEMORY_PER_STEP = 48
 #: Memory per sample (one frame: offsets, frame, interface, period, time, label).
 MEMORY_PER_SAMPLE = 64
 #: Size of the written file per unit step (bytes; gzip gains little on random profiles:

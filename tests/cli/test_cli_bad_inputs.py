@@ -108,7 +108,7 @@ def test_bridge_sizes_and_seeds(cli, out, args, match):
 
 
 def test_bridge_memory_bound_is_what_it_measures():
-    # 40 B per step was measured as 38 B (peak RSS over the baseline, 2e7 steps); the bound
+    # 48 B per step was measured as 43 B (peak RSS over the baseline, 2e7 steps); the bound
     # lets through what fits and refuses twice that
     from interfacelab.models.bridge import MEMORY_PER_STEP, check_bridge_size
 
