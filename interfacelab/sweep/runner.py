@@ -24,8 +24,11 @@ processes.  Either way the manifest stays valid, and the same command resumes th
 from __future__ import annotations
 
 import contextlib
+import functools
 import inspect
+import itertools
 import json
+import math
 import os
 import re
 import signal
@@ -83,6 +86,7 @@ def _write_json(path: Path, data) -> None:
 # --------------------------------------------------------------------------- checks
 
 
+@functools.cache
 def _defaults(function) -> dict:
     """The keyword defaults of ``function``."""
     return {
@@ -92,7 +96,7 @@ def _defaults(function) -> dict:
     }
 
 
-def _check_bridge(opts: dict, output: Path) -> None:
+def _check_bridge(opts: dict, output: Path | None) -> None:
     from interfacelab.analysis.bridge_theory import check_bridge_parameters
     from interfacelab.errors import require_positive
     from interfacelab.models.bridge import MAX_INNER_STEPS, METHODS, check_bridge_size
@@ -123,8 +127,14 @@ def _check_cell(model: str, opts: dict) -> None:
     if model == "vertex":
         require_positive("t1_length", o["t1_length"])
         o["tension_convention"] = "single"
-    names = inspect.signature(pipeline._voronoi_parameters).parameters
-    pipeline._voronoi_parameters(**{k: o[k] for k in names if k in o})
+    pipeline._voronoi_parameters(**{k: o[k] for k in _defaults_names() if k in o})
+
+
+@functools.cache
+def _defaults_names() -> tuple:
+    from interfacelab import pipeline
+
+    return tuple(inspect.signature(pipeline._voronoi_parameters).parameters)
 
 
 def _point_text(params: dict, axes) -> str:
@@ -134,24 +144,93 @@ def _point_text(params: dict, axes) -> str:
     return "[grid] point " + ", ".join(f"{k} = {json.dumps(params[k])}" for k in keys)
 
 
-def check_runs(spec, out=None) -> None:
-    """Check the options of every run of ``spec`` (ranges, memory) before any work.
+#: Grids of at most this many points have every point checked; larger ones a selection
+#: (:func:`_points_to_check`).
+FULL_CHECK_POINTS = 500
+#: Options that decide which other options a run uses, or how they are checked.
+SELECTORS = {"bridge": ("potential", "method"), "voronoi": ("dynamics",), "vertex": ("dynamics",)}
+#: Options whose largest (smallest) value makes a run the largest, per model.
+LARGEST = {
+    "bridge": ("samples", "length"),
+    "voronoi": ("length", "steps", "relax_steps"),
+    "vertex": ("length", "steps", "relax_steps"),
+}
+SMALLEST = {"bridge": (), "voronoi": ("save_every",), "vertex": ("save_every",)}
 
-    Each distinct run is checked as its simulate command would check it, with the
-    options it gets (:func:`interfacelab.sweep.spec.simulate_options`); an option of the
-    grid that no run uses is an error too.  With the output folder ``out``, a bridge
-    run's file is checked against the free space and the file-size limit there.
+
+def _points_to_check(spec) -> list[dict]:
+    """The grid points to check before a sweep starts.
+
+    Up to :data:`FULL_CHECK_POINTS` points: all of them.  Beyond: for every combination of
+    the values of the options that select others (:data:`SELECTORS`: potential, method,
+    dynamics), each value of each axis on the first point, and the largest run
+    (:data:`LARGEST`, :data:`SMALLEST`).  Options are checked one by one except for the
+    run's size, so this finds every bad value.
+    """
+    from interfacelab.sweep.spec import run_params
+
+    axes = spec.axes
+    if math.prod(len(v) for v in axes.values()) <= FULL_CHECK_POINTS:
+        return spec.points()
+    base = {k: (v[0] if isinstance(v, list) else v) for k, v in spec.grid.items()}
+    selectors = [k for k in SELECTORS[spec.model] if k in axes]
+    found = []
+    for combo in itertools.product(*(axes[k] for k in selectors)):
+        start = dict(base, **dict(zip(selectors, combo, strict=True)))
+        found.append(start)
+        found += [dict(start, **{k: v}) for k, vals in axes.items() for v in vals]
+    big = dict(base)
+    for keys, pick in ((LARGEST[spec.model], max), (SMALLEST[spec.model], min)):
+        for k in keys:
+            if k in axes and all(isinstance(v, (int, float)) for v in axes[k]):
+                big[k] = pick(axes[k])
+    found.append(big)
+    seen, out = set(), []
+    for point in found:
+        params = run_params(spec.model, point)
+        key = json.dumps(params, sort_keys=True)
+        if key not in seen:
+            seen.add(key)
+            out.append(params)
+    return out
+
+
+def _check_unused(spec) -> None:
+    """Refuse a grid option that no run uses (``gamma`` with only the cusp potential)."""
+    from interfacelab.sweep.spec import USED_ONLY_WITH
+
+    for key, (selector, using, default) in USED_ONLY_WITH[spec.model].items():
+        if key not in spec.grid:
+            continue
+        values = spec.grid.get(selector, default)
+        values = values if isinstance(values, list) else [values]
+        if not any(v in using for v in values):
+            raise InputError(
+                f"{spec.source}: [grid] `{key}` is used by no run: only {selector} "
+                f"{' or '.join(using)} uses it"
+            )
+
+
+def check_runs(spec, out=None) -> None:
+    """Check the options of the runs of ``spec`` (ranges, memory, disk) before any work.
+
+    Each run is checked as its simulate command would check it, with the options it gets
+    (:func:`interfacelab.sweep.spec.simulate_options`): every run of a grid of up to
+    :data:`FULL_CHECK_POINTS` points, in a larger one a selection that holds every value
+    with every potential, method or dynamics, and the largest run (:func:`_points_to_check`).
+    An option of the grid that no run uses is an error too.  With the output folder
+    ``out``, a bridge run's file is checked against the free space and ``ulimit -f``.
 
     Raises
     ------
     InputError
         One line naming the spec file, the grid point and the option.
     """
+    from interfacelab.limits import check_memory
     from interfacelab.sweep.spec import run_folder_name
 
     axes = list(spec.axes)
-    points = spec.points()
-    for params in points:
+    for params in _points_to_check(spec):
         opts = simulate_options(spec.model, params)
         file = None
         if out is not None:
@@ -165,19 +244,9 @@ def check_runs(spec, out=None) -> None:
             raise InputError(
                 f"{spec.source}: {_point_text(params, axes)}: {e}", option=e.option
             ) from None
-    used = set().union(*(p.keys() for p in points))
-    for key in spec.grid:
-        if key not in used:
-            from interfacelab.sweep.spec import USED_ONLY_WITH
-
-            selector, using, _ = USED_ONLY_WITH[spec.model][key]
-            raise InputError(
-                f"{spec.source}: [grid] `{key}` is used by no run: only {selector} "
-                f"{' or '.join(using)} uses it"
-            )
-    from interfacelab.limits import check_memory
-
-    check_memory(len(points) * spec.replicates * RUN_BYTES, "the sweep's runs")
+    _check_unused(spec)
+    n_runs = math.prod(len(v) for v in spec.axes.values()) * spec.replicates
+    check_memory(n_runs * RUN_BYTES, "the sweep's runs")
 
 
 def check_output_folder(out) -> Path:
