@@ -134,10 +134,11 @@ def free_space(path) -> int:
     return int(free)
 
 
-def disk_full_message(path, need: float | None = None) -> str:
-    """One line for a write that failed for lack of space (ENOSPC, EFBIG, quota)."""
+def disk_full_message(path, need: float | None = None, *, written=None) -> str:
+    """One line for a write of ``path`` that failed for lack of space (ENOSPC, EFBIG,
+    quota); ``written``: the file actually being written (a temporary one), if another."""
     p = Path(path)
-    have = free_space(p)
+    have = free_space(written if written is not None else p)
     limit = file_size_limit()
     folder = p.parent if str(p.parent) else Path(".")
     try:

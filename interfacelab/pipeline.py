@@ -1583,6 +1583,8 @@ def _stream_run(
             "continue with the same command and --resume"
         )
     if status == "disk full":
+        if frames == 0 and resumed_from is None:
+            message = message.split("; 0 frames kept")[0] + "; no output was written"
         raise DiskFullError(message)
     if status == "failed":
         raise InputError(f"{message}; {frames} frames up to the last good one kept in {output}")

@@ -60,7 +60,7 @@ def atomic_path(path: str | os.PathLike, *, force: bool = False) -> Iterator[Pat
                 raise InputError(f"{target}: output exists; pass --force to overwrite it")
             os.replace(tmp, target)
         except OSError as e:
-            raise_write_error(e, target)
+            raise_write_error(e, target, written=tmp)
             raise
         finally:
             with contextlib.suppress(FileNotFoundError):
@@ -81,7 +81,7 @@ def make_folder(p: Path) -> None:
         raise InputError(f"{p}: cannot write in {p.parent} (permission denied)", option="output")
 
 
-def raise_write_error(e: BaseException, p: Path) -> None:
+def raise_write_error(e: BaseException, p: Path, written: Path | None = None) -> None:
     """Raise a failed write of ``p`` again as one clean line where it is the user's to fix
     (a full disk, a file-size limit, no permission); return for anything else."""
     from interfacelab.errors import DiskFullError
@@ -90,7 +90,7 @@ def raise_write_error(e: BaseException, p: Path) -> None:
     if isinstance(e, InputError | KeyboardInterrupt):
         return
     if is_disk_full(e):
-        raise DiskFullError(disk_full_message(p)) from None
+        raise DiskFullError(disk_full_message(p, written=written)) from None
     if isinstance(e, PermissionError) or "Permission denied" in str(e) or "errno = 13" in str(e):
         raise InputError(f"{p}: cannot write it (permission denied)", option="output") from None
 

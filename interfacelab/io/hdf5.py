@@ -124,6 +124,15 @@ def _in_memory(h5py, path: Path):
         image = f.id.get_file_image()
     finally:
         f.close()
+    from interfacelab.errors import DiskFullError
+    from interfacelab.limits import DISK_MARGIN, disk_full_message, free_space
+
+    have = free_space(path)
+    if have < len(image) + DISK_MARGIN:
+        target = path.with_name(path.name.split(".tmp-")[0].removeprefix("."))
+        raise DiskFullError(
+            disk_full_message(target, len(image) + DISK_MARGIN - have, written=path)
+        )
     with open(path, "wb") as fh:
         fh.write(image)
 

@@ -46,8 +46,9 @@ from types import TracebackType
 import cv2
 import numpy as np
 
-from interfacelab.errors import InputError, require_positive
+from interfacelab.errors import DiskFullError, InputError, require_positive
 from interfacelab.io.atomic import atomic_path, check_output
+from interfacelab.limits import disk_full_message, free_space
 
 __all__ = ["OVERLAY_SUFFIXES", "OverlayWriter"]
 
@@ -66,6 +67,10 @@ _DIAGNOSTIC_SIDE = 1200  # a failed frame's composite is at least this wide or t
 _OUTLINE = ((-1, -1), (-1, 1), (1, -1), (1, 1), (0, -1), (0, 1), (-1, 0), (1, 0))
 _PERCENTILES = (0.5, 99.5)
 _SAMPLE_PIXELS = 1 << 18  # about this many pixels are used for the percentiles
+# OpenCV's own log lines (a failed MP4 write) must not reach stderr: failures are ours to say.
+cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_ERROR)
+
+_MIN_FREE = 64 << 10  # bytes that must stay free while an MP4 is written
 _SHIFT = 4  # sub-pixel bits of cv2 drawing coordinates (1/16 px)
 _COORD_LIMIT = 1.0e6  # polyline coordinates are clipped to +-this (int32 after the shift)
 _MONTAGE_TILES = 16
@@ -340,6 +345,12 @@ class OverlayWriter:
         assert self._frame_size is not None
         frame = _fit(rgb, self._frame_size)
         self._writer.write(np.ascontiguousarray(frame[:, :, ::-1]))
+        # OpenCV reports a failed write only in its log: a full disk is seen here
+        tmp_path = self._tmp
+        if free_space(tmp_path) < _MIN_FREE:
+            message = disk_full_message(self._path, written=tmp_path)
+            self._abort()
+            raise DiskFullError(message)
 
 
 # ---------------------------------------------------------------------------- rendering
