@@ -1194,18 +1194,57 @@ def _positive(value, unit, table: dict[str, float]) -> float | None:
 # --------------------------------------------------------------------------------------
 
 
-def _decode_image(p: Path) -> np.ndarray:
-    """A PNG/JPEG/BMP as (H, W, C) (gray, RGB or RGBA), in its own dtype."""
+def _decode_image(p: Path, warns: list[str] | None = None) -> np.ndarray:
+    """A PNG/JPEG/BMP as (H, W, C) (gray, RGB or RGBA), in its own dtype.
+
+    What the decoding libraries print goes into the error, or into ``warns``."""
     import cv2
 
     try:
         data = np.fromfile(p, dtype=np.uint8)
     except OSError as e:
         raise _Undecodable(e.strerror or _reason(e)) from None
-    img = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
+    with _captured_stderr() as said:
+        img = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
     if img is None:
-        raise _Undecodable("OpenCV cannot decode it")
+        detail = f": {said[0]}" if said else ""
+        raise _Undecodable(f"OpenCV cannot decode it{detail}")
+    if said and warns is not None:  # decoded, with a complaint ("Premature end of JPEG")
+        _warn(warns, f"{p}: {said[0]}")
     return _bgr_to_rgb(img)
+
+
+@contextlib.contextmanager
+def _captured_stderr():
+    """Capture what C libraries (libpng, libjpeg) write to file descriptor 2 while decoding.
+
+    Yields a list that receives the lines written ("libpng error: PNG input buffer is
+    incomplete"), so that they become part of our one line instead of preceding it.
+    """
+    import sys
+    import tempfile
+
+    lines: list[str] = []
+    try:
+        fd = sys.stderr.fileno()
+    except (AttributeError, OSError, ValueError):  # no real stderr (a test runner's)
+        fd = 2
+    sys.stderr.flush()
+    try:
+        saved = os.dup(fd)
+    except OSError:
+        yield lines
+        return
+    with tempfile.TemporaryFile() as sink:
+        os.dup2(sink.fileno(), fd)
+        try:
+            yield lines
+        finally:
+            os.dup2(saved, fd)
+            os.close(saved)
+            sink.seek(0)
+            text = sink.read(4096).decode("utf-8", "replace")
+            lines.extend(" ".join(t.split()) for t in text.splitlines() if t.strip())
 
 
 def _image_size(p: Path) -> tuple[int, int] | None:
@@ -1249,7 +1288,7 @@ class _ImageReader:
         if self._cached is not None:
             return
         try:
-            img = _decode_image(self.path)
+            img = _decode_image(self.path, self._warns)
         except _Undecodable as e:
             raise _unreadable(self.path, str(e)) from None
         self._cached = img
@@ -1262,7 +1301,7 @@ class _ImageReader:
             img, self._cached = self._cached, None
             if img is None:
                 try:
-                    img = _decode_image(self.path)
+                    img = _decode_image(self.path, self._warns)
                 except _Undecodable as e:
                     _warn(
                         self._warns, f"{self.path}: frame {int(label)} could not be decoded ({e})"

@@ -248,15 +248,33 @@ def test_truncated_stack_without_readable_frames_is_an_error(cli, tmp_path, out)
     fails_cleanly(cli, out, "extract", cut, "-o", out / "e.h5", match=str(cut))
 
 
-def test_non_video_mp4_prints_only_our_line(tmp_path, out):
-    bad = tmp_path / "movie.mp4"
-    bad.write_bytes(b"this is not a video\n" * 100)
+def _png_cut_short(path):
+    import cv2
+
+    img = (np.random.default_rng(0).random((256, 256)) * 255).astype(np.uint8)
+    ok, buf = cv2.imencode(".png", img)
+    path.write_bytes(buf.tobytes()[: buf.size * 6 // 10])
+
+
+@pytest.mark.parametrize(
+    "name, want",
+    [
+        ("movie.mp4", "cannot read video (unreadable, truncated or unsupported codec)"),
+        ("cut.png", "not a readable image (OpenCV cannot decode it: libpng error: "),
+    ],
+)
+def test_library_noise_stays_off_stderr(tmp_path, out, name, want):
+    bad = tmp_path / name
+    if name.endswith(".mp4"):
+        bad.write_bytes(b"this is not a video\n" * 100)
+    else:
+        _png_cut_short(bad)
     t0 = time.perf_counter()
     code, stdout, err = _run_limited(["extract", bad, "-o", out / "e.h5"], 1 << 30)
     assert time.perf_counter() - t0 < 3 * LIMIT_S  # a fresh interpreter: imports included
     assert code == 2 and stdout == ""
-    want = f"{bad}: cannot read video (unreadable, truncated or unsupported codec)"
-    assert err == f"interfacelab: error: {want}\n", err  # no FFmpeg line before it
+    # one line, ours: no "moov atom not found" / "libpng error" printed before it
+    assert err.startswith(f"interfacelab: error: {bad}: {want}") and err.count("\n") == 1, err
     assert listing(out) == []
 
 
