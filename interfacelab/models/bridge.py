@@ -43,6 +43,7 @@ from interfacelab.analysis.bridge_theory import (
     slope_variance,
 )
 from interfacelab.errors import InputError, require_positive
+from interfacelab.limits import check_memory, free_space, human_bytes, require_count, require_seed
 from interfacelab.models import _bridge_kernels as _k
 from interfacelab.models import _rng
 
@@ -197,6 +198,7 @@ def simulate_bridge(
     first_sample = check_integer("first_sample", first_sample, 0, _MAX_INDEX - samples)
     relax = require_positive("relax", relax)
     inner_dt = require_positive("inner_dt", inner_dt)
+    check_memory(8.0 * samples * length, f"`samples` {samples} x `length` {length}", "samples")
 
     out = np.empty((samples, length), dtype=np.float64)
     seed_u = np.uint64(seed)
@@ -265,14 +267,6 @@ def check_bridge_size(seed, samples, length, output=None) -> tuple[int, int, int
         more memory than this command may use (:func:`interfacelab.limits.check_memory`,
         :data:`MEMORY_PER_STEP` bytes per step), or a file larger than the free space.
     """
-    from interfacelab.limits import (
-        check_memory,
-        free_space,
-        human_bytes,
-        require_count,
-        require_seed,
-    )
-
     seed = require_seed(seed)
     samples = require_count("samples", samples, low=1)
     length = require_count("length", length, low=2)
