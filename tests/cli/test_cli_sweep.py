@@ -210,18 +210,23 @@ def test_bad_specs(cli, tmp_path, text, match):
 
 
 def test_unreachable_scheduler_and_bad_options(cli, tmp_path):
+    """An unreachable scheduler: one line, and no folder or manifest is made (an existing
+    folder is left as it was)."""
     spec = _write(tmp_path, "b.toml", BRIDGE)
+    (tmp_path / "empty").mkdir()
     cli.fails(
         "sweep",
         spec,
         "-o",
-        tmp_path / "o",
+        tmp_path / "empty",
         "--scheduler",
         "tcp://127.0.0.1:9",
         match="cannot reach the Dask scheduler",
     )
+    assert list((tmp_path / "empty").iterdir()) == []
     cli.fails("sweep", spec, "-o", tmp_path / "o", "--workers", "0", match="--workers")
     cli.fails("sweep", tmp_path / "nope.toml", "-o", tmp_path / "o", match="no such file")
+    assert not (tmp_path / "o").exists()
 
 
 AGG = """
