@@ -63,6 +63,11 @@ def sweep(
     Re-running the same spec skips finished runs and resumes interrupted ones from their
     checkpoints; a task whose worker died is retried and resumes too. Failed runs are
     listed with their parameters, and the exit code is 1 if any failed.
+
+    The whole spec is checked before a folder is made or a cluster started. The local
+    cluster listens on 127.0.0.1 and speaks TLS with credentials of its own, so no other
+    process can run code through it. A full disk stops the sweep (exit 2), Ctrl-C or
+    SIGTERM shut the cluster down (exit 130); the same command then resumes.
     """
     from interfacelab.errors import InputError
     from interfacelab.limits import require_count
