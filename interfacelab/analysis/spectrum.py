@@ -23,6 +23,7 @@ import numpy as np
 
 from interfacelab.analysis import _pchip_kernels as _k
 from interfacelab.errors import InputError
+from interfacelab.limits import check_memory
 
 __all__ = [
     "OpenWindow",
@@ -328,8 +329,6 @@ def _validate(points, offsets, periods, n_points, span, extent=None):
 
 def _check_size(n: int, n_lines: int, default: bool) -> None:
     """``n`` samples per line within :data:`MAX_POINTS` and the memory of ``n_lines`` lines."""
-    from interfacelab.limits import check_memory
-
     shown = str(n) if n < 10**12 else f"{float(n):.3g}"
     what = f"n = round(L) = {shown} (the default; give --points)" if default else f"--points {n}"
     if n > MAX_POINTS:

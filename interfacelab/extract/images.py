@@ -35,6 +35,7 @@ from interfacelab.extract.boundary import (
     trace_boundaries,
 )
 from interfacelab.extract.segment import SegmentationParams, segment_frame
+from interfacelab.limits import check_memory
 
 __all__ = [
     "MAX_DROPPED",
@@ -91,8 +92,6 @@ def check_interface_count(n, height: int, width: int, n_frames: int, where: str)
     InputError
         Naming ``--interfaces`` and the limit.
     """
-    from interfacelab.limits import check_memory
-
     if not isinstance(n, int) or isinstance(n, bool):
         return  # "auto": as many as span the field
     limit = max(height, width)
