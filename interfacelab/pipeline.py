@@ -1416,6 +1416,7 @@ def simulate_voronoi_file(
         resumed_from=resumed_from,
         label="simulate voronoi",
         on_warning=on_warning,
+        warnings=_dt_warnings("voronoi", params, tension_convention),
         frame=lambda: {"positions": sim.positions},
         checkpoint=lambda: {
             "positions": sim.positions,
@@ -1438,6 +1439,23 @@ def simulate_voronoi_file(
         dynamics=dynamics,
     )
     return res
+
+
+def _dt_warnings(model: str, params: dict, tension_convention: str) -> list[str]:
+    """A warning when ``--dt`` is large for the stiffness of the model (models.stability)."""
+    from interfacelab.models.stability import dt_warning
+
+    w = dt_warning(
+        model,
+        params["dt"],
+        ka=params["ka"],
+        gamma0=params["gamma0"],
+        kt=params["kt"],
+        p0=params["p0"],
+        dynamics=params["dynamics"],
+        tension_convention=tension_convention,
+    )
+    return [w] if w else []
 
 
 def _frames_ahead(start: int, steps: int, save_every: int, first: bool) -> int:
@@ -1532,6 +1550,7 @@ def _stream_run(
     t0 = time.perf_counter()
     status = "done"
     message = None
+    last_good = None
     with StopSignals() as stop:
         try:
             if resumed_from is not None and sim.step >= steps:
@@ -1568,6 +1587,7 @@ def _stream_run(
         except (SimulationError, TriangulationError, InputError) as e:  # a blow-up
             status = "failed"
             message = str(e) if isinstance(e, SimulationError) else f"step {sim.step}: {e}"
+            last_good = getattr(e, "last_good_step", None)
         finally:
             writer.close()
             frames = writer.committed
@@ -1587,6 +1607,12 @@ def _stream_run(
             message = message.split("; 0 frames kept")[0] + "; no output was written"
         raise DiskFullError(message)
     if status == "failed":
+        saved = (sim.step // save_every) * save_every  # the last frame saved before the stop
+        if last_good is not None and frames and saved > last_good:
+            raise InputError(
+                f"{message}; {frames} frames kept in {output}, of which those after step "
+                f"{last_good} already show the blow-up (extract --frames leaves them out)"
+            )
         raise InputError(f"{message}; {frames} frames up to the last good one kept in {output}")
     return {
         "output": str(output),
@@ -1872,6 +1898,7 @@ def simulate_vertex_file(
         resumed_from=resumed_from,
         label="simulate vertex",
         on_warning=on_warning,
+        warnings=_dt_warnings("vertex", params, "single"),
         frame=lambda: {
             "vertices": sim.vertices,
             "cell_vertices": loops(),

@@ -473,3 +473,56 @@ def test_an_interrupted_spectrum_says_so_and_leaves_nothing(tmp_path, interfaces
         assert proc.returncode == 130, (proc.returncode, err)
         assert err == "interfacelab: error: interrupted; no output was written\n"
         assert list(tmp_path.iterdir()) == []
+
+
+# ---------------------------------------------------------------- full disk: extract, spectrum
+
+
+@pytest.fixture(scope="module")
+def two_channel_movie(tmp_path_factory):
+    import tifffile
+
+    rng = np.random.default_rng(4)
+    frames, h, w = 6, 96, 160
+    y = np.arange(h)[:, None]
+    x = np.arange(w)[None, :]
+    movie = np.zeros((frames, 2, h, w), np.uint16)
+    for t in range(frames):
+        front = 80 + 6 * np.sin(2 * np.pi * y / 48 + t) + rng.normal(0, 1, (h, 1))
+        a = (x < front).astype(float)
+        movie[t, 0] = 200 + 1500 * a + rng.normal(0, 40, (h, w))
+        movie[t, 1] = 200 + 1500 * (1 - a) + rng.normal(0, 40, (h, w))
+    path = tmp_path_factory.mktemp("movie") / "m.tif"
+    tifffile.imwrite(path, movie, imagej=True, metadata={"axes": "TCYX"})
+    return path
+
+
+@pytest.mark.parametrize("overlay", [False, True])
+def test_extract_under_a_file_size_limit_is_one_line_and_leaves_nothing(
+    tmp_path, two_channel_movie, overlay
+):
+    out = tmp_path / "o" / "i.h5"
+    extra = ["--overlay", tmp_path / "o" / "ov.mp4"] if overlay else []
+    args = ["extract", two_channel_movie, "-o", out, "--pixel-size", "1", *extra]
+    code, _, err = run_cli(*args, limit=12_000)
+    assert code == 2, (code, err)
+    assert err.count("\n") == 1 and "file-size limit" in err and "Traceback" not in err, err
+    assert [p.name for p in (tmp_path / "o").iterdir()] == []  # no output, no temporary file
+    code, _, err = run_cli(*args)  # the limit lifted
+    assert code == 0, err
+    assert out.exists()
+
+
+def test_spectrum_under_a_file_size_limit_is_one_line_and_leaves_nothing(
+    tmp_path, interfaces_file
+):
+    before = interfaces_file.read_bytes()
+    out = tmp_path / "s.h5"
+    code, _, err = run_cli("spectrum", interfaces_file, "-o", out, "--plot", tmp_path / "s.png",
+                           limit=20_000)
+    assert code == 2 and err.count("\n") == 1 and "file-size limit" in err, (code, err)
+    assert list(tmp_path.iterdir()) == []
+    assert interfaces_file.read_bytes() == before  # the input is intact
+    code, _, err = run_cli("spectrum", interfaces_file, "-o", out, "--plot", tmp_path / "s.png")
+    assert code == 0, err
+    assert out.exists() and (tmp_path / "s.png").exists()

@@ -66,7 +66,10 @@ def test_large_dt_stops_naming_dt_and_keeps_the_frames_before(tmp_path, fn, dt):
     out = tmp_path / "run.h5"
     msg, seconds = _fails(fn, out, dt=dt, steps=400, save_every=2)
     assert f"use a smaller --dt (now {dt:g})" in msg and "blew up" in msg, msg
-    assert "frames up to the last good one kept" in msg, msg
+    if dt == 1e9:  # stopped at the first step: only the start was saved
+        assert "frames up to the last good one kept" in msg, msg
+    else:  # the frames of the 20 wild steps are kept and said to show the blow-up
+        assert "of which those after step 0 already show the blow-up" in msg, msg
     assert seconds < 20, seconds  # measured 0.1-0.5 s once compiled
     step = int(msg.split(":")[0].split()[-1])
     # dt = 1e9: stopped at the first step (cells move ~1e10 cell sizes); dt = 0.3: the
