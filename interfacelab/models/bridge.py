@@ -32,6 +32,9 @@ See ``docs/bridge.md`` for the derivations, and
 """
 
 import math
+import os
+import shutil
+from pathlib import Path
 
 import numpy as np
 
@@ -276,7 +279,7 @@ def check_bridge_size(seed, samples, length, output=None) -> tuple[int, int, int
         check_memory(steps * MEMORY_PER_STEP + samples * MEMORY_PER_SAMPLE, what)
     except InputError as e:
         raise InputError(f"{e}; lower --samples or --length", option="samples") from None
-    if output is not None:
+    if output is not None and _writable_folder(output):  # else the writer says why not
         need = steps * FILE_PER_STEP + samples * FILE_PER_SAMPLE
         free = free_space(output)
         if need > free:
@@ -286,3 +289,16 @@ def check_bridge_size(seed, samples, length, output=None) -> tuple[int, int, int
                 option="samples",
             )
     return seed, samples, length
+
+
+def _writable_folder(output) -> bool:
+    """Whether the nearest existing folder of ``output`` may be written in: a folder, with
+    write permission, on a file system with a size (not /proc or /sys)."""
+    folder = Path(output).absolute().parent
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    try:
+        sized = shutil.disk_usage(folder).total > 0
+    except OSError:
+        return False
+    return sized and folder.is_dir() and os.access(folder, os.W_OK)
