@@ -383,6 +383,18 @@ def test_output_under_a_regular_file(cli, movie, bridge_file, a_file, tmp_path):
         fails_cleanly(cli, folder, *args, match=f"{a_file} is not a folder")
 
 
+@pytest.mark.skipif(not os.path.isdir("/sys/kernel"), reason="needs Linux's /sys")
+def test_output_in_a_folder_nobody_may_write(cli, movie, bridge_file):
+    # /sys refuses new files to every user, root included
+    for args in (
+        ("spectrum", bridge_file, "-o", "/sys/il_test.h5"),
+        ("export", bridge_file, "-o", "/sys/il_test.csv"),
+        ("extract", movie, "-o", "/sys/il_test.h5"),
+        ("simulate", "bridge", "--samples", "10", "-o", "/sys/il_test.h5"),
+    ):
+        fails_cleanly(cli, "/sys", *args, match="cannot write in /sys (permission denied)")
+
+
 @pytest.mark.skipif(os.geteuid() == 0, reason="root may write in a read-only folder")
 def test_read_only_output_folder(cli, movie, bridge_file, tmp_path):
     folder = tmp_path / "ro"
