@@ -351,8 +351,10 @@ def extract_images_file(
         )
         writer = None
         if overlay is not None:
+            from interfacelab.io.atomic import remove_stale_temporaries
             from interfacelab.io.overlay import OverlayWriter
 
+            remove_stale_temporaries(overlay)  # an MP4 of a killed run (.STEM.tmp-PID.mp4)
             writer = stack.enter_context(
                 OverlayWriter(overlay, n_frames=source.n_frames, force=force)
             )
