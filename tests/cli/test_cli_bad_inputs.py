@@ -454,6 +454,37 @@ def test_stale_temporaries_of_killed_runs_are_removed(cli, movie, out):
         alive.wait()
 
 
+def test_sigkilled_extract_leaves_nothing_after_the_next_run(cli, tmp_path, out):
+    import tifffile
+
+    movie = tmp_path / "long.tif"
+    tifffile.imwrite(movie, two_channel_frames(24, 96), imagej=True, metadata={"axes": "TCYX"})
+    args = ["extract", movie, "-o", out / "e.h5", "--overlay", out / "o.mp4", "--no-progress"]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "interfacelab", *map(str, args)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        deadline = time.monotonic() + 60
+        while proc.poll() is None and time.monotonic() < deadline:
+            if any(n.startswith(".o.tmp-") for n in os.listdir(out)):
+                break  # the overlay is being streamed: kill it there
+            time.sleep(0.02)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    left = [n for n in listing(out) if ".tmp-" in n]
+    if not left:
+        pytest.skip("the run ended before it could be killed mid-write")
+    res = cli.json(*args, "--force")
+    assert res["frames"] == 24 and res["frames_found"] == 24
+    assert listing(out) == ["e.h5", "o.mp4"]
+
+
 def test_remove_stale_temporaries_names(tmp_path):
     from interfacelab.io.atomic import remove_stale_temporaries
 
