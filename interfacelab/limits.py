@@ -54,8 +54,8 @@ def require_count(option: str, value, *, low: int = 1, high: int | None = None) 
     if isinstance(value, float) and (not math.isfinite(value) or value != v):
         raise InputError(f"--{_flag(option)} must be an integer; got {value!r}", option=option)
     if v < low or (high is not None and v > high):
-        rng = f"{low}..{high}" if high is not None else f">= {low}"
-        raise InputError(f"--{_flag(option)} must lie in {rng}; got {value}", option=option)
+        rng = f"lie in {low}..{high}" if high is not None else f"be >= {low}"
+        raise InputError(f"--{_flag(option)} must {rng}; got {value}", option=option)
     return v
 
 

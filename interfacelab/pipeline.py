@@ -749,8 +749,11 @@ def parse_q_range(spec: str | None) -> tuple[float, float] | None:
         lo, hi = (float(v) for v in spec.split(","))
     except ValueError:
         raise InputError(f"--q-range must be QMIN,QMAX; got {spec!r}", option="q_range") from None
-    if not (0 <= lo < hi and math.isfinite(hi)):
-        raise InputError(f"--q-range needs 0 <= QMIN < QMAX; got {spec!r}", option="q_range")
+    if not (0 <= lo < hi and math.isfinite(hi * hi)):
+        raise InputError(
+            f"--q-range needs 0 <= QMIN < QMAX (and QMAX^2 finite); got {spec!r}",
+            option="q_range",
+        )
     return lo, hi
 
 
@@ -1168,11 +1171,18 @@ _RESUME_KEYS = (
 @contextlib.contextmanager
 def _setup_interrupted(output, resume: bool):
     """Ctrl-C or SIGTERM while a run is being set up: one clean line, nothing left."""
+    from interfacelab.io.trajectory import TrajectoryWriter
+
     try:
         yield
     except KeyboardInterrupt:
+        writer = TrajectoryWriter.open_for(output)  # opened, but not yet handed back
+        if writer is not None:
+            writer.close()
         if resume:
             raise InputError(f"interrupted; {output} was left as it was") from None
+        if writer is not None:
+            Path(output).unlink(missing_ok=True)
         raise InputError("interrupted before the first frame; no output was written") from None
 
 
@@ -1665,6 +1675,7 @@ def extract_snapshot_file(
                 snaps.series["time"],
                 frame_label=snaps.index,
                 progress=bar,
+                where=str(input),
             )
         else:
             data, diag = extract_voronoi_frames(

@@ -13,6 +13,13 @@ import contextlib
 import signal
 import threading
 
+#: Stop signals this process has received (any handler of interfacelab's records them).
+RECEIVED: list[int] = []
+#: Stop signals the command's process-wide handler turned into KeyboardInterrupt
+#: (``interfacelab.cli.entry``).  Library code may swallow such an interrupt (an import,
+#: a compiler), so :class:`StopSignals` also stops on any recorded here.
+PROCESS_STOPS: list[int] = []
+
 _SIGNALS = tuple(
     s for s in (getattr(signal, n, None) for n in ("SIGTERM", "SIGINT", "SIGHUP")) if s
 )
@@ -29,6 +36,7 @@ class StopSignals:
 
     def _handle(self, signum, frame) -> None:
         self.received = signum
+        RECEIVED.append(signum)
         if self._depth > 0:
             self._pending = True
             return
@@ -39,6 +47,8 @@ class StopSignals:
             for s in _SIGNALS:
                 with contextlib.suppress(ValueError, OSError):
                     self._old[s] = signal.signal(s, self._handle)
+        if PROCESS_STOPS:  # a stop that came before and was swallowed on the way
+            self.received = PROCESS_STOPS[-1]
         return self
 
     def __exit__(self, *exc) -> None:

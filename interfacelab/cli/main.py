@@ -22,7 +22,7 @@ except ImportError:  # pragma: no cover - older typer uses click itself
     from click import exceptions as click
 
 from interfacelab._version import __version__
-from interfacelab.cli import _common
+from interfacelab.cli import _common, entry
 from interfacelab.cli import extract as _extract
 from interfacelab.cli import fit as _fit
 from interfacelab.cli import info as _info
@@ -30,8 +30,9 @@ from interfacelab.cli import pipeline_command as _pipeline
 from interfacelab.cli import simulate as _simulate
 from interfacelab.cli import spectrum as _spectrum
 from interfacelab.cli import sweep as _sweep
-from interfacelab.cli.entry import stop_on_signals
+from interfacelab.cli.entry import quiet_unraisable, stop_on_signals
 from interfacelab.errors import InterfacelabError
+from interfacelab.signals import RECEIVED
 
 
 def _fail(prefix: str, message: str, code: int) -> None:
@@ -39,8 +40,11 @@ def _fail(prefix: str, message: str, code: int) -> None:
     sys.stderr.write(f"{prefix}: error: {one_line}\n")
     sys.stderr.flush()
     trajectory = sys.modules.get("interfacelab.io.trajectory")
-    if trajectory is not None and trajectory.ABANDONED:
-        # a file whose writes failed: the HDF5 library would crash freeing it at exit
+    abandoned = trajectory is not None and trajectory.ABANDONED
+    if entry.AS_COMMAND and (code == 130 or RECEIVED or abandoned):
+        # Interrupted: the outputs are already cleaned up, and Python may turn an interrupt
+        # that was caught (inside an import) into death by SIGINT (exit status -2).
+        # A file whose writes failed: the HDF5 library would crash freeing it at exit.
         sys.stdout.flush()
         os._exit(code)
     sys.exit(code)
@@ -52,7 +56,7 @@ class _Group(TyperGroup):
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         prog = prog_name or "interfacelab"
         stop_on_signals()
-        _quiet_hdf5_teardown()
+        quiet_unraisable()
         argv = list(sys.argv[1:] if args is None else args)
         _common.COMMAND_LINE = shlex.join(["interfacelab", *map(str, argv)])
         try:
@@ -105,20 +109,6 @@ def _internal(prog: str, e: BaseException) -> None:
         "(please report it; INTERFACELAB_DEBUG=1 shows the traceback)",
         1,
     )
-
-
-def _quiet_hdf5_teardown() -> None:
-    """Errors h5py reports while freeing the objects of a file whose writes failed (a full
-    disk, already reported in one line) are not shown; every other one is."""
-    default = sys.unraisablehook
-
-    def hook(unraisable) -> None:
-        where = repr(getattr(unraisable, "object", ""))
-        if "h5py" in where and "dealloc" in where:
-            return
-        default(unraisable)
-
-    sys.unraisablehook = hook
 
 
 app = typer.Typer(

@@ -36,8 +36,9 @@ class Method(StrEnum):
     langevin = "langevin"
 
 
-DEFAULT_GAMMA = 0.01
-DEFAULT_CUSP = 0.008
+# kept in the library, shared with the sweep runner (imported here without numpy)
+DEFAULT_GAMMA = 0.01  # = interfacelab.models.bridge.DEFAULT_GAMMA (a test checks)
+DEFAULT_CUSP = 0.008  # = interfacelab.models.bridge.DEFAULT_CUSP
 
 
 @app.command("bridge")

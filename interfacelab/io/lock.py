@@ -96,6 +96,11 @@ class OutputLock:
                     f"{self.path}: cannot write in {self.path.parent} (permission denied)",
                     option="output",
                 ) from None
+            except OSError as e:
+                raise InputError(
+                    f"{self.path}: cannot write in {self.path.parent} ({e.strerror})",
+                    option="output",
+                ) from None
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError as e:

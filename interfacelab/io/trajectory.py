@@ -46,6 +46,9 @@ from interfacelab.limits import (
     is_disk_full,
 )
 
+#: Writers open in this process, by path.
+_LIVE: dict = {}
+
 #: Writers of files whose writes failed and that cannot be closed safely; a process holding
 #: any should end with ``os._exit`` (the command line does) rather than a normal exit,
 #: during which the HDF5 library would try to flush and free them.
@@ -116,6 +119,7 @@ class TrajectoryWriter:
             * 1.05
             + 256
         )
+        _LIVE[Path(path)] = self
 
     # -------------------------------------------------------------- opening
 
@@ -200,8 +204,10 @@ class TrajectoryWriter:
                 s.create_dataset("scalars", shape=(len(CHECKPOINT_SCALARS),), dtype=np.float64)
                 s.create_dataset("counters", shape=(len(CHECKPOINT_COUNTERS),), dtype=np.int64)
             f.flush()
+            return cls(f, p, lock)
         except BaseException as e:
             if f is not None:
+                _LIVE.pop(p, None)
                 lock.free_reserve()
                 with contextlib.suppress(Exception):
                     f.close()
@@ -210,7 +216,6 @@ class TrajectoryWriter:
             lock.release()
             raise_write_error(e, p)
             raise
-        return cls(f, p, lock)
 
     @classmethod
     def resume(cls, path) -> tuple[TrajectoryWriter, Checkpoint, dict]:
@@ -256,16 +261,17 @@ class TrajectoryWriter:
                 if _per_frame(ds) and ds.shape[0] != ck.n_frames:
                     ds.resize(ck.n_frames, axis=0)
             f.flush()
+            w = cls(f, p, lock)
+            w._slot = 1 - int(np.argmax(f["checkpoint/slot_step"][...]))
+            return w, ck, params
         except BaseException as e:
             if f is not None:
+                _LIVE.pop(p, None)
                 with contextlib.suppress(Exception):
                     f.close()
             lock.release()
             raise_write_error(e, p)
             raise
-        w = cls(f, p, lock)
-        w._slot = 1 - int(np.argmax(f["checkpoint/slot_step"][...]))
-        return w, ck, params
 
     def start(self) -> None:
         """Begin streaming: SWMR mode (readers may follow), where the file's format allows.
@@ -367,6 +373,12 @@ class TrajectoryWriter:
             self.g.attrs[k] = v
         self.f.flush()
 
+    @staticmethod
+    def open_for(path) -> TrajectoryWriter | None:
+        """The writer this process has open on ``path``, if any (to close it after an
+        interrupt that came before its caller had it)."""
+        return _LIVE.get(Path(path))
+
     def close(self) -> None:
         """Flush and close the file and release its lock (idempotent).
 
@@ -384,6 +396,7 @@ class TrajectoryWriter:
                 with contextlib.suppress(Exception):
                     self.f.close()
         finally:
+            _LIVE.pop(self.path, None)
             self.lock.release()
 
 

@@ -82,6 +82,12 @@ FILE_PER_STEP = 11
 FILE_PER_SAMPLE = 56
 
 
+#: Default harmonic coefficient gamma of ``simulate bridge`` (and of a sweep's bridge runs).
+DEFAULT_GAMMA = 0.01
+#: Default cusp coefficient c of ``simulate bridge`` (and of a sweep's bridge runs).
+DEFAULT_CUSP = 0.008
+
+
 def slope_relaxation_time(
     potential: str, *, kt: float, gamma: float = 0.0, cusp: float = 0.0
 ) -> float:

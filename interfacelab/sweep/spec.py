@@ -153,7 +153,7 @@ def simulate_options(model: str, params: dict) -> dict:
     """
     opts = dict(params)
     if model == "bridge":
-        from interfacelab.cli.simulate import DEFAULT_CUSP, DEFAULT_GAMMA
+        from interfacelab.models.bridge import DEFAULT_CUSP, DEFAULT_GAMMA
 
         pot = opts.get("potential")
         if pot in ("harmonic", "combined"):

@@ -126,7 +126,7 @@ signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
 import interfacelab.io.trajectory as t
 t.free_space = lambda path: 1 << 40
 t.TrajectoryWriter._require_space = lambda self, need: None
-from interfacelab.cli.main import run
+from interfacelab.cli.entry import run
 resource.setrlimit(resource.RLIMIT_FSIZE, (150_000, 150_000))
 sys.argv = ["interfacelab", "simulate", "voronoi", *{ARGS!r}, "--steps", "6000",
             "--save-every", "100", "-o", {str(part)!r}, "--no-progress"]
@@ -179,7 +179,8 @@ def test_a_disk_that_cannot_hold_the_run_is_announced_and_ends_cleanly(tmp_path,
 # ---------------------------------------------------------------- signals
 
 
-def _sigterm_trial(path, delay):
+def _sigterm_trial(path, delay, after_first_frame=False):
+    """SIGTERM ``delay`` s after the start (or after the first frame was written)."""
     proc = subprocess.Popen(
         [sys.executable, "-m", "interfacelab", "simulate", "voronoi", *ARGS,
          "--steps", "10000000", "--save-every", "100", "-o", str(path), "--no-progress"],
@@ -188,9 +189,11 @@ def _sigterm_trial(path, delay):
         text=True,
     )
     try:
+        if after_first_frame:
+            wait_for_frames(path, 1, proc)
         time.sleep(delay)
         proc.send_signal(signal.SIGTERM)
-        _, err = proc.communicate(timeout=60)
+        _, err = proc.communicate(timeout=60)  # a SIGTERM that is ignored fails here
     finally:
         if proc.poll() is None:
             proc.kill()
@@ -207,7 +210,10 @@ def _check_stopped_run(path, code, err, reference):
     if code == 130 or not path.exists():
         assert "no output was written" in err
         return None
-    n = assert_consistent(path)
+    try:
+        n = assert_consistent(path)
+    except OSError as e:
+        raise AssertionError((code, err)) from e
     assert f"{n} frames kept" in err
     assert not lock_path(path).exists()
     res = extract_snapshot_file(path, path.with_suffix(".i.h5"))
@@ -230,23 +236,29 @@ def reference(tmp_path_factory):
     return read_snapshots(out)
 
 
-@pytest.mark.parametrize("delay", [0.05, 1.3, 2.2])
-def test_sigterm_leaves_a_consistent_file_that_resumes_bit_for_bit(tmp_path, reference, delay):
+@pytest.mark.parametrize("delay, after_first_frame", [(0.05, False), (1.0, False), (0.3, True)])
+def test_sigterm_leaves_a_consistent_file_that_resumes_bit_for_bit(
+    tmp_path, reference, delay, after_first_frame
+):
     path = tmp_path / "t.h5"
-    code, err = _sigterm_trial(path, delay)
-    _check_stopped_run(path, code, err, reference)
+    code, err = _sigterm_trial(path, delay, after_first_frame)
+    n = _check_stopped_run(path, code, err, reference)
+    if after_first_frame:
+        assert n is not None and n >= 1
 
 
 @pytest.mark.physics
 def test_sigterm_at_twenty_random_moments(tmp_path, reference):
+    """Six moments in the first second (imports, set-up), fourteen while frames stream."""
     rng = np.random.default_rng(12)
-    delays = np.concatenate([rng.uniform(0, 1, 6), rng.uniform(1, 4, 14)])
+    trials = [(float(d), False) for d in rng.uniform(0, 1, 6)]
+    trials += [(float(d), True) for d in rng.uniform(0, 1.5, 14)]
     kept = []
-    for i, delay in enumerate(delays):
+    for i, (delay, after) in enumerate(trials):
         path = tmp_path / f"t{i}.h5"
-        code, err = _sigterm_trial(path, float(delay))
+        code, err = _sigterm_trial(path, delay, after)
         kept.append(_check_stopped_run(path, code, err, reference))
-    assert sum(k is not None for k in kept) >= 12, kept
+    assert all(k is not None and k >= 1 for k in kept[6:]), kept
 
 
 # ---------------------------------------------------------------- concurrency
