@@ -8,7 +8,6 @@ instead of a hang, a runaway allocation or a file that fills the disk.
 
 from __future__ import annotations
 
-import math
 import os
 import resource
 import shutil
@@ -26,16 +25,20 @@ MEMORY_FRACTION = 0.5
 DISK_MARGIN = 64 << 10
 
 
-def require_seed(value, option: str = "seed") -> int:
-    """Return ``value`` as an int if it is a valid seed (0 <= seed < 2**63), else raise."""
+def _as_int(option: str, value) -> int:
+    """``value`` as an int, if it is one (an integral float too), else raise."""
     try:
         v = int(value)
     except (TypeError, ValueError, OverflowError):
-        raise InputError(
-            f"--{_flag(option)} must be an integer; got {value!r}", option=option
-        ) from None
-    if isinstance(value, float) and value != v:
+        v = None
+    if v is None or (isinstance(value, float) and value != v):
         raise InputError(f"--{_flag(option)} must be an integer; got {value!r}", option=option)
+    return v
+
+
+def require_seed(value, option: str = "seed") -> int:
+    """Return ``value`` as an int if it is a valid seed (0 <= seed < 2**63), else raise."""
+    v = _as_int(option, value)
     if not 0 <= v <= MAX_SEED:
         raise InputError(
             f"--{_flag(option)} must lie in 0..{MAX_SEED} (2^63 - 1); got {value}", option=option
@@ -45,14 +48,7 @@ def require_seed(value, option: str = "seed") -> int:
 
 def require_count(option: str, value, *, low: int = 1, high: int | None = None) -> int:
     """Return ``value`` as an int in ``low..high``, else raise naming ``--option``."""
-    try:
-        v = int(value)
-    except (TypeError, ValueError, OverflowError):
-        raise InputError(
-            f"--{_flag(option)} must be an integer; got {value!r}", option=option
-        ) from None
-    if isinstance(value, float) and (not math.isfinite(value) or value != v):
-        raise InputError(f"--{_flag(option)} must be an integer; got {value!r}", option=option)
+    v = _as_int(option, value)
     if v < low or (high is not None and v > high):
         rng = f"lie in {low}..{high}" if high is not None else f"be >= {low}"
         raise InputError(f"--{_flag(option)} must {rng}; got {value}", option=option)

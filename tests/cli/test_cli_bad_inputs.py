@@ -96,7 +96,7 @@ def out(tmp_path):
         (["--samples", "1000000000000"], "--samples 1000000000000 x --length 100"),
         (["--length", "100000000", "--samples", "1000"], "lower --samples or --length"),
         (["--length", "1000000000", "--samples", "1"], "of memory, more than the 4.3 GB"),
-        (["--samples", "0"], "--samples must lie in"),
+        (["--samples", "0"], "--samples must be >= 1"),
         (["--samples", "-5"], "got -5"),
         (["--seed", "-1"], "--seed must lie in 0..9223372036854775807"),
         (["--seed", "99999999999999999999"], "--seed must lie in 0..9223372036854775807"),

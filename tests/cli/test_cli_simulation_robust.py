@@ -179,15 +179,20 @@ def test_a_disk_that_cannot_hold_the_run_is_announced_and_ends_cleanly(tmp_path,
 # ---------------------------------------------------------------- signals
 
 
-def _sigterm_trial(path, delay, after_first_frame=False):
-    """SIGTERM ``delay`` s after the start (or after the first frame was written)."""
-    proc = subprocess.Popen(
+def start_long_run(path, **kw):
+    """A Voronoi run far too long to finish by itself, in a subprocess (the caller ends it)."""
+    return subprocess.Popen(
         [sys.executable, "-m", "interfacelab", "simulate", "voronoi", *ARGS,
          "--steps", "10000000", "--save-every", "100", "-o", str(path), "--no-progress"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
+        stdout=kw.get("stdout", subprocess.PIPE),
+        stderr=kw.get("stderr", subprocess.PIPE),
         text=True,
     )
+
+
+def _sigterm_trial(path, delay, after_first_frame=False):
+    """SIGTERM ``delay`` s after the start (or after the first frame was written)."""
+    proc = start_long_run(path)
     try:
         if after_first_frame:
             wait_for_frames(path, 1, proc)
@@ -266,13 +271,7 @@ def test_sigterm_at_twenty_random_moments(tmp_path, reference):
 
 def test_a_second_writer_is_refused_and_a_reader_follows_the_run(cli, tmp_path):
     path = tmp_path / "same.h5"
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "interfacelab", "simulate", "voronoi", *ARGS,
-         "--steps", "10000000", "--save-every", "100", "-o", str(path), "--no-progress"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    proc = start_long_run(path)
     try:
         wait_for_frames(path, 3, proc)
         err = cli.fails(
@@ -345,12 +344,7 @@ def test_a_ragged_file_of_an_older_version_reads_the_common_frames(cli, tmp_path
 
 def test_a_killed_writer_leaves_a_file_that_resume_and_readers_open(tmp_path):
     path = tmp_path / "k.h5"
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "interfacelab", "simulate", "voronoi", *ARGS,
-         "--steps", "10000000", "--save-every", "100", "-o", str(path), "--no-progress"],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
+    proc = start_long_run(path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         wait_for_frames(path, 3, proc)
     finally:

@@ -123,7 +123,7 @@ def test_killed_worker_is_retried_from_its_checkpoint(cli, tmp_path):
         while time.time() < deadline:  # wait for some frames, then kill the worker
             if sim.exists():
                 try:
-                    with h5py.File(sim, "r", locking=False) as f:
+                    with h5py.File(sim, "r", swmr=True) as f:  # streams in SWMR mode
                         n = f["snapshots/time"].shape[0] if "snapshots/time" in f else 0
                 except OSError:
                     n = 0

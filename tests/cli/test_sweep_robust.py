@@ -177,7 +177,7 @@ BRIDGE_LINES = 'model = "bridge"\n[grid]\npotential = "combined"\nkt = 0.01\nlen
             "1000000 grid points x 1 replicates = 1000000 runs, more than the 100000",
         ),
         (BRIDGE_LINES + "samples = 1000000000000", [], "lower --samples"),
-        (BRIDGE_LINES + "samples = [5, 0]", [], "point samples = 0: --samples must lie in"),
+        (BRIDGE_LINES + "samples = [5, 0]", [], "point samples = 0: --samples must be >= 1"),
         (BRIDGE_LINES.replace("kt = 0.01", "kt = -1.0") + "samples = 5", [], "`kt` must be"),
         (
             BRIDGE_LINES.replace('"combined"', '["cusp", "quartic"]') + "samples = 5",
