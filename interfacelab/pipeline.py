@@ -1483,9 +1483,10 @@ def _frames_ahead(start: int, steps: int, save_every: int, first: bool) -> int:
 
 def _space_warning(writer, frames: int) -> str | None:
     """A warning when the disk (or the file-size limit) cannot hold the frames to come."""
-    from interfacelab.limits import free_space, human_bytes
+    from interfacelab.limits import DISK_MARGIN, free_space, human_bytes
 
-    need = frames * writer.frame_bytes_estimate
+    # what the writer's check before each frame keeps free counts as needed
+    need = frames * writer.frame_bytes_estimate + DISK_MARGIN + (16 << 10)
     have = free_space(writer.path)
     if need <= have:
         return None
