@@ -7,70 +7,17 @@ arrives later, never in a traceback.
 
 from __future__ import annotations
 
-import signal
 import sys
 
-from interfacelab.signals import PROCESS_STOPS, RECEIVED
+from interfacelab import signals
+from interfacelab.signals import quiet_unraisable, stop_on_signals
 
 INTERRUPTED = "interfacelab: error: interrupted; no output was written\n"
-
-#: Whether this process is the ``interfacelab`` command (not the CLI called in-process):
-#: only then may an interrupted command end with ``os._exit``.
-AS_COMMAND = False
-
-
-def _raise_interrupt(signum, frame) -> None:
-    RECEIVED.append(signum)
-    PROCESS_STOPS.append(signum)
-    raise KeyboardInterrupt
-
-
-def stop_on_signals() -> None:
-    """SIGINT, SIGTERM and SIGHUP raise KeyboardInterrupt (unless the caller chose to ignore
-    them), and are recorded in :data:`interfacelab.signals.RECEIVED`."""
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        return
-    for name in ("SIGINT", "SIGTERM", "SIGHUP"):
-        sig = getattr(signal, name, None)
-        if sig is None:
-            continue
-        current = signal.getsignal(sig)
-        if current in (signal.SIG_DFL, None, signal.default_int_handler):
-            signal.signal(sig, _raise_interrupt)
-
-
-def quiet_unraisable() -> None:
-    """Two kinds of "Exception ignored in ..." reports are not shown (idempotent).
-
-    * a KeyboardInterrupt raised by a stop signal inside a finalizer: the signal is
-      recorded in :data:`interfacelab.signals.RECEIVED` and the command stops anyway;
-    * the errors h5py reports while freeing the objects of a file whose writes failed
-      (a full disk, already reported in one line).
-
-    Every other one is shown as usual.
-    """
-    if getattr(sys.unraisablehook, "_interfacelab", False):
-        return
-    default = sys.unraisablehook
-
-    def hook(unraisable) -> None:
-        if unraisable.exc_type is not None and issubclass(unraisable.exc_type, KeyboardInterrupt):
-            return
-        where = repr(getattr(unraisable, "object", ""))
-        if "h5py" in where and "dealloc" in where:
-            return
-        default(unraisable)
-
-    hook._interfacelab = True
-    sys.unraisablehook = hook
 
 
 def run() -> None:
     """Run the ``interfacelab`` command."""
-    global AS_COMMAND
-    AS_COMMAND = True
+    signals.AS_COMMAND = True
     stop_on_signals()
     quiet_unraisable()
     try:

@@ -21,8 +21,9 @@ try:  # recent typer releases carry their own copy of click
 except ImportError:  # pragma: no cover - older typer uses click itself
     from click import exceptions as click
 
+from interfacelab import signals
 from interfacelab._version import __version__
-from interfacelab.cli import _common, entry
+from interfacelab.cli import _common
 from interfacelab.cli import extract as _extract
 from interfacelab.cli import fit as _fit
 from interfacelab.cli import info as _info
@@ -30,9 +31,8 @@ from interfacelab.cli import pipeline_command as _pipeline
 from interfacelab.cli import simulate as _simulate
 from interfacelab.cli import spectrum as _spectrum
 from interfacelab.cli import sweep as _sweep
-from interfacelab.cli.entry import quiet_unraisable, stop_on_signals
 from interfacelab.errors import InterfacelabError
-from interfacelab.signals import RECEIVED
+from interfacelab.signals import RECEIVED, quiet_unraisable, stop_on_signals
 
 
 def _fail(prefix: str, message: str, code: int) -> None:
@@ -41,7 +41,7 @@ def _fail(prefix: str, message: str, code: int) -> None:
     sys.stderr.flush()
     trajectory = sys.modules.get("interfacelab.io.trajectory")
     abandoned = trajectory is not None and trajectory.ABANDONED
-    if entry.AS_COMMAND and (code == 130 or RECEIVED or abandoned):
+    if signals.AS_COMMAND and (code == 130 or RECEIVED or abandoned):
         # Interrupted: the outputs are already cleaned up, and Python may turn an interrupt
         # that was caught (inside an import) into death by SIGINT (exit status -2).
         # A file whose writes failed: the HDF5 library would crash freeing it at exit.

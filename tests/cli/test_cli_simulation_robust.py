@@ -136,7 +136,9 @@ run()
         [sys.executable, "-c", script], capture_output=True, text=True, timeout=120
     )
     assert proc.returncode == 2, (proc.returncode, proc.stdout, proc.stderr[-2000:])
-    assert proc.stderr.count("\n") == 1, proc.stderr  # no library noise before our line
+    lines = proc.stderr.splitlines()  # the disk warning as the run starts, then our line
+    assert all(x.startswith(("warning: ", "interfacelab: error: ")) for x in lines), lines
+    assert len(lines) <= 2, lines  # no library noise
     line = assert_one_error_line(proc.stderr, "file-size limit", "frames kept")
     kept = int(line.split("; ")[-2].split()[0])
     assert kept >= 3
