@@ -11,7 +11,7 @@ once), on the storage of :mod:`interfacelab.models.vertex_network`, without Numb
   x_{k-1} - x_{k+1}) / 2 and dP/dr_k = u_{k-1} - u_k (unit edge vectors); the line tension
   from the (V, 3) vertex-vertex links (each edge seen from both ends, heterotypic when the
   two cells beside it differ in type); forces gathered by ``np.bincount``.
-* :func:`naive_vertex_step` -- one overdamped Brownian step (DESIGN.md convention,
+* :func:`naive_vertex_step` -- one overdamped Brownian step (the package's convention,
   dr = F dt + sqrt(2 kT dt) xi): :func:`numpy_vertex_forces`, move, wrap, then the T1
   transitions.  The T1s reuse :func:`interfacelab.models.t1.apply_t1` (Numba): topology
   surgery has no sensible vectorised form, and it is a small part of a step, so the

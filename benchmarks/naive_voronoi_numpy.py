@@ -12,7 +12,7 @@ edge once), without Numba and without maintaining the triangulation between step
   by ``np.bincount``; dE/dh per triangle from the per-edge derivatives; the closed-form
   circumcentre Jacobian per triangle corner (Bi et al., PRX 6, 021011 (2016), appendix);
   forces gathered by ``np.bincount``.
-* :func:`naive_step` -- one overdamped Brownian step (DESIGN.md convention,
+* :func:`naive_step` -- one overdamped Brownian step (the package's convention,
   dr = F dt + sqrt(2 kT dt) xi): ``build_periodic_delaunay`` (scipy.spatial.Delaunay of the
   points and their periodic images) from scratch, :func:`numpy_forces`, move, wrap.
 

@@ -1,6 +1,6 @@
 """Exact equilibrium predictions of the Brownian-bridge interface model.
 
-Convention (``DESIGN.md``, "Brownian bridge"): one step in y per cell (dy = 1), the
+Convention (docs/bridge.md, "Model and convention"): one step in y per cell (dy = 1), the
 slope s of each unit step in local equilibrium with the per-step surface energy
 eps(s) at temperature kT,
 

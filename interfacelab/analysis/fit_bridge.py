@@ -1,7 +1,7 @@
 """gamma_eff of Brownian-bridge samples, with a confidence interval (paper appendix).
 
 The variance across samples at each stored point y, averaged over y = 0 ... L-1, is
-<Var>; gamma_eff = kT L / (3 <Var>) (``DESIGN.md``, from the paper's eq.
+<Var>; gamma_eff = kT L / (3 <Var>) (docs/bridge.md, from the paper's eq.
 eq:varianceHarmonic, <Var> = kT L / (3 gamma_eff)).  The samples are independent, so
 the uncertainty of <Var> follows from its sample-to-sample spread: with
 q_i = mean_y (h_i(y) - hbar(y))^2, <Var> = S / (S - 1) mean_i q_i exactly, and its
@@ -175,7 +175,7 @@ def fit_bridge(
     -----
     The averaged variance of a pinned walk of L slopes is <Var> = Var(s) (L^2 - 1) / (6 L),
     so gamma_eff = 2 kT / Var(s) x L^2 / (L^2 - 1) (paper appendix, eq.
-    eq:varianceHarmonic, in the ``DESIGN.md`` convention).
+    eq:varianceHarmonic, in the convention of docs/bridge.md).
 
     Examples
     --------

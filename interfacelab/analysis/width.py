@@ -4,7 +4,7 @@ The density of one cell type is averaged along y and fitted near each interface 
 
     rho(x) = 1/2 (1 + s erf((x - x0) / (sqrt(2) w))),
 
-``s = +1`` where the density rises with x and ``s = -1`` where it falls (DESIGN.md convention:
+``s = +1`` where the density rises with x and ``s = -1`` where it falls (the convention here:
 ``w`` is the standard deviation of a Gaussian-distributed interface position).
 
 Estimator

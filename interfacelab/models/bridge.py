@@ -4,7 +4,7 @@ Paper section "Brownian Bridge Simulations" (sec:BrownianBridgeSimulations) and 
 
 The interface h(y) is a walk in y with one unit step per cell (dy = 1), pinned to
 h(0) = h(L) = 0 by the periodic box; the slope s of each step is in local equilibrium
-with the per-step surface energy eps(s) at temperature kT (``DESIGN.md``):
+with the per-step surface energy eps(s) at temperature kT (docs/bridge.md):
 
 * ``"harmonic"``: eps(s) = (gamma / 2) s^2 (paper eq. equ:CWTenergy),
 * ``"cusp"``: eps(s) = c |s| (eq. eq::Cusp_FreeEnergy),

@@ -4,8 +4,8 @@ Paper eq. 1, with the vertices of the cell polygons as the degrees of freedom:
 
     E = sum_c [kA (a_c - a0)^2 + (p_c - p0)^2] + gamma0 sum_{heterotypic edges} l_ij,
 
-each heterotypic edge counted once (as cellGPU's vertex model, ``DESIGN.md``, "Line
-tension convention").  Forces are -grad E on the vertices.
+each heterotypic edge counted once (as cellGPU's vertex model;
+docs/vertex.md).  Forces are -grad E on the vertices.
 
 Two entry points:
 

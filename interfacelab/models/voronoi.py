@@ -7,8 +7,8 @@ tessellation of the cell centres r_i:
 
 each heterotypic Voronoi edge counted once (cellGPU's energy convention, no factor 1/2).
 Forces are -grad E (``tension_convention="single"``), or -grad[E_quad + 2 gamma0 L_het]
-(``"cellgpu"``), which is what cellGPU's Voronoi model applies (``DESIGN.md``, "Line tension
-convention").  The energy is reported both ways.
+(``"cellgpu"``), which is what cellGPU's Voronoi model applies (docs/voronoi.md,
+"Energy and the two tension conventions").  The energy is reported both ways.
 
 Two entry points:
 

@@ -5,7 +5,7 @@ periodic Delaunay triangulation (:class:`~interfacelab.models.delaunay.DelaunayS
 and preallocated force arrays (:class:`~interfacelab.models.voronoi.VoronoiForces`).
 It does no I/O; :mod:`interfacelab.pipeline` streams its frames to disk.
 
-Dynamics (DESIGN.md):
+Dynamics (docs/voronoi.md):
 
 * ``brownian`` -- overdamped, r <- r + mu F dt + sqrt(2 mu kT dt) xi with mu = 1 (what
   cellGPU's Brownian integrator does; the paper writes the noise as 2 sqrt(kT/dt) eta).

@@ -12,14 +12,18 @@ def test_version(cli):
     assert cli("--version").stdout.strip() == f"interfacelab {__version__}"
 
 
+def _listed_commands(help_text: str) -> set[str]:
+    """The command names of a --help text's "Commands:" section."""
+    section = help_text.split("Commands:", 1)[1]
+    return {line.split()[0] for line in section.splitlines() if line.startswith("  ")}
+
+
 def test_help_lists_exactly_the_built_commands(cli):
-    out = cli("--help").stdout
-    for name in ("simulate", "extract", "export", "spectrum", "fit", "info"):
-        assert f"  {name}" in out
-    sim = cli("simulate", "--help").stdout
-    assert "bridge" in sim and "voronoi" in sim and "vertex" in sim
-    fit = cli("fit", "--help").stdout
-    assert "cwt" in fit and "bridge" in fit
+    assert _listed_commands(cli("--help").stdout) == {
+        "simulate", "extract", "export", "spectrum", "fit", "info", "pipeline", "sweep",
+    }
+    assert _listed_commands(cli("simulate", "--help").stdout) == {"bridge", "voronoi", "vertex"}
+    assert _listed_commands(cli("fit", "--help").stdout) == {"cwt", "bridge", "xi", "sharpening"}
 
 
 def test_help_imports_neither_numba_nor_cv2():
