@@ -62,10 +62,6 @@ class StopSignals:
                 signal.signal(s, h)
         self._old = {}
 
-    @property
-    def stop_requested(self) -> bool:
-        return self.received is not None
-
     @contextlib.contextmanager
     def deferred(self):
         """Hold stop signals back until the block ends (then raise KeyboardInterrupt)."""

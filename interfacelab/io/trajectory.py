@@ -367,12 +367,6 @@ class TrajectoryWriter:
                 message += " (the file could not be closed cleanly and may be damaged)"
             raise DiskFullError(message) from None
 
-    def set_attrs(self, **attrs) -> None:
-        """Set attributes of ``/snapshots`` (only before :meth:`start`)."""
-        for k, v in attrs.items():
-            self.g.attrs[k] = v
-        self.f.flush()
-
     @staticmethod
     def open_for(path) -> TrajectoryWriter | None:
         """The writer this process has open on ``path``, if any (to close it after an

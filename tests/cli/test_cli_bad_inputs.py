@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import json
 import os
-import resource
 import signal
 import subprocess
 import sys
@@ -16,6 +15,7 @@ import time
 import numpy as np
 import pytest
 
+from tests.cli.subprocesses import run_cli
 from tests.conftest import sine_rows, write_points_csv
 
 #: The memory the tests pretend to have (bytes): the bounds do not depend on the machine.
@@ -119,24 +119,7 @@ def test_bridge_memory_bound_is_what_it_measures():
 
 
 def _run_limited(args, fsize: int, timeout: float = 60.0):
-    def limit():
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-        resource.setrlimit(resource.RLIMIT_FSIZE, (fsize, fsize))
-
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "interfacelab", *map(str, args)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        preexec_fn=limit,
-    )
-    try:
-        stdout, stderr = proc.communicate(timeout=timeout)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-    return proc.returncode, stdout, stderr
+    return run_cli(*args, limit=fsize, timeout=timeout)
 
 
 def test_bridge_file_larger_than_the_space_left_is_refused_up_front(out):

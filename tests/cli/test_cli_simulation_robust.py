@@ -5,7 +5,6 @@ and the bounds of the size-like options."""
 from __future__ import annotations
 
 import os
-import resource
 import signal
 import subprocess
 import sys
@@ -20,38 +19,11 @@ from interfacelab.io.lock import OutputLock, lock_path
 from interfacelab.io.superblock import lookup3, status_flags
 from interfacelab.io.trajectory import read_snapshots
 from interfacelab.pipeline import extract_snapshot_file, simulate_vertex_file, simulate_voronoi_file
+from tests.cli.subprocesses import run_cli
 from tests.cli.test_cli_voronoi import wait_for_frames
 
 VORONOI = dict(length=8, kt=0.005, gamma0=0.02, dt=0.01, seed=3)
 ARGS = ["--length", "8", "--kt", "0.005", "--gamma0", "0.02", "--dt", "0.01", "--seed", "3"]
-
-
-def _limited(nbytes):
-    """preexec_fn: a file-size limit of ``nbytes`` with SIGXFSZ ignored (no root needed)."""
-
-    def set_limit():
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-        resource.setrlimit(resource.RLIMIT_FSIZE, (nbytes, nbytes))
-
-    return set_limit
-
-
-def run_cli(*args, limit=None, timeout=120):
-    """Run ``interfacelab ARGS`` in a subprocess (under a file-size limit); wait for it."""
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "interfacelab", *map(str, args)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        preexec_fn=_limited(limit) if limit else None,
-    )
-    try:
-        out, err = proc.communicate(timeout=timeout)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-    return proc.returncode, out, err
 
 
 def assert_one_error_line(err: str, *words: str) -> str:
@@ -275,7 +247,7 @@ def test_a_second_writer_is_refused_and_a_reader_follows_the_run(cli, tmp_path):
     path = tmp_path / "same.h5"
     proc = start_long_run(path)
     try:
-        wait_for_frames(path, 3, proc)
+        wait_for_frames(path, 4, proc)  # 3 frames with their checkpoints at least
         err = cli.fails(
             "simulate", "voronoi", *ARGS, "--steps", "400", "-o", path, "--force",
             match="being written by another interfacelab process",
@@ -348,7 +320,7 @@ def test_a_killed_writer_leaves_a_file_that_resume_and_readers_open(tmp_path):
     path = tmp_path / "k.h5"
     proc = start_long_run(path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        wait_for_frames(path, 3, proc)
+        wait_for_frames(path, 4, proc)  # a frame counts once its checkpoint is written too
     finally:
         proc.kill()
         proc.wait()

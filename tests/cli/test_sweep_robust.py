@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import json
 import os
-import resource
 import signal
 import subprocess
 import sys
@@ -22,6 +21,9 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
+
+from tests.cli.subprocesses import file_size_limit
+from tests.cli.test_cli_sweep import _write
 
 pytest.importorskip("distributed")
 pytest.importorskip("cryptography")
@@ -50,17 +52,6 @@ gamma0 = 0.02
 steps = 2000000
 save_every = 1000
 """
-
-
-def _write(tmp_path, name, text):
-    p = tmp_path / name
-    p.write_text(text)
-    return p
-
-
-def _points(path):
-    with h5py.File(path, "r") as f:
-        return f["interfaces/points"][...]
 
 
 def _cli_defaults(model: str) -> dict:
@@ -292,14 +283,6 @@ def test_local_cluster_refuses_other_processes(tmp_path):
     assert all(v.startswith("refused") for v in result.values()), result
 
 
-def _limited(nbytes):
-    def pre():
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
-        resource.setrlimit(resource.RLIMIT_FSIZE, (nbytes, nbytes))
-
-    return pre
-
-
 def _group_processes(pgid: int) -> list[int]:
     """Live (not zombie) processes of the process group ``pgid``."""
     found = []
@@ -352,7 +335,7 @@ def _kill_group(p):
 
 def _run_limited(args, nbytes, timeout=300):
     """The CLI in a subprocess under ulimit -f ``nbytes`` (SIGXFSZ ignored); none left behind."""
-    p = _spawn(args, preexec_fn=_limited(nbytes))
+    p = _spawn(args, preexec_fn=file_size_limit(nbytes))
     try:
         stdout, stderr = p.communicate(timeout=timeout)
         left = _wait_gone(p.pid)
