@@ -23,7 +23,8 @@ def check_output(path: str | os.PathLike, *, force: bool = False, option: str = 
     Raises
     ------
     InputError
-        If the file exists and ``force`` is False, or its folder does not exist.
+        If the file exists and ``force`` is False, a folder on its path is a file, or the
+        nearest existing folder on its path may not be written.
     """
     p = Path(path)
     if p.exists() and not force:
@@ -34,8 +35,27 @@ def check_output(path: str | os.PathLike, *, force: bool = False, option: str = 
         if parent.exists():
             if not parent.is_dir():
                 raise InputError(f"{p}: {parent} is not a folder", option=option)
+            _probe_folder(p, parent, option)
             break
     return p
+
+
+def _probe_folder(p: Path, folder: Path, option: str) -> None:
+    """Refuse ``p`` now, before any work is done, when ``folder`` (the nearest existing
+    folder on its path) takes no new files: a trial file is created there and removed."""
+    what = f"write in {folder}" if folder == p.parent else f"create the folder {p.parent}"
+    probe = folder / f".{p.name}.probe-{os.getpid()}"
+    try:
+        fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    except FileExistsError:
+        return
+    except PermissionError:
+        raise InputError(f"{p}: cannot {what} (permission denied)", option=option) from None
+    except OSError as e:
+        raise InputError(f"{p}: cannot {what} ({e.strerror})", option=option) from None
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(probe)
 
 
 @contextlib.contextmanager
