@@ -4,20 +4,20 @@ Convention (docs/bridge.md, "Model and convention"): one step in y per cell (dy 
 slope s of each unit step in local equilibrium with the per-step surface energy
 eps(s) at temperature kT,
 
-* ``"harmonic"``: eps(s) = (gamma / 2) s^2  (paper eq. equ:CWTenergy),
-* ``"cusp"``: eps(s) = c |s|  (eq. eq::Cusp_FreeEnergy),
-* ``"combined"``: eps(s) = c |s| + (gamma / 2) s^2  (eq. eq::HarmonicAndCusp_FreeEnergy),
+* ``"harmonic"``: eps(s) = (gamma / 2) s^2  (paper eq. 5),
+* ``"cusp"``: eps(s) = c |s|  (eq. 10),
+* ``"combined"``: eps(s) = c |s| + (gamma / 2) s^2  (eq. 13),
 
 so p(s) ~ exp(-eps(s) / kT).  A walk of L independent such slopes pinned to h(0) =
 h(L) = 0 has Var h(y) = Var(s) y (L - y) / L, whose mean over the L stored points
 y = 0 ... L-1 is <Var> = Var(s) (L^2 - 1) / (6 L); with gamma_eff = kT L / (3 <Var>)
-(the paper appendix, eq. eq:varianceHarmonic read backwards) this gives
+(the paper appendix, eq. 26 read backwards) this gives
 
     gamma_eff = 2 kT / Var(s) * L^2 / (L^2 - 1),
 
-i.e. 2 gamma (harmonic), c^2 / kT (cusp, eq. eq:cuspSurfaceTension) and, for the
+i.e. 2 gamma (harmonic), c^2 / kT (cusp, eq. 12) and, for the
 combined potential, a value 6-40 % above the paper's approximation c^2/kT + 2 gamma
-(eq. eq:harmonicAndCuspSurfaceTension) on the paper's parameter grid.
+(eq. 14) on the paper's parameter grid.
 """
 
 import math
@@ -180,7 +180,7 @@ def slope_variance(
     ----------
     potential : {"harmonic", "cusp", "combined"}
         eps(s) = (gamma/2) s^2, c |s|, or c |s| + (gamma/2) s^2 (paper eqs.
-        equ:CWTenergy, eq::Cusp_FreeEnergy, eq::HarmonicAndCusp_FreeEnergy per unit y).
+        eqs. 5, 10, 13 per unit y).
     kt : float
         Temperature kT (energy), > 0.
     gamma : float, optional
@@ -230,8 +230,8 @@ def predict_gamma_eff(
 
     With ``length`` = L the pinned-walk factor L^2 / (L^2 - 1) is included: it is what
     ``fit_bridge`` measures on L stored points y = 0 ... L-1 (see module docstring).
-    Harmonic gives 2 gamma, cusp c^2 / kT (paper eq. eq:cuspSurfaceTension), combined
-    the exact value that eq. eq:harmonicAndCuspSurfaceTension approximates.
+    Harmonic gives 2 gamma, cusp c^2 / kT (paper eq. 12), combined
+    the exact value that eq. 14 approximates.
 
     Parameters
     ----------
@@ -256,10 +256,10 @@ def predict_gamma_eff(
 def predict_gamma_eff_paper(
     potential: str, *, kt: float, gamma: float = 0.0, cusp: float = 0.0
 ) -> float:
-    """The paper's gamma_eff: c^2 / kT + 2 gamma (eq. eq:harmonicAndCuspSurfaceTension).
+    """The paper's gamma_eff: c^2 / kT + 2 gamma (eq. 14).
 
-    Harmonic: 2 gamma (the appendix, eq. eq:varianceHarmonic, in this convention);
-    cusp: c^2 / kT (eq. eq:cuspSurfaceTension).  Exact for those two; for the combined
+    Harmonic: 2 gamma (the appendix, eq. 26, in this convention);
+    cusp: c^2 / kT (eq. 12).  Exact for those two; for the combined
     potential it is 6-40 % below :func:`predict_gamma_eff` on the paper's grid.
     """
     potential, kt, gamma, cusp = check_bridge_parameters(potential, kt, gamma, cusp)
@@ -271,7 +271,7 @@ def predict_variance_profile(
 ) -> np.ndarray:
     """Var h(y) = Var(s) y (L - y) / L at y = 0 ... L-1.
 
-    The bridge profile of the paper's eq. eq::BrownianBridgeVariance_FreeParticle, with
+    The bridge profile of the paper's eq. 25, with
     2D replaced by the slope variance (exact for any slope law with finite variance).
 
     Returns

@@ -1,8 +1,8 @@
 """gamma_eff of Brownian-bridge samples, with a confidence interval (paper appendix).
 
 The variance across samples at each stored point y, averaged over y = 0 ... L-1, is
-<Var>; gamma_eff = kT L / (3 <Var>) (docs/bridge.md, from the paper's eq.
-eq:varianceHarmonic, <Var> = kT L / (3 gamma_eff)).  The samples are independent, so
+<Var>; gamma_eff = kT L / (3 <Var>) (docs/bridge.md, from the paper's
+eq. 26, <Var> = kT L / (3 gamma_eff)).  The samples are independent, so
 the uncertainty of <Var> follows from its sample-to-sample spread: with
 q_i = mean_y (h_i(y) - hbar(y))^2, <Var> = S / (S - 1) mean_i q_i exactly, and its
 delete-one jackknife standard error is S / (S - 1) std(q) / sqrt(S) x (S - 1) / (S - 2)
@@ -50,7 +50,7 @@ class BridgeFit:
         Across-sample variance (ddof=1) at each y.
     profile_expected : (L,) ndarray
         Var(s)_fit y (L - y) / L with Var(s)_fit = <Var> 6 L / (L^2 - 1), the bridge
-        profile (paper eq. eq::BrownianBridgeVariance_FreeParticle) of the same mean.
+        profile (paper eq. 25) of the same mean.
     n_samples, length : int
         S and L.
     kt : float
@@ -59,7 +59,7 @@ class BridgeFit:
         Exact equilibrium gamma_eff of the potential for this L
         (:func:`~interfacelab.analysis.bridge_theory.predict_gamma_eff`), when given.
     prediction_paper : float or None
-        The paper's c^2 / kT + 2 gamma (eq. eq:harmonicAndCuspSurfaceTension), when given.
+        The paper's c^2 / kT + 2 gamma (eq. 14), when given.
     confidence : float
         Level of ``gamma_eff_ci``.
     slope_variance : float
@@ -175,7 +175,7 @@ def fit_bridge(
     -----
     The averaged variance of a pinned walk of L slopes is <Var> = Var(s) (L^2 - 1) / (6 L),
     so gamma_eff = 2 kT / Var(s) x L^2 / (L^2 - 1) (paper appendix, eq.
-    eq:varianceHarmonic, in the convention of docs/bridge.md).
+    eq. 26, in the convention of docs/bridge.md).
 
     Examples
     --------

@@ -1,8 +1,8 @@
 """Capillary-wave-theory fit of the low-q fluctuation spectrum.
 
-Model (paper equ:CWTspectrum): ``L <|h_k|^2> = B / q^2`` with ``B = kT / gamma_eff``, fitted to
+Model (paper eq. 4): ``L <|h_k|^2> = B / q^2`` with ``B = kT / gamma_eff``, fitted to
 the modes with ``q^2 < q2_max``.  When ``kt`` and ``gamma0`` are known the sharpening factor
-``A = gamma0 / gamma_eff = (gamma0 / kT) B`` is reported too (Fig. large_scale).
+``A = gamma0 / gamma_eff = (gamma0 / kT) B`` is reported too (Fig. 3).
 
 Weighted fit (default)
     Each averaged ``|h_k|^2`` is close to Gamma distributed (a mean of exponential variables), so
@@ -39,7 +39,7 @@ __all__ = ["CWTFit", "FitRange", "choose_fit_range", "default_fit_range", "fit_c
 _MAX_ITER = 100
 _RTOL = 1e-12
 
-#: Default ``q^2`` limit in cell units (paper Fig. large_scale).
+#: Default ``q^2`` limit in cell units (paper Fig. 3).
 CELL_Q2_MAX = 5.0
 #: Shortest wavelength fitted on images, pixels (no resolution information at all).
 MIN_WAVELENGTH_PX = 8.0
@@ -364,7 +364,7 @@ def fit_cwt(
     q : (K,) array_like of float64
         Wavevectors [1 / length].
     hk2 : (K,) array_like of float64
-        Averaged ``|h_k|^2`` (not doubled, DESIGN normalisation) [length^2].
+        Averaged ``|h_k|^2`` (one-sided, not doubled: docs/notation.md) [length^2].
     hk2_err : (K,) array_like of float64 or None
         Standard errors of ``hk2``, e.g. from
         :func:`~interfacelab.analysis.spectrum.average_spectrum`.  Only their ratio to
@@ -373,7 +373,7 @@ def fit_cwt(
     length : float
         ``L``, the length the spectrum was computed over [length].
     q2_max : float, optional
-        Upper limit of ``q^2`` of the fitted modes (strict), default 5 (paper Fig. large_scale).
+        Upper limit of ``q^2`` of the fitted modes (strict), default 5 (paper Fig. 3).
     weighted : bool, optional
         Weighted fit with model-proportional errors (default), or ordinary least squares.
     kt, gamma0 : float, optional

@@ -1,12 +1,12 @@
 """Small-scale sharpening factor against gamma0 / kT: the Brownian-bridge form.
 
-The paper (eq:brownianBridgeSharpeningFactorReduced, inset of Fig. varyinggamma) fits the
+The paper (eq. 17, inset of Fig. 5) fits the
 sharpening factor measured at about one cell size with
 
     A = gamma0 / gamma_eff = 1 / (B1^2 x + B2),        x = gamma0 / kT,
 
-the reduced form of eq:brownianBridgeSharpeningFactor (a cusp term ``c^2 / kT`` plus a harmonic
-term ``2 gamma`` in ``gamma_eff``, eq:harmonicAndCuspSurfaceTension), with constant ``B1`` and
+the reduced form of eq. 16 (a cusp term ``c^2 / kT`` plus a harmonic
+term ``2 gamma`` in ``gamma_eff``, eq. 14), with constant ``B1`` and
 ``B2``; the paper finds ``B1 = 0.093``, ``B2 = 1.565`` for ``x`` from 4 to 2560.
 
 Statistics as in :mod:`interfacelab.analysis.fit_xi`: weighted least squares with
@@ -112,7 +112,7 @@ def _failed(msg: str, n: int) -> SharpeningFit:
 
 
 def fit_sharpening(x, A, A_err, *, confidence: float = 0.95) -> SharpeningFit:
-    """Fit ``A = 1 / (B1^2 x + B2)`` (paper eq:brownianBridgeSharpeningFactorReduced).
+    """Fit ``A = 1 / (B1^2 x + B2)`` (paper eq. 17).
 
     Parameters
     ----------

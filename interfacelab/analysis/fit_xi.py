@@ -1,15 +1,15 @@
 """Approach to equilibrium: the correlation length xi(t) of a spectrum and its power-law growth.
 
 Before the low-q modes have equilibrated the rescaled spectrum bends over below a wavevector
-``1 / xi(t)``; the paper fits each time window with (equ:fitxi, Fig. xi_time)
+``1 / xi(t)``; the paper fits each time window with (eq. 15, Fig. 4)
 
     y_k = (gamma0 L / kT) <|h_k(t)|^2> = A / (q_k^2 + xi(t)^-2),
 
-which reduces to the capillary-wave spectrum ``A / q^2`` (equ:CWTspectrum) when
+which reduces to the capillary-wave spectrum ``A / q^2`` (eq. 4) when
 ``xi >> 1 / q``.  When ``gamma0`` and ``kT`` are unknown, ``y = L <|h_k|^2>`` may be fitted
 instead and ``A`` is then ``kT / gamma_eff`` [length].  The fitted ``xi(t)`` grows as a power law
 ``xi(t) = B t^alpha`` over a range of times, and a system of size ``L`` has equilibrated once
-``xi >> L / (2 pi)`` (paper, discussion of Fig. xi_time); :func:`equilibration_time` turns a
+``xi >> L / (2 pi)`` (paper, discussion of Fig. 4); :func:`equilibration_time` turns a
 power-law fit into the time at which ``xi = factor L / (2 pi)``.
 
 Statistics (both fits)
@@ -243,7 +243,7 @@ def _xi_failed(msg: str, n_modes: int) -> XiFit:
 
 
 def fit_xi(q, y, y_err, *, q_range=None, confidence: float = 0.95) -> XiFit:
-    """Fit ``y = A / (q^2 + xi^-2)`` (paper equ:fitxi) to one time window of a spectrum.
+    """Fit ``y = A / (q^2 + xi^-2)`` (paper eq. 15) to one time window of a spectrum.
 
     Parameters
     ----------
@@ -488,7 +488,7 @@ def _power_failed(msg: str, n: int) -> PowerLawFit:
 
 
 def fit_power_law(t, xi, xi_err, *, t_range=None, confidence: float = 0.95) -> PowerLawFit:
-    """Fit ``xi(t) = B t^alpha`` (paper Fig. xi_time c-d) by weighted least squares in logs.
+    """Fit ``xi(t) = B t^alpha`` (paper Fig. 4 c-d) by weighted least squares in logs.
 
     Parameters
     ----------
@@ -608,7 +608,7 @@ def equilibration_time(
 ) -> tuple[float, tuple[float, float]]:
     """Time at which ``xi(t) = factor L / (2 pi)``, from a power-law fit ``xi = B t^alpha``.
 
-    The paper (discussion of Fig. xi_time) takes ``xi >> L / (2 pi)`` as the condition for
+    The paper (discussion of Fig. 4) takes ``xi >> L / (2 pi)`` as the condition for
     equilibrium, hence ``tau ~ L^(1/alpha)``; ``factor`` sets how many times ``L / (2 pi)``.
 
     Parameters

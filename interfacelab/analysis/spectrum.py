@@ -11,7 +11,7 @@ conventions.
 References
 ----------
 Yue, Packard, Sussman, "Scale-dependent sharpening of interfacial fluctuations in shape-based
-models of dense cellular sheets", equations equ:width and equ:CWTspectrum.
+models of dense cellular sheets", eqs. 3 and 4.
 """
 
 from __future__ import annotations
@@ -67,7 +67,7 @@ class Spectrum:
         ``|h_k|^2 = |FFT(h)_k / n|^2`` of every polyline, one-sided, not doubled [length^2].
     w2 : (M,) ndarray of float64
         ``mean(h^2)`` of every resampled profile after mean removal (and detrending) [length^2];
-        equals ``parseval_w2(hk2, n_points)`` (paper equ:width).
+        equals ``parseval_w2(hk2, n_points)`` (paper eq. 3).
     length : float
         ``L`` used for ``q``: the common period, or the span of the window of open interfaces.
     n_points : int
@@ -402,7 +402,7 @@ def resample_interfaces(
 def compute_spectrum(
     points, offsets, periods, *, n_points: int | None = None, detrend: str | None = None, span=None
 ) -> Spectrum:
-    """Fluctuation spectrum ``|h_k|^2`` of every polyline (paper equ:width, equ:CWTspectrum).
+    """Fluctuation spectrum ``|h_k|^2`` of every polyline (paper eqs. 3, 4).
 
     Parameters
     ----------
@@ -560,7 +560,7 @@ def average_spectrum(hk2) -> tuple[np.ndarray, np.ndarray]:
 
 
 def parseval_w2(hk2_one_sided, n_points: int) -> np.ndarray:
-    """Width ``w^2`` from one-sided ``|h_k|^2`` by Parseval (paper equ:width).
+    """Width ``w^2`` from one-sided ``|h_k|^2`` by Parseval (paper eq. 3).
 
     ``w^2 = 2 sum_{1 <= k < n/2} |h_k|^2 + |h_{n/2}|^2`` (the Nyquist term once, for even n;
     ``h_0 = 0`` after mean removal).

@@ -179,7 +179,7 @@ def _mala_relax(state, s, n_inner, dt, cusp, gamma, kt, kn, wn, fn):
 
 @njit(cache=True, parallel=True)
 def _bridge_langevin(out, seed, first, kt, gamma, cusp, dt, n_inner, kn, wn, fn):
-    """Landau-relaxation bridge (paper eq::defn_LandauRelaxationDynamics_numeric).
+    """Landau-relaxation bridge (paper eq. 9).
 
     The slope s starts at 0 and, before each unit step y -> y + 1, relaxes for
     ``n_inner`` MALA steps of length ``dt``; then the exact discrete bridge transition

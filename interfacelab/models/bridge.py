@@ -6,9 +6,9 @@ The interface h(y) is a walk in y with one unit step per cell (dy = 1), pinned t
 h(0) = h(L) = 0 by the periodic box; the slope s of each step is in local equilibrium
 with the per-step surface energy eps(s) at temperature kT (docs/bridge.md):
 
-* ``"harmonic"``: eps(s) = (gamma / 2) s^2 (paper eq. equ:CWTenergy),
-* ``"cusp"``: eps(s) = c |s| (eq. eq::Cusp_FreeEnergy),
-* ``"combined"``: eps(s) = c |s| + (gamma / 2) s^2 (eq. eq::HarmonicAndCusp_FreeEnergy).
+* ``"harmonic"``: eps(s) = (gamma / 2) s^2 (paper eq. 5),
+* ``"cusp"``: eps(s) = c |s| (eq. 10),
+* ``"combined"``: eps(s) = c |s| + (gamma / 2) s^2 (eq. 13).
 
 Two methods:
 
@@ -17,7 +17,7 @@ Two methods:
     sign times a normal truncated to [0, inf)), then pinned: h(y) = S_y - (y / L) S_L
     with S_y the partial sums.  Var h(y) = Var(s) y (L - y) / L exactly.
 ``"langevin"``
-    The paper's Landau relaxation (eq. eq::defn_LandauRelaxationDynamics_numeric): s is
+    The paper's Landau relaxation (eq. 9): s is
     a persistent variable that, before each unit step, relaxes for ``relax`` x tau_s
     under ds = -eps'(s) dt + sqrt(2 kT dt) xi (Gamma = 1), in Metropolis-adjusted
     (MALA) inner steps of about ``inner_dt`` x tau_s, so that exp(-eps / kT) is exactly
@@ -104,7 +104,7 @@ def slope_relaxation_time(
     kt : float
         Temperature kT (energy), > 0.
     gamma, cusp : float, optional
-        Coefficients of eps(s) (paper eq. eq::HarmonicAndCusp_FreeEnergy); see
+        Coefficients of eps(s) (paper eq. 13); see
         :func:`simulate_bridge`.
 
     Returns
@@ -135,7 +135,7 @@ def simulate_bridge(
     ----------
     potential : {"harmonic", "cusp", "combined"}
         Per-step surface energy eps(s) = (gamma/2) s^2, c |s|, or c |s| + (gamma/2) s^2
-        (paper eqs. equ:CWTenergy, eq::Cusp_FreeEnergy, eq::HarmonicAndCusp_FreeEnergy).
+        (paper eqs. 5, 10, 13).
     kt : float
         Temperature kT (energy), > 0.
     gamma : float, optional
@@ -148,7 +148,7 @@ def simulate_bridge(
         Number of independent interfaces S >= 1.
     method : {"exact", "langevin"}, optional
         ``"exact"`` (default): iid equilibrium slopes, pinned walk.  ``"langevin"``: the
-        paper's relaxation dynamics (eq. eq::defn_LandauRelaxationDynamics_numeric) with
+        paper's relaxation dynamics (eq. 9) with
         MALA inner steps and the exact discrete bridge transition; see the module docstring.
     seed : int, optional
         Seed in [0, 2**64).  Sample ``i`` uses its own xoshiro256** stream derived from
@@ -181,11 +181,11 @@ def simulate_bridge(
     nor on how samples are split between calls, e.g. ``samples=10`` equals the
     concatenation of ``samples=4, first_sample=0`` and ``samples=6, first_sample=4``.
 
-    With the exact method Var h(y) = Var(s) y (L - y) / L (cf. paper eq.
-    eq::BrownianBridgeVariance_FreeParticle), so gamma_eff = kT L / (3 <Var>) =
+    With the exact method Var h(y) = Var(s) y (L - y) / L (cf. paper
+    eq. 25), so gamma_eff = kT L / (3 <Var>) =
     2 kT / Var(s) x L^2 / (L^2 - 1): 2 gamma for harmonic, c^2 / kT for cusp
-    (eq. eq:cuspSurfaceTension), and for combined a value above the paper's
-    approximation c^2 / kT + 2 gamma (eq. eq:harmonicAndCuspSurfaceTension); see
+    (eq. 12), and for combined a value above the paper's
+    approximation c^2 / kT + 2 gamma (eq. 14); see
     :func:`interfacelab.analysis.bridge_theory.predict_gamma_eff`.
 
     Examples

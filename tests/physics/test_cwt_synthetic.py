@@ -1,7 +1,7 @@
 """Synthetic capillary-wave interfaces through compute_spectrum + average_spectrum + fit_cwt.
 
 Each interface is a periodic profile of n = L points whose Fourier modes are drawn with
-``<|h_k|^2> = kT / (gamma L q^2)`` (paper equ:CWTspectrum): complex Gaussian for 0 < k < n/2 and,
+``<|h_k|^2> = kT / (gamma L q^2)`` (paper eq. 4): complex Gaussian for 0 < k < n/2 and,
 for even n, a real Gaussian Nyquist mode of the same mean square.  The points are handed over
 unwrapped (a random whole number of grid steps past y = 0), so the periodic wrap and sort are
 exercised; they lie on the resampling grid, so PCHIP reproduces them exactly and the spectrum is
@@ -61,7 +61,7 @@ def test_synthetic_modes_have_cwt_statistics():
     rel_var = ratio.var(axis=0)
     np.testing.assert_allclose(rel_var[:-1], 1.0, atol=0.15)  # exponential: variance = mean^2
     assert rel_var[-1] == pytest.approx(2.0, abs=0.3)  # Nyquist: chi^2_1, variance = 2 mean^2
-    # Parseval and CWT width (paper equ:cwt_width)
+    # Parseval and CWT width (paper eq. 6)
     np.testing.assert_allclose(sp.w2, parseval_w2(sp.hk2, sp.n_points), rtol=1e-12)
     w2_exact = 2 * s[:-1].sum() + s[-1]
     assert sp.w2.mean() == pytest.approx(w2_exact, rel=4 * np.sqrt(2 / m))

@@ -14,7 +14,7 @@ from interfacelab.analysis.bridge_theory import (
 )
 from interfacelab.errors import InputError
 
-# the paper's grid (Fig. brownianBridge): kT and gamma in GRID, c in CUSPS
+# the paper's grid (Fig. 2): kT and gamma in GRID, c in CUSPS
 GRID = (0.005, 0.01, 0.02, 0.04)
 CUSPS = (0.004, 0.008, 0.016, 0.032)
 PAPER_GRID = list(itertools.product(GRID, GRID, CUSPS))
@@ -84,7 +84,7 @@ def test_limits(method):
 
 
 def test_exact_exceeds_paper_on_grid():
-    """DESIGN.md: c^2/kT + 2 gamma is 6-40 % below the exact value on the paper's grid."""
+    """docs/bridge.md: c^2/kT + 2 gamma is 6-40 % below the exact value on the paper's grid."""
     excess = {
         (kt, g, c): predict_gamma_eff("combined", kt=kt, gamma=g, cusp=c)
         / predict_gamma_eff_paper("combined", kt=kt, gamma=g, cusp=c)

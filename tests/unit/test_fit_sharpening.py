@@ -10,7 +10,7 @@ from scipy import integrate, stats
 from interfacelab.analysis.fit_sharpening import SharpeningFit, fit_sharpening
 from interfacelab.errors import InputError
 
-B1, B2 = 0.093, 1.565  # paper, inset of Fig. varyinggamma
+B1, B2 = 0.093, 1.565  # paper, inset of Fig. 5
 X = np.geomspace(4, 2560, 8)  # gamma0 / kT
 A = 1 / (B1**2 * X + B2)
 
