@@ -87,7 +87,7 @@ def time_naive(n: int, seconds: float) -> float:
 def peak_rss_run(n_frames: int, length: float) -> dict:
     code = (
         "import json, resource, sys\n"
-        "from interfacelab.pipeline import simulate_voronoi_file\n"
+        "from interfacelab.workflows.simulate import simulate_voronoi_file\n"
         f"r = simulate_voronoi_file(sys.argv[1], length={length}, kt=0.005, gamma0=0.2, "
         f"steps={n_frames - 1}, save_every=1, progress=False)\n"
         "r['peak_rss_mb'] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024\n"

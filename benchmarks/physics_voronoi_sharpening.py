@@ -36,11 +36,8 @@ KT, GAMMA0, DT = 0.005, 0.02, 0.01
 
 def run_one(args) -> dict:
     os.environ["NUMBA_NUM_THREADS"] = "1"
-    from interfacelab.pipeline import (
-        extract_snapshot_file,
-        simulate_vertex_file,
-        simulate_voronoi_file,
-    )
+    from interfacelab.workflows.extract import extract_snapshot_file
+    from interfacelab.workflows.simulate import simulate_vertex_file, simulate_voronoi_file
 
     out, length, steps, save_every, seed, convention = args
     sim = Path(out) / f"{convention}_seed{seed}.h5"

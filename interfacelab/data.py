@@ -13,6 +13,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from interfacelab.errors import InputError
+
 ORIENTATIONS = ("y", "x")
 UNITS = ("cell", "px", "um")
 
@@ -151,3 +153,44 @@ def interfaces_from_profiles(
         time_units=time_units,
         source=source,
     )
+
+
+def join_frames(parts: list[InterfaceData], names: list[str]) -> InterfaceData:
+    """Join the frames of several inputs, in the order given, into one InterfaceData.
+
+    Parameters
+    ----------
+    parts : list of InterfaceData
+        The inputs' interfaces, all in the same units.
+    names : list of str
+        The inputs' names, for the error messages.
+
+    Raises
+    ------
+    InputError
+        If a frame label appears in two inputs, or the units differ.
+    """
+
+    labels = np.concatenate([d.frame_label for d in parts])
+    uniq, counts = np.unique(labels, return_counts=True)
+    if np.any(counts > 1):
+        dup = int(uniq[np.argmax(counts > 1)])
+        raise InputError(f"frame {dup} appears in more than one input ({', '.join(names)})")
+    frame_base = np.cumsum([0] + [d.n_frames for d in parts[:-1]])
+    point_base = np.cumsum([0] + [d.n_points for d in parts[:-1]])
+    tails = zip(parts[1:], point_base[1:], strict=True)
+    offsets = [parts[0].offsets] + [d.offsets[1:] + b for d, b in tails]
+    joined = replace(
+        parts[0],
+        points=np.concatenate([d.points for d in parts]),
+        offsets=np.concatenate(offsets),
+        frame=np.concatenate([d.frame + b for d, b in zip(parts, frame_base, strict=True)]),
+        interface=np.concatenate([d.interface for d in parts]),
+        period=np.concatenate([d.period for d in parts]),
+        time=np.concatenate([d.time for d in parts]),
+        frame_label=labels,
+    )
+    units = {d.units for d in parts}
+    if len(units) > 1:
+        raise InputError(f"inputs have different units ({', '.join(sorted(units))})")
+    return joined

@@ -7,6 +7,8 @@ command-line layer prints that line on stderr and exits with a non-zero code,
 without a traceback.
 """
 
+import math
+
 
 class InterfacelabError(Exception):
     """Base class of all errors raised deliberately by interfacelab."""
@@ -49,3 +51,24 @@ def require_positive(name: str, value: float, *, strict: bool = True) -> float:
         rel = ">" if strict else ">="
         raise InputError(f"`{name}` must be finite and {rel} 0; got {value!r}", option=name)
     return v
+
+
+def require_interval(name: str, pair, *, low: float | None = None) -> tuple[float, float] | None:
+    """Return ``pair`` as ``(lo, hi)`` floats with ``lo < hi`` (and ``lo >= low``), None as None.
+
+    Raises
+    ------
+    InputError
+        Naming ``name``, e.g. "`q_range` needs MIN < MAX; got (2.0, 1.0)".
+    """
+    if pair is None:
+        return None
+    try:
+        lo, hi = (float(v) for v in pair)
+    except (TypeError, ValueError):
+        raise InputError(f"`{name}` must be a pair (MIN, MAX); got {pair!r}", option=name) from None
+    if not (lo < hi and math.isfinite(lo) and math.isfinite(hi * hi)):
+        raise InputError(f"`{name}` needs finite MIN < MAX; got {pair!r}", option=name)
+    if low is not None and lo < low:
+        raise InputError(f"`{name}` needs MIN >= {low:g}; got {pair!r}", option=name)
+    return lo, hi

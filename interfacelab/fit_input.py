@@ -1,7 +1,7 @@
 """Mean spectra ready to fit: a spectrum file, or an interfaces file computed on the fly.
 
 :func:`load_spectrum_for_fit` is what ``fit cwt``, ``fit xi`` and the sweep aggregation read,
-so it sits below the use cases of :mod:`interfacelab.pipeline` and
+so it sits below the use cases of :mod:`interfacelab.workflows` and
 :mod:`interfacelab.sweep.aggregate` (neither imports the other through it).  Open interfaces
 are sampled over the window :func:`open_window_for` chooses, as ``spectrum`` does.
 """

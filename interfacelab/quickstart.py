@@ -285,13 +285,10 @@ def _cells(
     command_line,
     stage,
 ) -> dict:
-    from interfacelab.pipeline import (
-        extract_snapshot_file,
-        fit_cwt_file,
-        simulate_vertex_file,
-        simulate_voronoi_file,
-        spectrum_file,
-    )
+    from interfacelab.workflows.extract import extract_snapshot_file
+    from interfacelab.workflows.fit import fit_cwt_file
+    from interfacelab.workflows.simulate import simulate_vertex_file, simulate_voronoi_file
+    from interfacelab.workflows.spectrum import spectrum_file
 
     save_every = min(SAVE_EVERY, max(1, steps // 20))
     n_saves = steps // save_every
@@ -374,12 +371,9 @@ def _cells(
 def _bridge(
     files, length, samples, kt, seed, q2_max, force, progress, say, command_line, stage
 ) -> dict:
-    from interfacelab.pipeline import (
-        fit_bridge_file,
-        fit_cwt_file,
-        simulate_bridge_file,
-        spectrum_file,
-    )
+    from interfacelab.workflows.fit import fit_bridge_file, fit_cwt_file
+    from interfacelab.workflows.simulate import simulate_bridge_file
+    from interfacelab.workflows.spectrum import spectrum_file
 
     say(
         f"simulate bridge: {samples} exact samples, combined potential (kT = {kt:g}, "

@@ -248,9 +248,10 @@ def extract(
     classes, made single-valued; frames without an interface are listed as missing.
     From traced points: one polyline per (frame, interface).
     """
+    from interfacelab.cli.parsing import parse_frames
     from interfacelab.errors import InputError
     from interfacelab.io.frames import is_frame_input
-    from interfacelab.pipeline import extract_points_files, extract_snapshot_file
+    from interfacelab.workflows.extract import extract_points_files, extract_snapshot_file
 
     images = [is_frame_input(p) for p in inputs]
     if any(images):
@@ -265,7 +266,7 @@ def extract(
             mode=mode,
             channels=_numbers(channels, "channels", int),
             channel_files=channel_files,
-            frames=frames,
+            frames=parse_frames(frames),
             axis=axis.value,
             roi=roi,
             sigma=sigma,
@@ -299,7 +300,7 @@ def extract(
         res = extract_snapshot_file(
             inputs[0],
             output,
-            frames=frames,
+            frames=parse_frames(frames),
             force=force,
             command_line=command_line(),
             progress=progress,
@@ -337,7 +338,7 @@ def extract(
 
 
 def _extract_images(inputs, output, *, mode, as_json, **options) -> None:
-    from interfacelab.pipeline import extract_images_file
+    from interfacelab.workflows.extract import extract_images_file
 
     res = extract_images_file(
         inputs,
@@ -387,7 +388,7 @@ def export(
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
 ) -> None:
     """Write interfaces (frame,interface,time,y,x) or the mean spectrum (q,hk2,hk2_err) as CSV."""
-    from interfacelab.pipeline import export_file
+    from interfacelab.workflows.files import export_file
 
     res = export_file(input, output, force=force)
     emit(res, as_json, [f"wrote {res['output']}: {res['rows']} rows ({res['kind']})"])

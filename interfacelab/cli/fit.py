@@ -72,12 +72,13 @@ def cwt(
     Reports whether the fitted modes look equilibrated, from which time the run looks
     stationary, and which modes dominate the fit.
     """
-    from interfacelab.pipeline import fit_cwt_file
+    from interfacelab.cli.parsing import parse_q_range
+    from interfacelab.workflows.fit import fit_cwt_file
 
     res = fit_cwt_file(
         inputs if len(inputs) > 1 else inputs[0],
         q2_max=q2_max,
-        q_range=q_range,
+        q_range=parse_q_range(q_range),
         weighted=not unweighted,
         naive_errors=naive_errors,
         kt=kt,
@@ -139,7 +140,7 @@ def bridge(
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
 ) -> None:
     """gamma_eff = kT L / (3 <Var>) of Brownian bridges, with the exact and the paper's value."""
-    from interfacelab.pipeline import fit_bridge_file
+    from interfacelab.workflows.fit import fit_bridge_file
 
     res = fit_bridge_file(input)
     lines = [
@@ -176,10 +177,14 @@ def xi(
 
     Also the time at which xi reaches L/2pi: equilibrium needs xi >> L/2pi (paper Sec. 3).
     """
-    from interfacelab.pipeline import fit_xi_file
+    from interfacelab.cli.parsing import parse_q_range, parse_range
+    from interfacelab.workflows.fit import fit_xi_file
 
     res = fit_xi_file(
-        input, q_range=q_range, t_range=t_range, kt=kt, gamma0=gamma0, plot=plot, force=force
+        input,
+        q_range=parse_q_range(q_range),
+        t_range=parse_range(t_range, "t_range"),
+        kt=kt, gamma0=gamma0, plot=plot, force=force
     )
     tu = res["time_units"]
     lines = []
@@ -232,10 +237,16 @@ def sharpening(
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
 ) -> None:
     """Sharpening factor A = gamma0/gamma_eff vs gamma0/kT, fitted with 1/(B1^2 gamma0/kT + B2)."""
-    from interfacelab.pipeline import fit_sharpening_file
+    from interfacelab.cli.parsing import parse_q_range
+    from interfacelab.workflows.fit import fit_sharpening_file
 
     res = fit_sharpening_file(
-        inputs, q_range=q_range, naive_errors=naive_errors, t_min=t_min, plot=plot, force=force
+        inputs,
+        q_range=parse_q_range(q_range),
+        naive_errors=naive_errors,
+        t_min=t_min,
+        plot=plot,
+        force=force,
     )
     lines = [
         f"  gamma0/kT = {fmt(r['gamma0_over_kt'])}: A = {fmt(r['A'])} {fmt_ci(r['A_ci'])}"

@@ -15,7 +15,7 @@ def info(
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
 ) -> None:
     """Format version, groups, frames, parameters and provenance of FILE."""
-    from interfacelab.pipeline import info_file
+    from interfacelab.workflows.files import info_file
 
     res = info_file(file)
     lines = [

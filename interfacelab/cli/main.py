@@ -1,4 +1,4 @@
-"""The ``interfacelab`` command: a thin typer layer over :mod:`interfacelab.pipeline`.
+"""The ``interfacelab`` command: a thin typer layer over :mod:`interfacelab.workflows`.
 
 Errors a user can cause end as one line on stderr and exit code 2; anything
 unexpected as one line and exit code 1 (``INTERFACELAB_DEBUG=1`` shows the

@@ -83,7 +83,7 @@ def bridge(
     so `spectrum` and `fit cwt` read the file too; `fit bridge` gives gamma_eff.
     """
     from interfacelab.errors import InputError
-    from interfacelab.pipeline import simulate_bridge_file
+    from interfacelab.workflows.simulate import simulate_bridge_file
 
     pot = potential.value
     uses_gamma = pot in ("harmonic", "combined")
@@ -178,7 +178,7 @@ def voronoi(
     Cells are the Voronoi cells of their centres; two types in strips of width L/2.
     Ctrl-C or SIGTERM stop cleanly: every frame written is kept; --resume continues.
     """
-    from interfacelab.pipeline import simulate_voronoi_file
+    from interfacelab.workflows.simulate import simulate_voronoi_file
 
     set_threads(threads)
     res = simulate_voronoi_file(
@@ -256,7 +256,7 @@ def vertex(
     of seeded random points in the two-strip geometry; gamma0 acts once per heterotypic
     edge (as cellGPU's vertex model).  Ctrl-C or SIGTERM stop cleanly; --resume continues.
     """
-    from interfacelab.pipeline import simulate_vertex_file
+    from interfacelab.workflows.simulate import simulate_vertex_file
 
     set_threads(threads)
     res = simulate_vertex_file(

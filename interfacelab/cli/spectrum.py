@@ -63,7 +63,7 @@ def spectrum(
     of every mode); every mode is checked for equilibration (run long enough, no drift
     between the two halves), with warnings on stderr.
     """
-    from interfacelab.pipeline import spectrum_file
+    from interfacelab.workflows.spectrum import spectrum_file
 
     res = spectrum_file(
         input,

@@ -3,7 +3,7 @@
 A :class:`VoronoiSimulation` owns the cell centres, their types, the maintained
 periodic Delaunay triangulation (:class:`~interfacelab.models.delaunay.DelaunayState`)
 and preallocated force arrays (:class:`~interfacelab.models.voronoi.VoronoiForces`).
-It does no I/O; :mod:`interfacelab.pipeline` streams its frames to disk.
+It does no I/O; :mod:`interfacelab.workflows.streaming` streams its frames to disk.
 
 Dynamics (docs/voronoi.md):
 

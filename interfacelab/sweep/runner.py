@@ -100,7 +100,7 @@ def _check_bridge(opts: dict, output: Path | None) -> None:
     from interfacelab.analysis.bridge_theory import check_bridge_parameters
     from interfacelab.errors import require_positive
     from interfacelab.models.bridge import MAX_INNER_STEPS, METHODS, check_bridge_size
-    from interfacelab.pipeline import simulate_bridge_file
+    from interfacelab.workflows.simulate import simulate_bridge_file
 
     o = {**_defaults(simulate_bridge_file), **opts}
     check_bridge_parameters(o["potential"], o["kt"], o["gamma"], o["cusp"])
@@ -119,22 +119,22 @@ def _check_bridge(opts: dict, output: Path | None) -> None:
 
 
 def _check_cell(model: str, opts: dict) -> None:
-    from interfacelab import pipeline
     from interfacelab.errors import require_positive
+    from interfacelab.workflows import simulate
 
-    run = pipeline.simulate_voronoi_file if model == "voronoi" else pipeline.simulate_vertex_file
+    run = simulate.simulate_voronoi_file if model == "voronoi" else simulate.simulate_vertex_file
     o = {**_defaults(run), **opts}
     if model == "vertex":
         require_positive("t1_length", o["t1_length"])
         o["tension_convention"] = "single"
-    pipeline._voronoi_parameters(**{k: o[k] for k in _defaults_names() if k in o})
+    simulate.voronoi_parameters(**{k: o[k] for k in _defaults_names() if k in o})
 
 
 @functools.cache
 def _defaults_names() -> tuple:
-    from interfacelab import pipeline
+    from interfacelab.workflows import simulate
 
-    return tuple(inspect.signature(pipeline._voronoi_parameters).parameters)
+    return tuple(inspect.signature(simulate.voronoi_parameters).parameters)
 
 
 def _point_text(params: dict, axes) -> str:
@@ -316,14 +316,14 @@ def check_sweep(spec, out, scheduler: str | None = None) -> Path:
 
 
 def _simulate(model: str, path: Path, params: dict, seed: int, warnings: list) -> dict:
-    from interfacelab import pipeline
+    from interfacelab.workflows import simulate
 
     opts = simulate_options(model, params)
     if model == "bridge":
-        return pipeline.simulate_bridge_file(
+        return simulate.simulate_bridge_file(
             path, seed=seed, force=True, progress=False, command_line=None, **opts
         )
-    run = pipeline.simulate_voronoi_file if model == "voronoi" else pipeline.simulate_vertex_file
+    run = simulate.simulate_voronoi_file if model == "voronoi" else simulate.simulate_vertex_file
     kw = dict(seed=seed, progress=False, on_warning=warnings.append, **opts)
     if path.exists():
         try:
@@ -349,7 +349,7 @@ def execute_run(task: dict) -> dict:
         The run's result (also written to ``done.json``): files, wall time, the key
         numbers, the simulation's warnings.
     """
-    from interfacelab import pipeline
+    from interfacelab.workflows import extract, spectrum
 
     t0 = time.perf_counter()
     folder = Path(task["folder"])
@@ -377,13 +377,13 @@ def execute_run(task: dict) -> dict:
         ifc = folder / "interfaces.h5"
         if analysis.get("extract", True):
             if not ifc.exists():
-                ex = pipeline.extract_snapshot_file(sim_path, ifc, progress=False)
+                ex = extract.extract_snapshot_file(sim_path, ifc, progress=False)
                 summary["extract"] = {k: ex.get(k) for k in ("frames", "missing_frames")}
             files["interfaces"] = str(ifc)
     if analysis.get("spectrum", True) and "interfaces" in files:
         spec = folder / "spectrum.h5"
         if not spec.exists():
-            res = pipeline.spectrum_file(
+            res = spectrum.spectrum_file(
                 files["interfaces"],
                 spec,
                 t_min=analysis.get("t_min"),

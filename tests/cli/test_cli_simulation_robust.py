@@ -18,7 +18,8 @@ from interfacelab.errors import DiskFullError, InputError
 from interfacelab.io.lock import OutputLock, lock_path
 from interfacelab.io.superblock import lookup3, status_flags
 from interfacelab.io.trajectory import read_snapshots
-from interfacelab.pipeline import extract_snapshot_file, simulate_vertex_file, simulate_voronoi_file
+from interfacelab.workflows.extract import extract_snapshot_file
+from interfacelab.workflows.simulate import simulate_vertex_file, simulate_voronoi_file
 from tests.cli.subprocesses import run_cli
 from tests.cli.test_cli_voronoi import wait_for_frames
 

@@ -76,13 +76,13 @@ def test_runner_defaults_equal_the_cli_defaults(model):
     """Every option a grid may leave out gets, in a run, the value the CLI would use."""
     import inspect
 
-    from interfacelab import pipeline
     from interfacelab.sweep.spec import GRID_KEYS, REQUIRED, simulate_options
+    from interfacelab.workflows import simulate
 
     function = {
-        "voronoi": pipeline.simulate_voronoi_file,
-        "vertex": pipeline.simulate_vertex_file,
-        "bridge": pipeline.simulate_bridge_file,
+        "voronoi": simulate.simulate_voronoi_file,
+        "vertex": simulate.simulate_vertex_file,
+        "bridge": simulate.simulate_bridge_file,
     }[model]
     signature = inspect.signature(function).parameters
     cli = _cli_defaults(model)

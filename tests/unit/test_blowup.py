@@ -23,7 +23,7 @@ from interfacelab.models.voronoi_dynamics import (
     random_positions,
     strip_types,
 )
-from interfacelab.pipeline import simulate_vertex_file, simulate_voronoi_file
+from interfacelab.workflows.simulate import simulate_vertex_file, simulate_voronoi_file
 
 SMALL = dict(length=6.0, kt=0.005, gamma0=0.02, seed=0, progress=False)
 

@@ -17,7 +17,7 @@ from interfacelab.analysis.fit_cwt import (
     fit_cwt,
 )
 from interfacelab.io.hdf5 import SpectrumData, make_provenance, write_spectrum
-from interfacelab.pipeline import fit_cwt_file, fit_xi_file
+from interfacelab.workflows.fit import fit_cwt_file, fit_xi_file
 
 
 def _lambda_min(rng: FitRange) -> float:

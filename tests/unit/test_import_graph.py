@@ -81,8 +81,8 @@ def test_the_graph_sees_the_imports_it_should():
     graph = import_graph()
     assert len(graph) > 60
     assert "interfacelab.io.hdf5" in graph["interfacelab.io.trajectory"]
-    # a function-local import counts: the pipeline imports the trajectory writer in a body
-    assert "interfacelab.io.trajectory" in graph["interfacelab.pipeline"]
+    # a function-local import counts: the CLI imports its use cases in the command bodies
+    assert "interfacelab.workflows.simulate" in graph["interfacelab.cli.simulate"]
 
 
 def test_no_import_circles_inside_the_package():

@@ -383,7 +383,9 @@ def test_gap_width_plot(tmp_path):
 
 def test_fit_cwt_file_plots_a_fit_with_units_and_its_json(tmp_path, monkeypatch):
     import interfacelab.plot as plot_module
-    from interfacelab.pipeline import extract_points_files, fit_cwt_file, spectrum_file
+    from interfacelab.workflows.extract import extract_points_files
+    from interfacelab.workflows.fit import fit_cwt_file
+    from interfacelab.workflows.spectrum import spectrum_file
 
     rng = np.random.default_rng(3)
     n, length = 64, 64.0

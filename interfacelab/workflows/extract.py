@@ -1,0 +1,420 @@
+"""Use cases of ``interfacelab extract``: interfaces from traced points, microscopy
+frames and simulation snapshots, written as one interfaces file."""
+
+from __future__ import annotations
+
+import time
+from contextlib import ExitStack
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from interfacelab.data import join_frames
+from interfacelab.errors import InputError, require_positive
+from interfacelab.extract.boundary import TraceParams
+from interfacelab.extract.images import (
+    check_interface_count,
+    extract_image_frames,
+    parse_roi,
+)
+from interfacelab.extract.points import interfaces_from_points
+from interfacelab.extract.segment import SegmentationParams
+from interfacelab.extract.snapshots import extract_vertex_frames, extract_voronoi_frames
+from interfacelab.io.atomic import check_output, remove_stale_temporaries
+from interfacelab.io.frames import open_frames
+from interfacelab.io.hdf5 import make_provenance, write_interfaces
+from interfacelab.io.overlay import OVERLAY_SUFFIXES, OverlayWriter
+from interfacelab.io.points import POINT_SUFFIXES, read_points
+from interfacelab.io.trajectory import read_snapshots
+from interfacelab.plot import plot_gap_width
+from interfacelab.progress import Progress
+
+
+def extract_points_files(
+    inputs,
+    output,
+    *,
+    period: float | None = None,
+    units: str = "px",
+    kt: float | None = None,
+    gamma0: float | None = None,
+    force: bool = False,
+    command_line: str | None = None,
+) -> dict:
+    """Interfaces from traced-point files (``interfacelab extract points.csv``).
+
+    Several inputs are joined frame by frame in the order given; a frame number
+    that appears in two inputs is an error.
+    """
+
+    check_output(output, force=force)
+    params: dict = {"source": "points"}
+    if period is not None:
+        params["period"] = require_positive("period", period)
+    if kt is not None:
+        params["kt"] = require_positive("kt", kt)
+    if gamma0 is not None:
+        params["gamma0"] = require_positive("gamma0", gamma0)
+    parts = []
+    for path in inputs:
+        p = Path(path)
+        if p.suffix.lower() not in POINT_SUFFIXES:
+            raise InputError(
+                f"{p}: cannot extract from {p.suffix or 'a file without extension'!r} here; "
+                "this version reads traced points (.csv, .npy, .npz)"
+            )
+        cols = read_points(p)
+        parts.append(interfaces_from_points(cols, period=period, units=units, where=str(p)))
+    data = parts[0] if len(parts) == 1 else join_frames(parts, [str(p) for p in inputs])
+    write_interfaces(
+        output,
+        data,
+        provenance=make_provenance(command_line, inputs=inputs),
+        parameters=params,
+        force=force,
+    )
+    return {
+        "output": str(output),
+        "frames": data.n_frames,
+        "interfaces": data.n_polylines,
+        "points": data.n_points,
+        "units": data.units,
+        "periodic": period is not None,
+        "period": period,
+    }
+
+
+def _image_scale(pixel_size, cell_size, units, meta_pixel_size, where):
+    """(units, output units per pixel, pixel size in µm or None) for image extraction."""
+
+    px = require_positive("pixel_size", pixel_size) if pixel_size is not None else None
+    if px is None and meta_pixel_size is not None:
+        px = float(meta_pixel_size)
+    if cell_size is not None:
+        cs = require_positive("cell_size", cell_size)
+        if units not in (None, "cell"):
+            raise InputError(f"--cell-size gives units cell, not {units}", option="units")
+        return "cell", (px if px is not None else 1.0) / cs, px
+    if units == "cell":
+        raise InputError("--units cell needs --cell-size", option="units")
+    if units == "um" or (units is None and px is not None):
+        if px is None:
+            raise InputError(
+                f"--units um needs --pixel-size: {where} has no pixel size in its metadata",
+                option="units",
+            )
+        return "um", px, px
+    return "px", 1.0, px
+
+
+def extract_images_file(
+    inputs,
+    output,
+    *,
+    mode: str | None = None,
+    channels: list[int] | None = None,
+    channel_files: bool | None = None,
+    frames: slice | None = None,
+    axis: str = "auto",
+    roi: str | None = None,
+    sigma: float | None = None,
+    threshold: list[float] | None = None,
+    threshold_method: str = "otsu",
+    min_area: float | None = None,
+    n_interfaces: int | str | None = None,
+    pixel_size: float | None = None,
+    cell_size: float | None = None,
+    units: str | None = None,
+    overlay=None,
+    kt: float | None = None,
+    gamma0: float | None = None,
+    psf: float | None = None,
+    mask_invert: bool = False,
+    gap_plot=None,
+    force: bool = False,
+    command_line: str | None = None,
+    progress: bool | None = None,
+) -> dict:
+    """Interfaces from microscopy frames (``interfacelab extract movie.mp4 --mode ...``).
+
+    See :mod:`interfacelab.extract.segment` for the modes, :mod:`interfacelab.extract.boundary`
+    for tracing and the overhang rule, :mod:`interfacelab.io.frames` for the readers.
+    ``n_interfaces`` None means ``"auto"`` (the fronts that span the field) in sheet mode
+    and 1 otherwise.  ``psf`` (pixels) is recorded as the parameter ``psf_px``; the edge
+    width measured from the frames as ``edge_width_px``.  ``gap_plot`` (PNG): the gap
+    width between two sheet fronts against time.  If no frame has an interface the command
+    fails, but the overlay (with each frame's diagnostic) is still written.
+    """
+
+    check_output(output, force=force)
+
+    def seg_params_for(mode_: str, n_channels: int = 1) -> SegmentationParams:
+        return SegmentationParams(
+            mode=mode_,
+            sigma=sigma,
+            threshold=tuple(threshold) if threshold else None,
+            threshold_method=threshold_method,
+            min_area=min_area,
+            footprint=mode_ == "two-channel" and channels is not None and len(channels) == 3,
+            populations=2 if mode_ == "mask" and n_channels >= 2 else 1,
+            invert=bool(mask_invert),
+        )
+
+    if mode is not None:
+        seg_params_for(mode)  # option errors before any file is opened
+    if kt is not None:
+        kt = require_positive("kt", kt)
+    if gamma0 is not None:
+        gamma0 = require_positive("gamma0", gamma0)
+    if pixel_size is not None:
+        require_positive("pixel_size", pixel_size)
+    if cell_size is not None:
+        require_positive("cell_size", cell_size)
+    if psf is not None:
+        psf = require_positive("psf", psf)
+    trace_params = TraceParams(axis=axis, n_interfaces=n_interfaces or 1)
+    region = parse_roi(roi)
+    if gap_plot is not None:
+        if Path(gap_plot).suffix.lower() != ".png":
+            raise InputError(f"{gap_plot}: --gap-plot must end in .png", option="gap_plot")
+        check_output(gap_plot, force=force, option="gap_plot")
+    if overlay is not None:
+        if Path(overlay).suffix.lower() not in OVERLAY_SUFFIXES:
+            raise InputError(f"{overlay}: --overlay must end in .png or .mp4", option="overlay")
+        check_output(overlay, force=force, option="overlay")
+    where = str(inputs[0]) if len(inputs) == 1 else f"{inputs[0]} ... ({len(inputs)} files)"
+    sel = frames
+    t0 = time.perf_counter()
+    with ExitStack() as stack:
+        source = stack.enter_context(
+            open_frames(inputs, frames=sel, channels=channels, channel_files=channel_files)
+        )
+        if mode is None and source.dtype == np.bool_:
+            mode = "mask"  # 1-bit images: masks made elsewhere
+        if mode is None and channels is not None and len(channels) in (2, 3):
+            mode = "two-channel"  # A,B (and a footprint channel)
+        if mode is None:
+            if source.n_channels > 2:
+                raise InputError(
+                    f"{where} has {source.n_channels} channels: give --mode (two-channel, "
+                    "one-label, sheet or mask), and --channels for two-channel",
+                    option="mode",
+                )
+            mode = "two-channel" if source.n_channels == 2 else "sheet"
+        if mode == "mask" and source.n_channels > 2:
+            raise InputError(
+                f"{where} has {source.n_channels} channels: mask mode reads one mask or two "
+                "(populations A and B); pick them with --channels",
+                option="channels",
+            )
+        seg_params = seg_params_for(mode, source.n_channels)
+        if n_interfaces is None:  # the fronts that span the field, in sheet mode
+            one_class = mode == "sheet" or (mode == "mask" and seg_params.populations == 1)
+            trace_params = replace(trace_params, n_interfaces="auto" if one_class else 1)
+        need = seg_params.n_channels
+        if source.n_channels < need:
+            raise InputError(
+                f"{where}: {mode} mode needs {need} channels (one per population); the input "
+                f"has {source.n_channels}. Give one file per channel, pick planes with "
+                "--channels, or use --mode one-label",
+                option="channels",
+            )
+        if channels is None and mode == "two-channel" and source.n_channels > 2:
+            raise InputError(
+                f"{where} has {source.n_channels} channels: say which two hold populations "
+                "A and B with --channels A,B",
+                option="channels",
+            )
+        if region is not None:
+            region.check(source.height, source.width, where)
+        rows, cols = (source.height, source.width) if region is None else region.shape
+        if sigma is not None:  # a given --sigma against the field it smooths
+            seg_params.check_frame(
+                rows, cols, f"the frames of {where}" if region is None else f"the --roi in {where}"
+            )
+        check_interface_count(trace_params.n_interfaces, rows, cols, source.n_frames, where)
+        out_units, scale, px_um = _image_scale(
+            pixel_size, cell_size, units, source.pixel_size, where
+        )
+        writer = None
+        if overlay is not None:
+            remove_stale_temporaries(overlay)  # an MP4 of a killed run (.STEM.tmp-PID.mp4)
+            writer = stack.enter_context(
+                OverlayWriter(overlay, n_frames=source.n_frames, force=force)
+            )
+        with Progress(source.n_frames, "extract", "frames", enabled=progress) as bar:
+            result = extract_image_frames(
+                source,
+                seg_params,
+                trace_params,
+                roi=region,
+                scale=scale,
+                units=out_units,
+                progress=bar,
+                overlay=writer,
+            )
+        data = result.data
+        if data.n_polylines == 0:
+            first = result.missing[0] if result.missing else 0
+            reason = result.reasons.get(first, "no interface")
+            shown = ""
+            if writer is not None:
+                writer.close()  # the diagnostic overlay is what the user needs now
+                shown = f"; diagnostic overlay: {overlay}"
+            raise InputError(
+                f"{where}: no interface found in any of the {data.n_frames} frame(s) "
+                f"(frame {first}: {reason}){shown}"
+            )
+        scales = data.frame_data["sigma"][data.frame_data["found"]]
+        scales = scales[np.isfinite(scales)]
+        sigma_used = float(np.median(scales)) if scales.size else float(seg_params.sigma)
+        params: dict = {
+            "source": "images",
+            "mode": mode,
+            "sigma_px": sigma_used,
+            "threshold_method": threshold_method,
+            "axis": result.axis,
+            "px_per_unit": 1.0 / scale,
+            "edge_width_px": float(result.edge_width_px),
+            "interfaces": str(trace_params.n_interfaces),
+        }
+        if psf is not None:
+            params["psf_px"] = float(psf)
+        if threshold:
+            params["threshold"] = [float(t) for t in threshold]
+        if px_um is not None:
+            params["pixel_size_um"] = float(px_um)
+        if cell_size is not None:
+            params["cell_size"] = float(cell_size)
+        if region is not None:
+            params["roi"] = [region.x0, region.y0, region.x1, region.y1]
+        if source.frame_interval is not None:
+            params["frame_interval_s"] = float(source.frame_interval)
+        if kt is not None:
+            params["kt"] = kt
+        if gamma0 is not None:
+            params["gamma0"] = gamma0
+        write_interfaces(
+            output,
+            data,
+            provenance=make_provenance(command_line, inputs=inputs),
+            parameters=params,
+            force=force,
+        )
+    lengths = data.frame_data["length"]
+    overhangs = data.frame_data["n_overhangs"]
+    found = data.frame_data["found"]
+    gaps = data.frame_data["gap_width"]
+    if gap_plot is not None:
+        plot_gap_width(
+            gap_plot,
+            data.time,
+            gaps,
+            units=data.units,
+            time_units=data.time_units,
+            title=f"gap between the two fronts, {Path(inputs[0]).name}"
+            + (f" ... ({len(inputs)} files)" if len(inputs) > 1 else ""),
+        )
+    return {
+        "output": str(output),
+        "frames": data.n_frames,
+        "interfaces": data.n_polylines,
+        "points": data.n_points,
+        "units": data.units,
+        "px_per_unit": 1.0 / scale,
+        "pixel_size_um": px_um,
+        "mode": mode,
+        "axis": result.axis,
+        "periodic": False,
+        "mean_length": float(np.nanmean(lengths)) if np.isfinite(lengths).any() else None,
+        "overhangs": [int(v) for v in overhangs],
+        "overhangs_total": int(overhangs.sum()),
+        "missing_frames": result.missing,
+        "frames_found": int(found.sum()),
+        "time_units": data.time_units,
+        "warnings": result.warnings,
+        "overlay": str(overlay) if overlay is not None else None,
+        "n_interfaces": str(trace_params.n_interfaces),
+        "coverage": data.frame_data["coverage"],
+        "dropped_fraction": data.frame_data["dropped_fraction"],
+        "edge_width": data.frame_data["edge_width"],
+        "edge_width_px": result.edge_width_px,
+        "sigma_px": sigma_used,
+        "psf_px": psf,
+        "gap_width": gaps,
+        "gap_width_units": data.units,
+        "gap_plot": str(gap_plot) if gap_plot is not None else None,
+        "wall_seconds": time.perf_counter() - t0,
+    }
+
+
+def extract_snapshot_file(
+    input,
+    output,
+    *,
+    frames: slice | None = None,
+    force: bool = False,
+    command_line: str | None = None,
+    progress: bool | None = None,
+) -> dict:
+    """Interfaces from the frames of a Voronoi simulation (``interfacelab extract sim.h5``)."""
+
+    check_output(output, force=force)
+    snaps = read_snapshots(input, frames=frames)
+    if snaps.positions.shape[0] == 0:
+        raise InputError(f"{input}: no frames selected")
+    model = snaps.model
+    if model not in ("voronoi", "vertex"):
+        raise InputError(f"{input}: snapshots of model {model!r}; expected voronoi or vertex")
+
+    with Progress(snaps.positions.shape[0], "extract", "frames", enabled=progress) as bar:
+        if model == "vertex":
+            data, diag = extract_vertex_frames(
+                snaps.positions,
+                snaps.arrays["cell_vertices"],
+                snaps.arrays["cell_counts"],
+                snaps.types,
+                snaps.box,
+                snaps.series["time"],
+                frame_label=snaps.index,
+                progress=bar,
+                where=str(input),
+            )
+        else:
+            data, diag = extract_voronoi_frames(
+                snaps.positions,
+                snaps.types,
+                snaps.box,
+                snaps.series["time"],
+                frame_label=snaps.index,
+                progress=bar,
+            )
+    per_frame = {
+        k: np.asarray(v)
+        for k, v in diag.items()
+        if np.ndim(v) >= 1 and np.shape(v)[0] == data.n_frames
+    }
+    data = replace(data, frame_data=per_frame, time_units="tau")
+    params = dict(snaps.parameters)
+    params["source"] = "snapshot"
+    write_interfaces(
+        output,
+        data,
+        provenance=make_provenance(command_line, inputs=[input]),
+        parameters=params,
+        force=force,
+    )
+    sef = np.asarray(diag.get("short_edge_fraction", np.nan))
+    return {
+        "output": str(output),
+        "frames": data.n_frames,
+        "interfaces": data.n_polylines,
+        "points": data.n_points,
+        "units": data.units,
+        "periodic": True,
+        "period": float(snaps.box),
+        "short_edge_fraction_mean": float(np.nanmean(sef)) if sef.size else None,
+        "missing_frames": [int(x) for x in np.atleast_1d(diag.get("failed_frames", []))],
+        "warnings": list(snaps.warnings),
+    }

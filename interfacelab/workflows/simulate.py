@@ -1,0 +1,540 @@
+"""Use cases of ``interfacelab simulate``: Brownian bridges, Voronoi and vertex runs.
+
+Each function checks its output and parameters before any work, runs the model of
+:mod:`interfacelab.models`, writes the file (bridges atomically; Voronoi and vertex
+runs streamed frame by frame, see :mod:`interfacelab.workflows.streaming`) and returns
+the command's ``--json`` dictionary.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from interfacelab.data import interfaces_from_profiles
+from interfacelab.errors import InputError, require_positive
+from interfacelab.io.atomic import check_output
+from interfacelab.io.hdf5 import make_provenance, write_interfaces
+from interfacelab.io.trajectory import TrajectoryWriter
+from interfacelab.limits import MAX_STEPS, check_memory, require_count, require_seed
+from interfacelab.models.bridge import check_bridge_size, simulate_bridge
+from interfacelab.models.vertex_dynamics import VertexSimulation
+from interfacelab.models.vertex_network import VertexNetwork, vertex_network_from_points
+from interfacelab.models.voronoi import TENSION_CONVENTIONS
+from interfacelab.models.voronoi_dynamics import (
+    DYNAMICS,
+    THERMOSTATS,
+    SimulationError,
+    VoronoiSimulation,
+    random_positions,
+    strip_types,
+)
+from interfacelab.models.voronoi_dynamics import strip_types as _strip_types
+from interfacelab.progress import Progress
+from interfacelab.workflows.streaming import (
+    CELL_BYTES,
+    dt_warnings,
+    open_for_resume,
+    setup_interrupted,
+    stream_run,
+)
+
+
+def simulate_bridge_file(
+    output,
+    *,
+    potential: str,
+    kt: float,
+    gamma: float = 0.0,
+    cusp: float = 0.0,
+    length: int,
+    samples: int,
+    method: str = "exact",
+    seed: int = 0,
+    relax: float = 8.0,
+    inner_dt: float = 0.05,
+    force: bool = False,
+    progress: bool | None = None,
+    command_line: str | None = None,
+) -> dict:
+    """Simulate Brownian bridges (``interfacelab simulate bridge``) and write an interfaces file.
+
+    Each sample is one frame holding one periodic interface h(y), y = 0..L-1, of
+    period L (h(0) = h(L) = 0).  See :func:`interfacelab.models.bridge.simulate_bridge`.
+    """
+
+    check_output(output, force=force)
+    seed, samples, length = check_bridge_size(seed, samples, length, output)
+    kwargs = dict(
+        kt=kt,
+        gamma=gamma,
+        cusp=cusp,
+        length=length,
+        method=method,
+        seed=seed,
+        relax=relax,
+        inner_dt=inner_dt,
+    )
+    # Validate every parameter before any work (a zero-sample call does no work).
+    simulate_bridge(potential, samples=1, **kwargs)
+    steps_per_chunk = 2_000_000 if method == "exact" else 100_000
+    chunk = max(1, min(int(samples), steps_per_chunk // max(int(length), 1)))
+    h = np.empty((samples, length))  # filled chunk by chunk: no second copy
+    t0 = time.perf_counter()
+    with Progress(samples, "simulate bridge", "samples", enabled=progress) as bar:
+        for first in range(0, samples, chunk):
+            n = min(chunk, samples - first)
+            h[first : first + n] = simulate_bridge(
+                potential, samples=n, first_sample=first, **kwargs
+            )
+            bar.advance(n)
+    wall = time.perf_counter() - t0
+    data = interfaces_from_profiles(h, period=float(length))
+    del h
+    params = {
+        "model": "bridge",
+        "potential": potential,
+        "kt": float(kt),
+        "gamma": float(gamma),
+        "cusp": float(cusp),
+        "length": int(length),
+        "samples": int(samples),
+        "method": method,
+    }
+    if method == "langevin":
+        params.update(relax=float(relax), inner_dt=float(inner_dt))
+    write_interfaces(
+        output,
+        data,
+        provenance=make_provenance(command_line, seed=seed),
+        parameters=params,
+        force=force,
+    )
+    steps = int(samples) * int(length)
+    return {
+        "output": str(output),
+        "frames": int(samples),
+        "samples": int(samples),
+        "length": int(length),
+        "potential": potential,
+        "method": method,
+        "seed": int(seed),
+        "wall_seconds": wall,
+        "steps_per_second": steps / wall if wall > 0 else None,
+    }
+
+
+def voronoi_parameters(
+    *,
+    length,
+    kt,
+    gamma0,
+    dt,
+    steps,
+    save_every,
+    seed,
+    dynamics,
+    p0,
+    ka,
+    a0,
+    tension_convention,
+    thermostat,
+    thermostat_tau,
+    relax_steps,
+) -> dict:
+
+    length = require_positive("length", length)
+    if length > 1e5:
+        raise InputError(f"--length must be <= 100000; got {length:g}", option="length")
+    n_cells = int(round(length * length))
+    if n_cells < 16:
+        raise InputError(
+            f"--length must be >= 4 (N = round(L^2) >= 16 cells); got {length:g}", option="length"
+        )
+    check_memory(n_cells * CELL_BYTES, f"--length {length:g} ({n_cells} cells)", "length")
+    seed = require_seed(seed)
+    steps = require_count("steps", steps, low=0, high=MAX_STEPS)
+    save_every = require_count("save_every", save_every, low=1, high=MAX_STEPS)
+    relax_steps = require_count("relax_steps", relax_steps, low=0, high=MAX_STEPS)
+    for name, value in (("kt", kt), ("gamma0", gamma0)):
+        require_positive(name, value, strict=False)
+    for name, value in (("dt", dt), ("p0", p0), ("ka", ka), ("a0", a0)):
+        require_positive(name, value)
+    for name, value, allowed in (
+        ("dynamics", dynamics, DYNAMICS),
+        ("tension_convention", tension_convention, TENSION_CONVENTIONS),
+        ("thermostat", thermostat, THERMOSTATS),
+    ):
+        if value not in allowed:
+            raise InputError(
+                f"--{name.replace('_', '-')} must be one of {', '.join(allowed)}; got {value!r}",
+                option=name,
+            )
+    if dynamics == "md" and thermostat == "nose-hoover":
+        require_positive("thermostat_tau", thermostat_tau)
+    return {
+        "model": "voronoi",
+        "length": float(length),
+        "n_cells": n_cells,
+        "box": float(np.sqrt(n_cells)),
+        "kt": float(kt),
+        "gamma0": float(gamma0),
+        "dt": float(dt),
+        "steps": int(steps),
+        "save_every": int(save_every),
+        "seed": int(seed),
+        "dynamics": dynamics,
+        "p0": float(p0),
+        "ka": float(ka),
+        "a0": float(a0),
+        "tension_convention": tension_convention,
+        "thermostat": thermostat if dynamics == "md" else "none",
+        "thermostat_tau": float(thermostat_tau),
+        "relax_steps": int(relax_steps),
+    }
+
+
+def simulate_voronoi_file(
+    output,
+    *,
+    length: float,
+    kt: float,
+    gamma0: float,
+    dt: float = 0.01,
+    steps: int,
+    save_every: int,
+    seed: int = 0,
+    dynamics: str = "brownian",
+    p0: float = 4.0,
+    ka: float = 1.0,
+    a0: float = 1.0,
+    tension_convention: str = "single",
+    thermostat: str = "nose-hoover",
+    thermostat_tau: float = 1.0,
+    relax_steps: int = 0,
+    resume: bool = False,
+    force: bool = False,
+    progress: bool | None = None,
+    command_line: str | None = None,
+    on_warning=None,
+) -> dict:
+    """Run the periodic Voronoi model (``interfacelab simulate voronoi``), streaming frames.
+
+    N = round(L^2) cells of unit preferred area in a periodic box of side sqrt(N), two
+    types in strips of width L/2 (type 0 for x < L/2), seeded uniform random initial
+    positions, optional zero-temperature relaxation (``relax_steps``).  A frame (and a
+    checkpoint) is written at step 0 and every ``save_every`` steps; ``steps`` is the
+    total number of steps of the run, so ``resume`` continues an interrupted run (or
+    extends a finished one) up to ``steps``.
+    """
+
+    params = voronoi_parameters(
+        length=length,
+        kt=kt,
+        gamma0=gamma0,
+        dt=dt,
+        steps=steps,
+        save_every=save_every,
+        seed=seed,
+        dynamics=dynamics,
+        p0=p0,
+        ka=ka,
+        a0=a0,
+        tension_convention=tension_convention,
+        thermostat=thermostat,
+        thermostat_tau=thermostat_tau,
+        relax_steps=relax_steps,
+    )
+    box = params["box"]
+    sim_kw = dict(
+        dt=params["dt"],
+        kt=params["kt"],
+        ka=params["ka"],
+        a0=params["a0"],
+        p0=params["p0"],
+        gamma0=params["gamma0"],
+        tension_convention=tension_convention,
+        dynamics=dynamics,
+        thermostat=params["thermostat"],
+        thermostat_tau=params["thermostat_tau"],
+        seed=params["seed"],
+    )
+    resumed_from = None
+    with setup_interrupted(output, resume):
+        if resume:
+            writer, ck = open_for_resume(output, params)
+            try:
+                types = writer.g["types"][...]
+                sim = VoronoiSimulation(
+                    ck.arrays["positions"],
+                    types,
+                    box,
+                    velocities=ck.arrays["velocities"],
+                    step=ck.step,
+                    time=ck.time,
+                    xi=ck.xi,
+                    eta=ck.eta,
+                    triangles=ck.arrays["triangles"],
+                    tri_nbr=ck.arrays["tri_nbr"],
+                    n_flips=ck.n_flips,
+                    n_rebuilds=ck.n_rebuilds,
+                    **sim_kw,
+                )
+                writer.f["parameters"].attrs["steps"] = int(steps)
+            except BaseException:
+                writer.close()
+                raise
+            resumed_from = ck.step
+        else:
+            check_output(output, force=force)
+            positions = random_positions(params["n_cells"], box, params["seed"])
+            types = strip_types(positions, box)
+            sim = VoronoiSimulation(positions, types, box, **sim_kw)
+            if relax_steps:
+                sim.relax(relax_steps)
+            attrs = {
+                "model": "voronoi",
+                "units": "cell",
+                "time_units": "tau",
+                "dynamics": dynamics,
+                "tension_convention": tension_convention,
+            }
+            n, t = sim.n_cells, sim.delaunay.triangles.shape[0]
+            writer = TrajectoryWriter.create(
+                output,
+                types=types,
+                box=box,
+                frame_arrays={"positions": ((n, 2), np.float64)},
+                checkpoint_arrays={
+                    "positions": ((n, 2), np.float64),
+                    "velocities": ((n, 2), np.float64),
+                    "triangles": ((t, 3), np.int64),
+                    "tri_nbr": ((t, 3), np.int64),
+                },
+                attrs=attrs,
+                parameters=params,
+                provenance=make_provenance(command_line, seed=params["seed"]),
+                force=force,
+            )
+    res = stream_run(
+        sim,
+        writer,
+        steps=int(steps),
+        save_every=int(save_every),
+        progress=progress,
+        output=output,
+        resumed_from=resumed_from,
+        label="simulate voronoi",
+        on_warning=on_warning,
+        warnings=dt_warnings("voronoi", params, tension_convention),
+        frame=lambda: {"positions": sim.positions},
+        checkpoint=lambda: {
+            "positions": sim.positions,
+            "velocities": sim.velocities,
+            "triangles": sim.delaunay.triangles,
+            "tri_nbr": sim.delaunay.tri_nbr,
+        },
+        series=lambda: {
+            "energy_double": sim.energy_double,
+            "n_flips": sim.n_flips,
+            "n_rebuilds": sim.n_rebuilds,
+        },
+    )
+    res.update(
+        n_cells=sim.n_cells,
+        box=box,
+        flips=sim.n_flips,
+        rebuilds=sim.n_rebuilds,
+        tension_convention=tension_convention,
+        dynamics=dynamics,
+    )
+    return res
+
+
+#: Width of the stored cell-vertex loops of vertex-model frames (cells of more sides stop
+#: the run with a message; at p0 = 4 cells have 3-12 sides).
+VERTEX_LOOP_WIDTH = 24
+
+
+def _padded_loops(cell_vertices: np.ndarray, width: int) -> np.ndarray:
+    n, k = cell_vertices.shape
+    if k == width:
+        return cell_vertices
+    out = np.full((n, width), -1, dtype=np.int64)
+    m = min(k, width)
+    out[:, :m] = cell_vertices[:, :m]
+    return out
+
+
+def simulate_vertex_file(
+    output,
+    *,
+    length: float,
+    kt: float,
+    gamma0: float,
+    dt: float = 0.01,
+    steps: int,
+    save_every: int,
+    seed: int = 0,
+    dynamics: str = "brownian",
+    p0: float = 4.0,
+    ka: float = 1.0,
+    a0: float = 1.0,
+    t1_length: float = 0.01,
+    thermostat: str = "nose-hoover",
+    thermostat_tau: float = 1.0,
+    relax_steps: int = 0,
+    resume: bool = False,
+    force: bool = False,
+    progress: bool | None = None,
+    command_line: str | None = None,
+    on_warning=None,
+) -> dict:
+    """Run the periodic vertex model (``interfacelab simulate vertex``), streaming frames.
+
+    The initial network is the Voronoi tessellation of the same seeded random points as
+    ``simulate voronoi`` uses, in the same two-strip geometry; gamma0 acts once on every
+    heterotypic edge (as cellGPU's vertex model); edges shorter than ``t1_length`` undergo
+    T1 transitions between steps.  Frames store the vertices and the cell-vertex loops.
+    """
+
+    params = voronoi_parameters(
+        length=length,
+        kt=kt,
+        gamma0=gamma0,
+        dt=dt,
+        steps=steps,
+        save_every=save_every,
+        seed=seed,
+        dynamics=dynamics,
+        p0=p0,
+        ka=ka,
+        a0=a0,
+        tension_convention="single",
+        thermostat=thermostat,
+        thermostat_tau=thermostat_tau,
+        relax_steps=relax_steps,
+    )
+    params["model"] = "vertex"
+    del params["tension_convention"]
+    params["t1_length"] = require_positive("t1_length", t1_length)
+    if params["t1_length"] >= 0.5:
+        raise InputError(f"--t1-length must be < 0.5; got {t1_length:g}", option="t1_length")
+    box = params["box"]
+    sim_kw = dict(
+        dt=params["dt"],
+        kt=params["kt"],
+        ka=params["ka"],
+        a0=params["a0"],
+        p0=params["p0"],
+        gamma0=params["gamma0"],
+        t1_length=params["t1_length"],
+        dynamics=dynamics,
+        thermostat=params["thermostat"],
+        thermostat_tau=params["thermostat_tau"],
+        seed=params["seed"],
+    )
+    width = VERTEX_LOOP_WIDTH
+    resumed_from = None
+    with setup_interrupted(output, resume):
+        if resume:
+            writer, ck = open_for_resume(output, params)
+            try:
+                a = ck.arrays
+                net = VertexNetwork(
+                    vertices=a["vertices"],
+                    vertex_vertices=a["vertex_vertices"],
+                    vertex_cells=a["vertex_cells"],
+                    cell_vertices=a["cell_vertices"],
+                    cell_counts=a["cell_counts"],
+                    box=box,
+                )
+                sim = VertexSimulation(
+                    net,
+                    writer.g["types"][...],
+                    velocities=a["velocities"],
+                    step=ck.step,
+                    time=ck.time,
+                    xi=ck.xi,
+                    eta=ck.eta,
+                    n_t1=ck.n_t1,
+                    **sim_kw,
+                )
+                writer.f["parameters"].attrs["steps"] = int(steps)
+            except BaseException:
+                writer.close()
+                raise
+            resumed_from = ck.step
+        else:
+            check_output(output, force=force)
+            positions = random_positions(params["n_cells"], box, params["seed"])
+            types = _strip_types(positions, box)
+            sim = VertexSimulation(vertex_network_from_points(positions, box), types, **sim_kw)
+            if relax_steps:
+                sim.relax(relax_steps)
+            n, v = sim.n_cells, sim.n_vertices
+            writer = TrajectoryWriter.create(
+                output,
+                types=types,
+                box=box,
+                frame_arrays={
+                    "vertices": ((v, 2), np.float64),
+                    "cell_vertices": ((n, width), np.int64),
+                    "cell_counts": ((n,), np.int64),
+                },
+                checkpoint_arrays={
+                    "vertices": ((v, 2), np.float64),
+                    "velocities": ((v, 2), np.float64),
+                    "vertex_vertices": ((v, 3), np.int64),
+                    "vertex_cells": ((v, 3), np.int64),
+                    "cell_vertices": ((n, width), np.int64),
+                    "cell_counts": ((n,), np.int64),
+                },
+                attrs={
+                    "model": "vertex",
+                    "units": "cell",
+                    "time_units": "tau",
+                    "dynamics": dynamics,
+                    "tension_convention": "single",
+                },
+                parameters=params,
+                provenance=make_provenance(command_line, seed=params["seed"]),
+                force=force,
+            )
+
+    def loops() -> np.ndarray:
+        if int(sim.network.cell_counts.max()) > width:
+            raise SimulationError(f"a cell has more than {width} sides at step {sim.step}")
+        return _padded_loops(sim.network.cell_vertices, width)
+
+    res = stream_run(
+        sim,
+        writer,
+        steps=int(steps),
+        save_every=int(save_every),
+        progress=progress,
+        output=output,
+        resumed_from=resumed_from,
+        label="simulate vertex",
+        on_warning=on_warning,
+        warnings=dt_warnings("vertex", params, "single"),
+        frame=lambda: {
+            "vertices": sim.vertices,
+            "cell_vertices": loops(),
+            "cell_counts": sim.network.cell_counts,
+        },
+        checkpoint=lambda: {
+            "vertices": sim.vertices,
+            "velocities": sim.velocities,
+            "vertex_vertices": sim.network.vertex_vertices,
+            "vertex_cells": sim.network.vertex_cells,
+            "cell_vertices": loops(),
+            "cell_counts": sim.network.cell_counts,
+        },
+        series=lambda: {"energy_double": sim.energy, "n_t1": sim.n_t1},
+    )
+    res.update(
+        n_cells=sim.n_cells, n_vertices=sim.n_vertices, box=box, t1=sim.n_t1, dynamics=dynamics
+    )
+    return res
