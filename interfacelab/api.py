@@ -1,0 +1,911 @@
+"""The public Python API: one function per command, chained by the objects they return.
+
+.. code-block:: python
+
+    import interfacelab as il
+
+    sim = il.simulate_voronoi(length=8, steps=2000, save_every=50, seed=1)
+    fit = il.fit_cwt(il.spectrum(il.extract(sim)))
+    fit.A, fit.A_ci
+
+Each function takes a path, or the result of the step before, and keyword arguments
+named as the command's options (``--q-range`` is ``q_range``, given as a tuple; ``--frames``
+is ``frames``, a slice).  It returns a :class:`~interfacelab.results.Result` whose
+``to_dict()`` is what the command prints with ``--json`` for the same inputs and options.
+
+Writing a file is optional: with ``output=`` the step writes it, as the command does;
+without, the step leaves no file behind and its result keeps the output in memory (the
+use case still builds the file, in a temporary folder that is removed before the function
+returns, so both ways give the same numbers).  See docs/api.md.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from interfacelab._json import jsonable
+from interfacelab.data import InterfaceData
+from interfacelab.errors import InputError
+from interfacelab.io.frames import is_frame_input
+from interfacelab.io.hdf5 import (
+    SpectrumData,
+    read_interfaces,
+    read_meta,
+    read_spectrum,
+    summarize,
+    write_interfaces,
+    write_spectrum,
+)
+from interfacelab.io.trajectory import read_snapshots
+from interfacelab.models.bridge import DEFAULT_CUSP, DEFAULT_GAMMA
+from interfacelab.results import (
+    BridgeFit,
+    CWTFit,
+    Interfaces,
+    Result,
+    SharpeningFit,
+    Simulation,
+    Spectrum,
+    XiFit,
+)
+from interfacelab.workflows.extract import (
+    extract_images_file,
+    extract_points_files,
+    extract_snapshot_file,
+)
+from interfacelab.workflows.fit import (
+    fit_bridge_file,
+    fit_cwt_file,
+    fit_sharpening_file,
+    fit_xi_file,
+)
+from interfacelab.workflows.simulate import (
+    simulate_bridge_file,
+    simulate_vertex_file,
+    simulate_voronoi_file,
+)
+from interfacelab.workflows.spectrum import spectrum_file
+
+__all__ = [
+    "extract",
+    "fit_bridge",
+    "fit_cwt",
+    "fit_sharpening",
+    "fit_xi",
+    "read",
+    "simulate_bridge",
+    "simulate_vertex",
+    "simulate_voronoi",
+    "spectrum",
+]
+
+#: What file names of the temporary folder become in a result kept in memory.
+IN_MEMORY = "<in memory>"
+
+_H5 = (".h5", ".hdf5")
+
+
+# --------------------------------------------------------------------------- plumbing
+
+
+class _Scratch:
+    """A temporary folder for one call: inputs kept in memory are written there for the
+    use case, outputs not asked for are written there and read back; the folder's paths
+    are mapped back to the caller's names (or None) in the result."""
+
+    def __init__(self):
+        self._dir = tempfile.TemporaryDirectory(prefix="interfacelab-")
+        self.root = Path(self._dir.name)
+        self.names: dict[str, str | None] = {}
+
+    def __enter__(self) -> _Scratch:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._dir.cleanup()
+
+    def output(self, output, stem: str) -> tuple[Path, bool]:
+        """(the path to write, whether it is temporary)."""
+        if output is not None:
+            return output, False
+        p = self.root / f"{stem}.h5"
+        self.names[str(p)] = None
+        return p, True
+
+    def input(self, obj, stem: str, want: tuple[type, ...]):
+        """A path for ``obj``: a path as given, a result's file (or its in-memory image
+        written here), or typed data (interfaces, a spectrum) written here."""
+        if isinstance(obj, (str, os.PathLike)):
+            return obj
+        if isinstance(obj, Result):
+            if not isinstance(obj, want):
+                names = " or ".join(w.__name__ for w in want)
+                raise TypeError(f"expected a path or {names} result; got {type(obj).__name__}")
+            if obj.path is not None and Path(obj.path).is_file():
+                return obj.path
+            image = obj.file_image()
+            if image is None:
+                raise InputError(f"{obj.path}: no such file (the result's file was removed)")
+            p = self._fresh(stem)
+            p.write_bytes(image)
+            self.names[str(p)] = None
+            return p
+        if isinstance(obj, InterfaceData):
+            p = self._fresh(stem)
+            write_interfaces(p, obj)
+            self.names[str(p)] = None
+            return p
+        if isinstance(obj, SpectrumData):
+            p = self._fresh(stem)
+            params = obj.meta.parameters if obj.meta is not None else None
+            write_spectrum(p, obj, parameters=params)
+            self.names[str(p)] = None
+            return p
+        raise TypeError(f"expected a path or a result of interfacelab; got {type(obj).__name__}")
+
+    def _fresh(self, stem: str) -> Path:
+        p = self.root / f"{stem}.h5"
+        k = 1
+        while p.exists() or str(p) in self.names:
+            k += 1
+            p = self.root / f"{stem}-{k}.h5"
+        return p
+
+    def summary(self, res: dict) -> dict:
+        """The command's JSON values, with the folder's paths mapped back."""
+        return self._map(jsonable(res))
+
+    def _map(self, value):
+        if isinstance(value, dict):
+            return {k: self._map(v) for k, v in value.items()}
+        if isinstance(value, list):
+            return [self._map(v) for v in value]
+        if isinstance(value, str) and self._dir.name in value:
+            if value in self.names:
+                return self.names[value]
+            for tmp, name in sorted(self.names.items(), key=lambda kv: -len(kv[0])):
+                value = value.replace(tmp, name if name is not None else IN_MEMORY)
+            return value.replace(self._dir.name, IN_MEMORY)
+        return value
+
+
+def _call_text(name: str, args: dict) -> str:
+    """The call, for the provenance of the files it writes."""
+    shown = ", ".join(
+        f"{k}={v!r}" for k, v in args.items() if v is not None and not isinstance(v, Result)
+    )
+    return f"python: interfacelab.{name}({shown})"
+
+
+def _image(path: Path, temporary: bool) -> bytes | None:
+    return path.read_bytes() if temporary else None
+
+
+def _interfaces_result(path: Path, temporary: bool, summary: dict) -> Interfaces:
+    data, meta = read_interfaces(path)
+    return Interfaces(
+        path=None if temporary else Path(path),
+        summary=summary,
+        _image=_image(path, temporary),
+        data=data,
+        meta=meta,
+    )
+
+
+def _spectrum_result(path: Path, temporary: bool, summary: dict) -> Spectrum:
+    s = read_spectrum(path)
+    return Spectrum(
+        path=None if temporary else Path(path),
+        summary=summary,
+        _image=_image(path, temporary),
+        spectrum=s,
+        meta=s.meta,
+    )
+
+
+def _simulation_result(path: Path, temporary: bool, summary: dict) -> Simulation:
+    return Simulation(
+        path=None if temporary else Path(path),
+        summary=summary,
+        _image=_image(path, temporary),
+        snapshots=read_snapshots(path),
+    )
+
+
+def _numbers(value) -> list[float] | None:
+    """A number or a sequence of numbers as a list of floats (None stays None)."""
+    if value is None:
+        return None
+    return [float(value)] if isinstance(value, (int, float)) else [float(v) for v in value]
+
+
+def _pair(value, name: str):
+    """A (lo, hi) pair as floats, or None; a string is refused (the library takes numbers)."""
+    if value is None:
+        return None
+    if isinstance(value, str):
+        raise InputError(f"{name} must be a pair of numbers (lo, hi); got the string {value!r}")
+    return tuple(float(v) for v in value)
+
+
+# --------------------------------------------------------------------------- reading
+
+
+def read(path: str | os.PathLike) -> Interfaces | Spectrum | Simulation:
+    """Read any interfacelab file into the typed result the next step takes.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A file written by interfacelab (or by its API with ``output=``).
+
+    Returns
+    -------
+    Spectrum, Interfaces or Simulation
+        A spectrum file gives :class:`~interfacelab.results.Spectrum` (``q`` (K,) in
+        1/units, mean ``hk2`` (K,) in units^2, ``spectrum`` the whole
+        :class:`~interfacelab.io.hdf5.SpectrumData`); an interfaces file
+        :class:`~interfacelab.results.Interfaces` (``data``, an
+        :class:`~interfacelab.data.InterfaceData`, and ``meta``); a Voronoi or vertex run
+        :class:`~interfacelab.results.Simulation` (``snapshots``).  Their ``to_dict()`` is
+        ``interfacelab info --json`` of the file.
+
+    Raises
+    ------
+    InputError
+        Not an interfacelab file, or one with none of these groups.
+    """
+    p = Path(path)
+    meta = read_meta(p)
+    info = jsonable(summarize(p))
+    if "spectrum" in meta.groups:
+        s = read_spectrum(p)
+        return Spectrum(path=p, summary=info, spectrum=s, meta=s.meta)
+    if "interfaces" in meta.groups:
+        data, meta = read_interfaces(p)
+        return Interfaces(path=p, summary=info, data=data, meta=meta)
+    if "snapshots" in meta.groups:
+        return Simulation(path=p, summary=info, snapshots=read_snapshots(p))
+    raise InputError(f"{p}: has no /spectrum, /interfaces or /snapshots group; nothing to read")
+
+
+# --------------------------------------------------------------------------- simulate
+
+
+def simulate_bridge(
+    output: str | os.PathLike | None = None,
+    *,
+    potential: str = "combined",
+    kt: float = 0.01,
+    gamma: float | None = None,
+    cusp: float | None = None,
+    length: int = 100,
+    samples: int = 10000,
+    method: str = "exact",
+    seed: int = 0,
+    relax: float = 8.0,
+    inner_dt: float = 0.05,
+    progress: bool = False,
+    force: bool = False,
+) -> Interfaces:
+    """Brownian bridges (``interfacelab simulate bridge``), one periodic interface per frame.
+
+    Parameters
+    ----------
+    output : path, optional
+        The interfaces file to write; None keeps the bridges in memory.
+    potential : {"harmonic", "cusp", "combined"}
+        The potential of the slopes (docs/bridge.md).
+    kt : float
+        Temperature kT (energy units).
+    gamma, cusp : float, optional
+        The harmonic and the cusp coefficient; None: the defaults of the command for the
+        terms the potential has (0.01 and 0.008), 0 for the others.  Giving one the
+        potential does not use is an error, as on the command line.
+    length : int
+        Bridge length L, unit steps in y.
+    samples : int
+        Number of independent bridges.
+    method : {"exact", "langevin"}
+        Exact sampling, or Langevin dynamics (``relax`` and ``inner_dt`` apply).
+    seed : int
+        Random seed; the same seed gives the same bridges.
+    progress : bool
+        A progress bar on stderr.
+    force : bool
+        Overwrite ``output``.
+
+    Returns
+    -------
+    Interfaces
+        ``data``: S frames of one interface of L points, (y, h) in lattice units.
+    """
+    uses_gamma = potential in ("harmonic", "combined")
+    uses_cusp = potential in ("cusp", "combined")
+    if gamma is not None and not uses_gamma:
+        raise InputError(f"gamma is not used by the {potential} potential", option="gamma")
+    if cusp is not None and not uses_cusp:
+        raise InputError(f"cusp is not used by the {potential} potential", option="cusp")
+    g = (DEFAULT_GAMMA if gamma is None else gamma) if uses_gamma else 0.0
+    c = (DEFAULT_CUSP if cusp is None else cusp) if uses_cusp else 0.0
+    args = dict(
+        potential=potential,
+        kt=kt,
+        gamma=g,
+        cusp=c,
+        length=length,
+        samples=samples,
+        method=method,
+        seed=seed,
+        relax=relax,
+        inner_dt=inner_dt,
+    )
+    with _Scratch() as scratch:
+        out, temporary = scratch.output(output, "bridges")
+        res = simulate_bridge_file(
+            out,
+            **args,
+            force=force,
+            progress=progress,
+            command_line=_call_text("simulate_bridge", args),
+        )
+        return _interfaces_result(out, temporary, scratch.summary(res))
+
+
+def simulate_voronoi(
+    output: str | os.PathLike | None = None,
+    *,
+    length: float = 20.0,
+    kt: float = 0.005,
+    gamma0: float = 0.02,
+    dt: float = 0.01,
+    steps: int = 10000,
+    save_every: int = 100,
+    seed: int = 0,
+    dynamics: str = "brownian",
+    p0: float = 4.0,
+    ka: float = 1.0,
+    tension_convention: str = "single",
+    thermostat: str = "nose-hoover",
+    thermostat_tau: float = 1.0,
+    relax_steps: int = 0,
+    resume: bool = False,
+    progress: bool = False,
+    force: bool = False,
+) -> Simulation:
+    """Run the periodic Voronoi model (``interfacelab simulate voronoi``).
+
+    N = round(L^2) cells of unit area in a periodic box of side sqrt(N), two types in
+    strips of width L/2 (docs/voronoi.md).  A frame is stored at step 0 and every
+    ``save_every`` steps.
+
+    Parameters
+    ----------
+    output : path, optional
+        The simulation file to write, frame by frame; None keeps the frames in memory
+        (the run then streams to a temporary file, read back when it ends).
+    length : float
+        Box side L in cell lengths (N = round(L^2) >= 16 cells).
+    kt : float
+        Temperature kT (>= 0).
+    gamma0 : float
+        Heterotypic line tension gamma0 (>= 0).
+    dt : float
+        Time step, in tau.
+    steps : int
+        Total number of steps of the run.
+    save_every : int
+        A frame every this many steps.
+    seed : int
+        Random seed; the same seed gives the same run (bit for bit).
+    dynamics : {"brownian", "md"}
+    p0, ka : float
+        Preferred perimeter and area stiffness.
+    tension_convention : {"single", "cellgpu"}
+    thermostat : {"nose-hoover", "none"}
+        For ``dynamics="md"``, with ``thermostat_tau``.
+    relax_steps : int
+        Zero-temperature relaxation steps before the run.
+    resume : bool
+        Continue the run in ``output`` up to ``steps`` (needs ``output``).
+    progress, force : bool
+        A progress bar on stderr; overwrite ``output``.
+
+    Returns
+    -------
+    Simulation
+        ``snapshots.positions`` (F, N, 2) cell centres in cell lengths, ``time`` (F,) in
+        tau; ``to_dict()`` as ``simulate voronoi --json`` (with ``wall_seconds`` and
+        ``cell_steps_per_second``, wall-clock figures).
+    """
+    args = dict(
+        length=length,
+        kt=kt,
+        gamma0=gamma0,
+        dt=dt,
+        steps=steps,
+        save_every=save_every,
+        seed=seed,
+        dynamics=dynamics,
+        p0=p0,
+        ka=ka,
+        tension_convention=tension_convention,
+        thermostat=thermostat,
+        thermostat_tau=thermostat_tau,
+        relax_steps=relax_steps,
+    )
+    if resume and output is None:
+        raise InputError("resume needs output= (the file of the run to continue)", option="resume")
+    with _Scratch() as scratch:
+        out, temporary = scratch.output(output, "voronoi")
+        res = simulate_voronoi_file(
+            out,
+            **args,
+            resume=resume,
+            force=force,
+            progress=progress,
+            command_line=_call_text("simulate_voronoi", args),
+        )
+        return _simulation_result(out, temporary, scratch.summary(res))
+
+
+def simulate_vertex(
+    output: str | os.PathLike | None = None,
+    *,
+    length: float = 20.0,
+    kt: float = 0.005,
+    gamma0: float = 0.02,
+    dt: float = 0.01,
+    steps: int = 10000,
+    save_every: int = 100,
+    seed: int = 0,
+    dynamics: str = "brownian",
+    p0: float = 4.0,
+    ka: float = 1.0,
+    t1_length: float = 0.01,
+    thermostat: str = "nose-hoover",
+    thermostat_tau: float = 1.0,
+    relax_steps: int = 0,
+    resume: bool = False,
+    progress: bool = False,
+    force: bool = False,
+) -> Simulation:
+    """Run the periodic vertex model (``interfacelab simulate vertex``).
+
+    The initial network is the Voronoi tessellation of the points ``simulate_voronoi``
+    starts from; gamma0 acts once per heterotypic edge; edges shorter than ``t1_length``
+    undergo T1 transitions (docs/vertex.md).  Parameters as :func:`simulate_voronoi`,
+    plus ``t1_length`` (cell lengths).
+
+    Returns
+    -------
+    Simulation
+        ``snapshots.positions`` (F, V, 2) vertices in cell lengths, the cell-vertex loops
+        in ``snapshots.arrays``; ``to_dict()`` as ``simulate vertex --json``.
+    """
+    args = dict(
+        length=length,
+        kt=kt,
+        gamma0=gamma0,
+        dt=dt,
+        steps=steps,
+        save_every=save_every,
+        seed=seed,
+        dynamics=dynamics,
+        p0=p0,
+        ka=ka,
+        t1_length=t1_length,
+        thermostat=thermostat,
+        thermostat_tau=thermostat_tau,
+        relax_steps=relax_steps,
+    )
+    if resume and output is None:
+        raise InputError("resume needs output= (the file of the run to continue)", option="resume")
+    with _Scratch() as scratch:
+        out, temporary = scratch.output(output, "vertex")
+        res = simulate_vertex_file(
+            out,
+            **args,
+            resume=resume,
+            force=force,
+            progress=progress,
+            command_line=_call_text("simulate_vertex", args),
+        )
+        return _simulation_result(out, temporary, scratch.summary(res))
+
+
+# --------------------------------------------------------------------------- extract
+
+
+def extract(
+    input,
+    output: str | os.PathLike | None = None,
+    *,
+    period: float | None = None,
+    units: str | None = None,
+    kt: float | None = None,
+    gamma0: float | None = None,
+    frames: slice | None = None,
+    mode: str = "auto",
+    channels=None,
+    channel_files: bool | None = None,
+    axis: str = "auto",
+    roi=None,
+    sigma: float | None = None,
+    threshold=None,
+    threshold_method: str = "otsu",
+    min_area: float | None = None,
+    interfaces: int | str | None = None,
+    pixel_size: float | None = None,
+    cell_size: float | None = None,
+    overlay: str | os.PathLike | None = None,
+    psf: float | None = None,
+    mask_invert: bool = False,
+    gap_plot: str | os.PathLike | None = None,
+    progress: bool = False,
+    force: bool = False,
+) -> Interfaces:
+    """Interfaces from a simulation, microscopy frames or traced points (``interfacelab extract``).
+
+    Parameters
+    ----------
+    input : path, list of paths, or Simulation
+        A simulation (a :class:`~interfacelab.results.Simulation` or its ``.h5`` file);
+        traced points (``.csv`` with header ``frame,interface,y,x[,time]``, ``.npy``,
+        ``.npz``; several are joined frame by frame); or microscopy frames (a video, a
+        TIFF stack, images or a glob; docs/images.md).
+    output : path, optional
+        The interfaces file to write; None keeps the interfaces in memory.
+    period : float, optional
+        Traced points: the interfaces are periodic along y with this period (else open).
+    units : {"px", "cell", "um"}, optional
+        Length unit (points: default px; images: see docs/images.md).
+    kt, gamma0 : float, optional
+        Recorded for ``fit_cwt``'s A = gamma0/gamma_eff (points and images).
+    frames : slice, optional
+        Frames of a simulation or a movie (default all).
+    mode, channels, channel_files, axis, roi, sigma, threshold, threshold_method, min_area,\
+ interfaces, pixel_size, cell_size, overlay, psf, mask_invert, gap_plot
+        Microscopy frames only, as the options of the command (docs/images.md):
+        ``channels`` a sequence of channel indices, ``threshold`` a number or a pair,
+        ``roi`` (x0, y0, x1, y1) in pixels, ``interfaces`` ``"auto"`` or a count.
+    progress, force : bool
+        A progress bar on stderr; overwrite the outputs.
+
+    Returns
+    -------
+    Interfaces
+        ``data`` (an :class:`~interfacelab.data.InterfaceData`: points (P, 2) as (y, x) in
+        ``data.units``, one polyline per frame and interface) and ``meta``; ``to_dict()``
+        as ``extract --json``.
+    """
+    given = dict(period=period, units=units, kt=kt, gamma0=gamma0, frames=frames)
+    with _Scratch() as scratch:
+        if isinstance(input, Simulation):
+            inputs = [scratch.input(input, "simulation", (Simulation,))]
+        elif isinstance(input, (str, os.PathLike)):
+            inputs = [input]
+        else:
+            inputs = list(input)
+        out, temporary = scratch.output(output, "interfaces")
+        text = _call_text("extract", {"input": inputs if len(inputs) > 1 else inputs[0], **given})
+        images = [is_frame_input(p) for p in inputs]
+        if any(images):
+            if not all(images):
+                bad = inputs[images.index(False)]
+                raise InputError(f"{bad}: cannot mix microscopy frames with other inputs")
+            if period is not None:
+                raise InputError("period is for traced points; images are open", option="period")
+            res = extract_images_file(
+                inputs,
+                out,
+                mode=None if mode in (None, "auto") else mode,
+                channels=None if channels is None else [int(c) for c in channels],
+                channel_files=channel_files,
+                frames=frames,
+                axis=axis,
+                roi=None if roi is None or isinstance(roi, str) else ",".join(map(str, roi)),
+                sigma=sigma,
+                threshold=_numbers(threshold),
+                threshold_method=threshold_method,
+                min_area=min_area,
+                n_interfaces=interfaces,
+                pixel_size=pixel_size,
+                cell_size=cell_size,
+                units=units,
+                overlay=overlay,
+                kt=kt,
+                gamma0=gamma0,
+                psf=psf,
+                mask_invert=mask_invert,
+                gap_plot=gap_plot,
+                force=force,
+                command_line=text,
+                progress=progress,
+            )
+        elif any(Path(p).suffix.lower() in _H5 for p in inputs):
+            if len(inputs) != 1:
+                raise InputError("extract takes one simulation file at a time")
+            if period is not None:
+                raise InputError(
+                    "period is for traced points; a simulation file knows its box",
+                    option="period",
+                )
+            res = extract_snapshot_file(
+                inputs[0], out, frames=frames, force=force, command_line=text, progress=progress
+            )
+        else:
+            res = extract_points_files(
+                inputs,
+                out,
+                period=period,
+                units=units if units is not None else "px",
+                kt=kt,
+                gamma0=gamma0,
+                force=force,
+                command_line=text,
+            )
+        return _interfaces_result(out, temporary, scratch.summary(res))
+
+
+# --------------------------------------------------------------------------- spectrum
+
+
+def spectrum(
+    input,
+    output: str | os.PathLike | None = None,
+    *,
+    points: int | None = None,
+    t_min: float | None = None,
+    detrend: str | None = None,
+    window: float | None = None,
+    span: str = "auto",
+    plot: str | os.PathLike | None = None,
+    force: bool = False,
+) -> Spectrum:
+    """The interfacial spectrum of every interface and its mean (``interfacelab spectrum``).
+
+    Parameters
+    ----------
+    input : path, Interfaces or InterfaceData
+        Interfaces: an :class:`~interfacelab.results.Interfaces` result (of
+        :func:`extract`, :func:`simulate_bridge` or :func:`read`) or an interfaces file.
+    output : path, optional
+        The spectrum file to write; None keeps the spectrum in memory.
+    points : int, optional
+        Resample every interface at n points (default: from the data; >= 4).
+    t_min : float, optional
+        Use only frames at times >= t_min (the file's time units).
+    detrend : {"chord", "linear", "none"}, optional
+        Open interfaces: what is subtracted before the transform (docs/spectrum.md).
+    window : float, optional
+        Also mean spectra over time windows of this length (for :func:`fit_xi`).
+    span : {"auto", "common"}
+        Open interfaces: the window every frame covers (docs/spectrum.md).
+    plot : path, optional
+        Write the log-log spectrum as PNG.
+    force : bool
+        Overwrite the outputs.
+
+    Returns
+    -------
+    Spectrum
+        ``q`` (K,) in 1/units, ``hk2`` (K,) the mean ``<|h_k|^2>`` in units^2, ``hk2_err``
+        (K,), ``length``, ``units``; ``to_dict()`` as ``spectrum --json``.
+    """
+    with _Scratch() as scratch:
+        src = scratch.input(input, "interfaces", (Interfaces,))
+        out, temporary = scratch.output(output, "spectrum")
+        res = spectrum_file(
+            src,
+            out,
+            n_points=points,
+            t_min=t_min,
+            detrend=detrend,
+            window=window,
+            span_mode=span,
+            plot=plot,
+            force=force,
+            command_line=_call_text(
+                "spectrum",
+                {
+                    "input": src if not isinstance(input, Result) else input.path,
+                    "points": points,
+                    "t_min": t_min,
+                    "detrend": detrend,
+                    "window": window,
+                },
+            ),
+        )
+        result = _spectrum_result(out, temporary, scratch.summary(res))
+        if str(src) in scratch.names:  # the interfaces were in memory: no file to name
+            result.spectrum.attrs["input"] = IN_MEMORY
+        return result
+
+
+# --------------------------------------------------------------------------- fit
+
+
+def _fit_inputs(scratch: _Scratch, input, stem: str, want) -> list:
+    items = list(input) if isinstance(input, (list, tuple)) else [input]
+    return [
+        scratch.input(x, f"{stem}-{i}" if len(items) > 1 else stem, want)
+        for i, x in enumerate(items)
+    ]
+
+
+def fit_cwt(
+    input,
+    *,
+    q2_max: float | None = None,
+    q_range: tuple[float, float] | None = None,
+    unweighted: bool = False,
+    naive_errors: bool = False,
+    kt: float | None = None,
+    gamma0: float | None = None,
+    t_min: float | None = None,
+    plot: str | os.PathLike | None = None,
+    force: bool = False,
+) -> CWTFit:
+    """The capillary-wave fit ``L <|h_k|^2> = (kT/gamma_eff) / q^2`` (``interfacelab fit cwt``).
+
+    Parameters
+    ----------
+    input : Spectrum, Interfaces, path, or a list of them
+        A spectrum (an interfaces input has its spectrum computed on the fly, as the
+        command does), a sweep folder, or several: each is fitted and their rescaled
+        spectra are fitted jointly (docs/spectrum.md).
+    q2_max : float, optional
+        Fit modes with q^2 < q2_max (1/units^2).
+    q_range : (float, float), optional
+        Fit modes with q_min <= q <= q_max (1/units); overrides ``q2_max``.  Without
+        either, the file's default window (docs/spectrum.md).
+    unweighted : bool
+        Ordinary least squares instead of weighting by the errors.
+    naive_errors : bool
+        Use the frames-independent errors instead of the correlation-aware ones.
+    kt, gamma0 : float, optional
+        Override the file's kT and gamma0 (A = gamma0/gamma_eff needs both).
+    t_min : float, optional
+        Use only spectrum rows at times >= t_min.
+    plot : path, optional
+        Write the fit (or the collapse of a joint fit) as PNG.
+    force : bool
+        Overwrite ``plot``.
+
+    Returns
+    -------
+    CWTFit
+        ``kt_over_gamma_eff`` (units) and its 95 % CI, ``A`` = gamma0/gamma_eff and
+        ``A_ci`` (NaN/None without kT and gamma0), ``q_range``, and every key of
+        ``fit cwt --json`` as an attribute; ``model(q)`` the fitted spectrum.
+    """
+    with _Scratch() as scratch:
+        srcs = _fit_inputs(scratch, input, "spectrum", (Spectrum, Interfaces))
+        res = fit_cwt_file(
+            srcs if len(srcs) > 1 else srcs[0],
+            q2_max=q2_max,
+            q_range=_pair(q_range, "q_range"),
+            weighted=not unweighted,
+            naive_errors=naive_errors,
+            kt=kt,
+            gamma0=gamma0,
+            t_min=t_min,
+            plot=plot,
+            force=force,
+        )
+        return CWTFit(path=None, summary=scratch.summary(res))
+
+
+def fit_bridge(input) -> BridgeFit:
+    """gamma_eff = kT L / (3 <Var>) of Brownian bridges (``interfacelab fit bridge``).
+
+    Parameters
+    ----------
+    input : Interfaces or path
+        The output of :func:`simulate_bridge`.
+
+    Returns
+    -------
+    BridgeFit
+        ``gamma_eff`` and ``gamma_eff_ci``, the exact and the paper's ``prediction``; every
+        key of ``fit bridge --json`` as an attribute.
+    """
+    with _Scratch() as scratch:
+        src = scratch.input(input, "bridges", (Interfaces,))
+        return BridgeFit(path=None, summary=scratch.summary(fit_bridge_file(src)))
+
+
+def fit_xi(
+    input,
+    *,
+    q_range: tuple[float, float] | None = None,
+    t_range: tuple[float, float] | None = None,
+    kt: float | None = None,
+    gamma0: float | None = None,
+    plot: str | os.PathLike | None = None,
+    force: bool = False,
+) -> XiFit:
+    """The approach to equilibrium (``interfacelab fit xi``): ``A / (q^2 + xi^-2)`` per time
+    window, then ``xi(t) = B t^alpha`` (docs/time.md).
+
+    Parameters
+    ----------
+    input : Spectrum or path
+        A spectrum made with ``window=`` (time windows).
+    q_range : (float, float), optional
+        The modes fitted in each window (1/units).
+    t_range : (float, float), optional
+        The windows the power law is fitted over (time units).
+    kt, gamma0 : float, optional
+        Override the file's kT and gamma0 (the rescaling of the spectra).
+    plot : path, optional
+        Write xi(t) and the window spectra as PNG.
+    force : bool
+        Overwrite ``plot``.
+
+    Returns
+    -------
+    XiFit
+        ``time`` (W,) and ``xi`` (W,) per window, ``alpha`` and ``alpha_ci``, and every key
+        of ``fit xi --json`` as an attribute (``B``, ``t_equilibrium``, ...).
+    """
+    with _Scratch() as scratch:
+        src = scratch.input(input, "spectrum", (Spectrum,))
+        res = fit_xi_file(
+            src,
+            q_range=_pair(q_range, "q_range"),
+            t_range=_pair(t_range, "t_range"),
+            kt=kt,
+            gamma0=gamma0,
+            plot=plot,
+            force=force,
+        )
+        return XiFit(path=None, summary=scratch.summary(res))
+
+
+def fit_sharpening(
+    inputs,
+    *,
+    q_range: tuple[float, float] | None = None,
+    naive_errors: bool = False,
+    t_min: float | None = None,
+    plot: str | os.PathLike | None = None,
+    force: bool = False,
+) -> SharpeningFit:
+    """The sharpening factor A = gamma0/gamma_eff against gamma0/kT, fitted with
+    ``1 / (B1^2 gamma0/kT + B2)`` (``interfacelab fit sharpening``).
+
+    Parameters
+    ----------
+    inputs : list of Spectrum or paths, or a sweep folder
+        Spectra at 3 or more values of gamma0/kT, each with kT and gamma0 recorded.
+    q_range : (float, float), optional
+        The CWT fit window of every spectrum (1/units; default 2 to 3.1).
+    naive_errors : bool
+        Use the frames-independent errors.
+    t_min : float, optional
+        Use only spectrum rows at times >= t_min.
+    plot : path, optional
+        Write A against gamma0/kT with the fit as PNG.
+    force : bool
+        Overwrite ``plot``.
+
+    Returns
+    -------
+    SharpeningFit
+        ``B1``, ``B2`` and every key of ``fit sharpening --json`` (``B1_ci``, ``files``).
+    """
+    with _Scratch() as scratch:
+        srcs = _fit_inputs(scratch, inputs, "spectrum", (Spectrum, Interfaces))
+        res = fit_sharpening_file(
+            srcs,
+            q_range=_pair(q_range, "q_range"),
+            naive_errors=naive_errors,
+            t_min=t_min,
+            plot=plot,
+            force=force,
+        )
+        return SharpeningFit(path=None, summary=scratch.summary(res))
