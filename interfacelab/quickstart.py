@@ -9,7 +9,7 @@ result says so whenever ``fit cwt`` does not find the fitted modes equilibrated.
 
 from __future__ import annotations
 
-import json
+import contextlib
 import math
 import time
 from collections.abc import Callable
@@ -17,7 +17,8 @@ from pathlib import Path
 
 from interfacelab._json import jsonable
 from interfacelab.errors import InputError, require_positive
-from interfacelab.io.atomic import atomic_path, check_output
+from interfacelab.io.atomic import check_output, write_json
+from interfacelab.workflows.chain import run_chain
 
 MODELS = ("voronoi", "vertex", "bridge")
 
@@ -56,11 +57,6 @@ FILE_NAMES = {
     "fit_plot": "fit.png",
     "fit_bridge": "fit_bridge.json",
 }
-
-
-def _write_json(path: Path, obj: dict, force: bool) -> None:
-    with atomic_path(path, force=force) as tmp:
-        tmp.write_text(json.dumps(jsonable(obj), indent=1) + "\n")
 
 
 def _whole(name: str, value, minimum: int) -> int:
@@ -154,6 +150,15 @@ class _Threads:
             numba.set_num_threads(self.old)
 
 
+@contextlib.contextmanager
+def _no_resume_hints():
+    """Errors of the chain's stages, less the advice to --resume (the pipeline has none)."""
+    try:
+        yield
+    except InputError as e:
+        raise _no_resume_hint(e) from None
+
+
 def _no_resume_hint(e: InputError) -> InputError:
     """A simulation stopped midway suggests --resume, which the pipeline does not take."""
     msg = str(e)
@@ -210,19 +215,10 @@ def run_pipeline(
     t_start = time.perf_counter()
     stages: dict[str, float] = {}
 
-    def stage(name, fn, *args, **kwargs):
-        t0 = time.perf_counter()
-        try:
-            res = fn(*args, **kwargs)
-        except InputError as e:
-            raise _no_resume_hint(e) from None
-        stages[name] = time.perf_counter() - t0
-        return res
-
-    with _Threads(threads):
+    with _Threads(threads), _no_resume_hints():
         if model == "bridge":
             res = _bridge(
-                files, length, samples, kt, seed, q2_max, force, progress, say, command_line, stage
+                files, length, samples, kt, seed, q2_max, force, progress, say, command_line, stages
             )
         else:
             res = _cells(
@@ -239,7 +235,7 @@ def run_pipeline(
                 progress,
                 say,
                 command_line,
-                stage,
+                stages,
             )
     res.update(
         output=str(out),
@@ -283,13 +279,8 @@ def _cells(
     progress,
     say,
     command_line,
-    stage,
+    stage_seconds,
 ) -> dict:
-    from interfacelab.workflows.extract import extract_snapshot_file
-    from interfacelab.workflows.fit import fit_cwt_file
-    from interfacelab.workflows.simulate import simulate_vertex_file, simulate_voronoi_file
-    from interfacelab.workflows.spectrum import spectrum_file
-
     save_every = min(SAVE_EVERY, max(1, steps // 20))
     n_saves = steps // save_every
     burn_step = math.ceil(BURN_IN * n_saves) * save_every
@@ -297,58 +288,28 @@ def _cells(
     n_cells = int(round(length * length))
     say(
         f"simulate {model}: L = {length:g} ({n_cells} cells), kT = {kt:g}, gamma0 = {gamma0:g}, "
-        f"{steps} steps (t = {steps * DT:g} tau), a frame every {save_every} -> "
-        f"{files['simulation']}"
+        f"{steps} steps (t = {steps * DT:g} tau), a frame every {save_every}; then extract, "
+        f"the spectrum of the frames with t >= {t_min:g} tau, fit cwt over q^2 < {q2_max:g}"
     )
-    common = dict(
-        length=length,
-        kt=kt,
-        gamma0=gamma0,
-        dt=DT,
-        steps=steps,
-        save_every=save_every,
-        seed=seed,
-        force=force,
-        progress=progress,
-        command_line=command_line,
+    simulate = dict(
+        length=length, kt=kt, gamma0=gamma0, dt=DT, steps=steps, save_every=save_every, seed=seed
     )
     if model == "voronoi":
-        sim = stage(
-            "simulate",
-            simulate_voronoi_file,
-            files["simulation"],
-            tension_convention=convention,
-            **common,
-        )
-    else:
-        sim = stage("simulate", simulate_vertex_file, files["simulation"], **common)
-    say(f"extract -> {files['interfaces']}")
-    ex = stage(
-        "extract",
-        extract_snapshot_file,
-        files["simulation"],
-        files["interfaces"],
+        simulate["tension_convention"] = convention
+    out = run_chain(
+        model,
+        files,
+        simulate=simulate,
+        # a hair below the frame time, so float round-off in the stored times drops no frame
+        spectrum={"t_min": t_min * (1 - 1e-9) if t_min > 0 else None},
+        fit={"q2_max": q2_max},
         force=force,
         progress=progress,
         command_line=command_line,
+        log=say,
+        stage_seconds=stage_seconds,
     )
-    say(f"spectrum of the frames with t >= {t_min:g} tau -> {files['spectrum']}")
-    # A hair below the frame time, so float round-off in the stored times drops no frame.
-    spec = stage(
-        "spectrum",
-        spectrum_file,
-        files["interfaces"],
-        files["spectrum"],
-        t_min=t_min * (1 - 1e-9) if t_min > 0 else None,
-        plot=files["spectrum_plot"],
-        force=force,
-        command_line=command_line,
-    )
-    say(f"fit cwt over q^2 < {q2_max:g} -> {files['fit']}")
-    fit = stage(
-        "fit", fit_cwt_file, files["spectrum"], q2_max=q2_max, plot=files["fit_plot"], force=force
-    )
-    _write_json(files["fit"], fit, force)
+    sim, ex, spec, fit = (out[k] for k in ("simulate", "extract", "spectrum", "fit"))
     res = _fit_summary(fit)
     res.update(
         steps=sim["steps"],
@@ -369,20 +330,16 @@ def _cells(
 
 
 def _bridge(
-    files, length, samples, kt, seed, q2_max, force, progress, say, command_line, stage
+    files, length, samples, kt, seed, q2_max, force, progress, say, command_line, stage_seconds
 ) -> dict:
-    from interfacelab.workflows.fit import fit_bridge_file, fit_cwt_file
-    from interfacelab.workflows.simulate import simulate_bridge_file
-    from interfacelab.workflows.spectrum import spectrum_file
+    from interfacelab.workflows.fit import fit_bridge_file
 
     say(
         f"simulate bridge: {samples} exact samples, combined potential (kT = {kt:g}, "
-        f"gamma = {BRIDGE_GAMMA:g}, c = {BRIDGE_CUSP:g}), L = {length} -> {files['interfaces']}"
+        f"gamma = {BRIDGE_GAMMA:g}, c = {BRIDGE_CUSP:g}), L = {length}; then the spectrum, "
+        f"fit cwt over q^2 < {q2_max:g} and fit bridge"
     )
-    stage(
-        "simulate",
-        simulate_bridge_file,
-        files["interfaces"],
+    simulate = dict(
         potential="combined",
         kt=kt,
         gamma=BRIDGE_GAMMA,
@@ -391,27 +348,25 @@ def _bridge(
         samples=samples,
         method="exact",
         seed=seed,
+    )
+    out = run_chain(
+        "bridge",
+        files,
+        simulate=simulate,
+        spectrum={},
+        fit={"q2_max": q2_max},
         force=force,
         progress=progress,
         command_line=command_line,
+        log=say,
+        stage_seconds=stage_seconds,
     )
-    say(f"spectrum -> {files['spectrum']}")
-    spec = stage(
-        "spectrum",
-        spectrum_file,
-        files["interfaces"],
-        files["spectrum"],
-        plot=files["spectrum_plot"],
-        force=force,
-        command_line=command_line,
-    )
-    say(f"fit cwt over q^2 < {q2_max:g} -> {files['fit']}; fit bridge -> {files['fit_bridge']}")
-    fit = stage(
-        "fit", fit_cwt_file, files["spectrum"], q2_max=q2_max, plot=files["fit_plot"], force=force
-    )
-    br = stage("fit_bridge", fit_bridge_file, files["interfaces"])
-    _write_json(files["fit"], fit, force)
-    _write_json(files["fit_bridge"], br, force)
+    spec, fit = out["spectrum"], out["fit"]
+    say(f"fit bridge -> {files['fit_bridge']}")
+    t0 = time.perf_counter()
+    br = fit_bridge_file(files["interfaces"])
+    stage_seconds["fit_bridge"] = time.perf_counter() - t0
+    write_json(files["fit_bridge"], br, force=force)
     res = _fit_summary(fit)
     lo, hi = br["gamma_eff_ci"]
     res.update(

@@ -87,6 +87,21 @@ def atomic_path(path: str | os.PathLike, *, force: bool = False) -> Iterator[Pat
                 tmp.unlink()
 
 
+def write_json(path: str | os.PathLike, data, *, force: bool = False) -> Path:
+    """Write ``data`` as indented JSON (NaN and infinities as null) to ``path`` atomically.
+
+    A full disk, a killed process or a refused output leaves the previous file intact and
+    no temporary file behind (:func:`atomic_path`).
+    """
+    import json
+
+    from interfacelab._json import jsonable
+
+    with atomic_path(path, force=force) as tmp:
+        tmp.write_text(json.dumps(jsonable(data), indent=1, sort_keys=True) + "\n")
+    return Path(path)
+
+
 def make_folder(p: Path) -> None:
     """Create the folder of output ``p``; one clean line if that, or writing in it, fails."""
     try:

@@ -37,6 +37,7 @@ import time
 from pathlib import Path
 
 from interfacelab.errors import DiskFullError, InputError
+from interfacelab.io.atomic import write_json
 from interfacelab.sweep.manifest import DONE, MANIFEST, read_manifest
 from interfacelab.sweep.spec import simulate_options
 
@@ -60,27 +61,8 @@ RUN_BYTES = 4096
 
 
 def _write_json(path: Path, data) -> None:
-    """Write ``data`` to ``path`` atomically: a full disk leaves the old file intact.
-
-    Temporary files of ``path`` that killed processes left behind are removed first.
-    """
-    from interfacelab.io.atomic import remove_stale_temporaries
-
-    remove_stale_temporaries(path)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        tmp.write_text(json.dumps(data, indent=1, sort_keys=True))
-        os.replace(tmp, path)
-    except BaseException as e:
-        with contextlib.suppress(OSError):
-            tmp.unlink()
-        if not isinstance(e, OSError):
-            raise
-        from interfacelab.limits import disk_full_message, is_disk_full
-
-        if is_disk_full(e):
-            raise DiskFullError(disk_full_message(path)) from None
-        raise InputError(f"{path}: cannot write ({e.strerror or e})", option="output") from None
+    """Write the manifest or a run's result over its previous version, atomically."""
+    write_json(path, data, force=True)
 
 
 # --------------------------------------------------------------------------- checks
@@ -315,24 +297,18 @@ def check_sweep(spec, out, scheduler: str | None = None) -> Path:
 # --------------------------------------------------------------------------- one run
 
 
-def _simulate(model: str, path: Path, params: dict, seed: int, warnings: list) -> dict:
-    from interfacelab.workflows import simulate
-
-    opts = simulate_options(model, params)
-    if model == "bridge":
-        return simulate.simulate_bridge_file(
-            path, seed=seed, force=True, progress=False, command_line=None, **opts
-        )
-    run = simulate.simulate_voronoi_file if model == "voronoi" else simulate.simulate_vertex_file
-    kw = dict(seed=seed, progress=False, on_warning=warnings.append, **opts)
-    if path.exists():
-        try:
-            return run(path, resume=True, **kw)
-        except DiskFullError:
-            raise
-        except InputError:
-            path.unlink()  # killed before its first checkpoint: start again
-    return run(path, **kw)
+#: What a run's ``done.json`` keeps of each stage's result (cell models, bridges).
+_SUMMARY_KEYS = {
+    False: {
+        "simulate": ("frames", "cell_steps_per_second", "wall_seconds"),
+        "extract": ("frames", "missing_frames"),
+        "spectrum": ("n_interfaces", "equilibrated", "stationary_from"),
+    },
+    True: {
+        "simulate": ("frames", "steps_per_second"),
+        "spectrum": ("n_interfaces", "equilibrated", "stationary_from"),
+    },
+}
 
 
 def execute_run(task: dict) -> dict:
@@ -349,7 +325,7 @@ def execute_run(task: dict) -> dict:
         The run's result (also written to ``done.json``): files, wall time, the key
         numbers, the simulation's warnings.
     """
-    from interfacelab.workflows import extract, spectrum
+    from interfacelab.workflows.chain import run_chain
 
     t0 = time.perf_counter()
     folder = Path(task["folder"])
@@ -358,42 +334,30 @@ def execute_run(task: dict) -> dict:
     if done.is_file():
         return json.loads(done.read_text())
     model, params, seed, analysis = task["model"], task["params"], task["seed"], task["analysis"]
-    files = {}
-    summary: dict = {}
+    files = {"interfaces": folder / "interfaces.h5", "spectrum": folder / "spectrum.h5"}
+    if model != "bridge":
+        files["simulation"] = folder / "simulation.h5"
+    extract = model != "bridge" and analysis.get("extract", True)
+    spectrum = analysis.get("spectrum", True) and (model == "bridge" or extract)
+    options = {"t_min": "t_min", "window": "window", "n_points": "points"}
     warnings: list[str] = []
-    if model == "bridge":
-        ifc = folder / "interfaces.h5"
-        if not ifc.exists():
-            sim = _simulate(model, ifc, params, seed, warnings)
-            summary["simulate"] = {k: sim.get(k) for k in ("frames", "steps_per_second")}
-        files["interfaces"] = str(ifc)
-    else:
-        sim_path = folder / "simulation.h5"
-        sim = _simulate(model, sim_path, params, seed, warnings)
-        summary["simulate"] = {
-            k: sim.get(k) for k in ("frames", "cell_steps_per_second", "wall_seconds")
-        }
-        files["simulation"] = str(sim_path)
-        ifc = folder / "interfaces.h5"
-        if analysis.get("extract", True):
-            if not ifc.exists():
-                ex = extract.extract_snapshot_file(sim_path, ifc, progress=False)
-                summary["extract"] = {k: ex.get(k) for k in ("frames", "missing_frames")}
-            files["interfaces"] = str(ifc)
-    if analysis.get("spectrum", True) and "interfaces" in files:
-        spec = folder / "spectrum.h5"
-        if not spec.exists():
-            res = spectrum.spectrum_file(
-                files["interfaces"],
-                spec,
-                t_min=analysis.get("t_min"),
-                window=analysis.get("window"),
-                n_points=analysis.get("points"),
-            )
-            summary["spectrum"] = {
-                k: res.get(k) for k in ("n_interfaces", "equilibrated", "stationary_from")
-            }
-        files["spectrum"] = str(spec)
+    out = run_chain(
+        model,
+        files,
+        simulate=dict(simulate_options(model, params), seed=seed),
+        extract=extract,
+        spectrum={k: analysis.get(a) for k, a in options.items()} if spectrum else None,
+        keep_done=True,
+        progress=False,
+        on_warning=warnings.append,
+    )
+    summary = {
+        stage: {k: out[stage].get(k) for k in keys}
+        for stage, keys in _SUMMARY_KEYS[model == "bridge"].items()
+        if stage in out
+    }
+    kept = {"simulation": True, "interfaces": model == "bridge" or extract, "spectrum": spectrum}
+    files = {k: str(v) for k, v in files.items() if kept[k]}
     result = {
         "files": files,
         "summary": summary,
