@@ -1,13 +1,18 @@
-"""Read, write and validate interfacelab HDF5 files (format version 1).
+"""Read, write and validate interfacelab HDF5 files (format version 2; version 1 is read).
 
 Every reader checks the file before it returns anything and raises
 :class:`~interfacelab.errors.InputError` with a message that names the file, the
 dataset and what is wrong.  Every writer writes to a temporary file and renames
 it into place (:mod:`interfacelab.io.atomic`), so no half-written file is left.
 
+Every dataset written carries HDF5 dimension scales named as in
+:mod:`interfacelab.io.schema` (``*_DIMS``), so netCDF-4 readers (h5netcdf, xarray)
+see named dimensions and coordinates; a list of strings given as an attribute is
+stored as a string dataset of that name (:func:`write_attrs`, :func:`read_attrs`).
+
 Layout (see ``docs/format.md``)::
 
-    /                 attrs format="interfacelab", format_version=1, created, software_version
+    /                 attrs format="interfacelab", format_version=2, created, software_version
     /provenance       attrs command_line, package_version, created, seed, inputs, ...
     /parameters       attrs: model and analysis parameters (kt, gamma0, potential, ...)
     /interfaces       ragged polylines: points, offsets, frame, interface, period, time, ...
@@ -95,15 +100,170 @@ def _from_attr(value: Any) -> Any:
     return value
 
 
-def _write_attrs(obj, attrs: dict) -> None:
+def from_attr(value: Any) -> Any:
+    """An HDF5 attribute value as a Python value (str, bool, int, float, list)."""
+    return _from_attr(value)
+
+
+def _is_text_list(value: Any) -> bool:
+    return isinstance(value, (list, tuple)) and all(isinstance(v, str) for v in value)
+
+
+def write_attrs(obj, attrs: dict) -> None:
+    """Write ``attrs`` (None values skipped) as attributes of group or dataset ``obj``.
+
+    A list of strings given for a group is stored as a string dataset of that name along
+    its own dimension (``schema.TEXT_LIST_DIMS``), which netCDF readers show as a
+    variable; other lists of numbers become array attributes.  :func:`read_attrs` gives
+    both back as lists.
+    """
+    import h5py
+
     for key, value in attrs.items():
         if value is None:
             continue
-        obj.attrs[key] = _to_attr(value)
+        if _is_text_list(value) and isinstance(obj, h5py.Group) and key not in obj:
+            _write_text_list(obj, key, [str(v) for v in value])
+        else:
+            obj.attrs[key] = _to_attr(value)
 
 
-def _read_attrs(obj) -> dict:
-    return {k: _from_attr(v) for k, v in obj.attrs.items()}
+def _write_text_list(group, key: str, items: list[str]) -> None:
+    import h5py
+
+    ds = group.create_dataset(
+        key, shape=(len(items),), dtype=h5py.string_dtype(), data=items if items else None
+    )
+    dim = schema.TEXT_LIST_DIMS.get(key, f"{key}_item")
+    scale = group.get(dim)
+    if scale is not None and (scale.shape[0] != len(items) or not scale.is_scale):
+        dim = f"{key}_item"
+    attach_dimensions(ds, (dim,), group)
+
+
+def _json_text_list(value: Any) -> Any:
+    """A list of strings that version 1 stored as JSON text, decoded; else ``value``."""
+    if not (isinstance(value, str) and value.startswith("[") and value.endswith("]")):
+        return value
+    try:
+        items = json.loads(value)
+    except ValueError:
+        return value
+    return items if isinstance(items, list) and _is_text_list(items) else value
+
+
+def read_attrs(obj) -> dict:
+    """The attributes of group or dataset ``obj`` as Python values, lists of strings
+    included (string datasets of a group that are not dimension scales; JSON text in a
+    version 1 file)."""
+    import h5py
+
+    out = {k: _from_attr(v) for k, v in obj.attrs.items()}
+    if not isinstance(obj, h5py.Group):
+        return out
+    out.pop("coordinates", None)  # written by set_coordinates
+    if obj.name != "/provenance":  # its `inputs` is JSON text in both versions
+        out = {k: _json_text_list(v) for k, v in out.items()}
+    for key, ds in obj.items():
+        if (
+            isinstance(ds, h5py.Dataset)
+            and ds.ndim == 1
+            and h5py.check_string_dtype(ds.dtype) is not None
+            and not ds.is_scale
+        ):
+            out[key] = [v.decode("utf-8") if isinstance(v, bytes) else str(v) for v in ds[...]]
+    return out
+
+
+# The names used before version 2 (kept for callers outside this package).
+_write_attrs = write_attrs
+_read_attrs = read_attrs
+
+
+# --------------------------------------------------------------------------- dimensions
+
+#: ``NAME`` of a netCDF-4 dimension that has no variable (how netCDF-C and h5netcdf
+#: tell a bare dimension from a coordinate variable).
+NOT_A_VARIABLE = "This is a netCDF dimension but not a netCDF variable."
+
+
+def dimension(group, name: str, size: int, *, resizable: bool = False, labels=None):
+    """The dimension scale ``name`` of ``group``, created when missing.
+
+    A new one holds ``labels`` (a string coordinate variable) when given, else nothing
+    (a bare netCDF dimension: no storage is allocated).  A resizable one can grow, for
+    datasets that grow along it.
+
+    Raises
+    ------
+    ValueError
+        If ``group`` holds ``name`` with another length, or as a dataset that is not a
+        dimension scale.
+    """
+    import h5py
+
+    if name in group:
+        ds = group[name]
+        if not isinstance(ds, h5py.Dataset) or not ds.is_scale or ds.shape[0] != size:
+            raise ValueError(f"{group.name}/{name} is not a dimension of length {size}")
+        return ds
+    if labels is not None:
+        ds = group.create_dataset(name, data=list(labels), dtype=h5py.string_dtype())
+        ds.make_scale(name)
+        return ds
+    kw = {"maxshape": (None,), "chunks": (1024,)} if resizable else {}
+    ds = group.create_dataset(name, shape=(size,), dtype=np.float32, **kw)
+    ds.make_scale(f"{NOT_A_VARIABLE}{size:10d}")
+    return ds
+
+
+def attach_dimensions(ds, dims, scales=None) -> None:
+    """Attach the dimension scales named ``dims`` (one per axis) to dataset ``ds``.
+
+    The scales live in group ``scales`` (default: the dataset's own group), created there
+    when missing (:func:`dimension`; resizable where ``ds`` can grow along that axis,
+    labelled as ``schema.AXIS_LABELS`` says).  An axis whose named dimension already has
+    another length gets the dimension ``<dataset>_<axis>`` instead.
+    """
+    group = ds.parent if scales is None else scales
+    base = ds.name.rsplit("/", 1)[-1]
+    for axis, name in enumerate(dims):
+        n = int(ds.shape[axis])
+        grows = ds.maxshape is not None and ds.maxshape[axis] is None
+        labels = schema.AXIS_LABELS.get(name)
+        if name == base and ds.parent == group:  # a coordinate variable: its own scale
+            if not ds.is_scale:
+                ds.make_scale(name)
+            continue
+        else:
+            try:
+                scale = dimension(group, name, n, resizable=grows, labels=labels)
+            except ValueError:
+                scale = dimension(group, f"{base}_{axis}", n, resizable=grows)
+        ds.dims[axis].attach_scale(scale)
+
+
+def set_coordinates(group, coords: dict) -> None:
+    """Name, in attribute ``coordinates`` of each data variable of ``group``, the
+    variables of ``group`` that ``coords`` lists for its dimensions (CF convention;
+    xarray makes them coordinates)."""
+    import h5py
+
+    listed = {c for names in coords.values() for c in names}
+    used: set[str] = set()
+    for key, ds in group.items():
+        if not isinstance(ds, h5py.Dataset) or ds.is_scale or key in listed:
+            continue
+        dims = [d[0].name.rsplit("/", 1)[-1] for d in ds.dims if len(d)]
+        names = [c for d in dims for c in coords.get(d, ()) if c in group and c != key]
+        if names:
+            ds.attrs["coordinates"] = " ".join(dict.fromkeys(names))
+            used.update(names)
+    # coordinates no variable names (the frame times of /interfaces) go in the group's
+    # own attribute `coordinates`, as xarray writes them; read_attrs leaves it out
+    rest = [c for names in coords.values() for c in names if c in group and c not in used]
+    if rest:
+        group.attrs["coordinates"] = " ".join(dict.fromkeys(rest))
 
 
 # --------------------------------------------------------------------------- opening
@@ -262,9 +422,9 @@ def _meta(f, path: Path) -> FileMeta:
         path=path,
         format_version=int(_from_attr(f.attrs["format_version"])),
         groups=tuple(sorted(k for k in f.keys())),
-        root=_read_attrs(f),
-        provenance=_read_attrs(f["provenance"]) if "provenance" in f else {},
-        parameters=_read_attrs(f["parameters"]) if "parameters" in f else {},
+        root=read_attrs(f),
+        provenance=read_attrs(f["provenance"]) if "provenance" in f else {},
+        parameters=read_attrs(f["parameters"]) if "parameters" in f else {},
     )
 
 
@@ -275,13 +435,18 @@ def read_meta(path: str | os.PathLike) -> FileMeta:
         return _meta(f, p)
 
 
-def _write_root(f, provenance: dict | None, parameters: dict | None) -> None:
+def write_root(f, provenance: dict | None, parameters: dict | None) -> None:
+    """Root attributes (format, version, creation time) and the ``/provenance`` and
+    ``/parameters`` groups of a new file."""
     f.attrs["format"] = schema.FORMAT_NAME
     f.attrs["format_version"] = np.int64(schema.FORMAT_VERSION)
     f.attrs["created"] = now_iso()
     f.attrs["software_version"] = f"interfacelab {__version__}"
-    _write_attrs(f.create_group("provenance"), provenance or make_provenance())
-    _write_attrs(f.create_group("parameters"), parameters or {})
+    write_attrs(f.create_group("provenance"), provenance or make_provenance())
+    write_attrs(f.create_group("parameters"), parameters or {})
+
+
+_write_root = write_root
 
 
 # --------------------------------------------------------------------------- interfaces
@@ -309,7 +474,9 @@ def _write_interfaces_group(f, data: InterfaceData) -> None:
     ):
         a = np.asarray(arr, dtype=dtype)
         g.create_dataset(name, data=a, chunks=(max(1, min(a.size, 65536)),), maxshape=(None,))
-    _write_attrs(
+    for name in ("frame_label", *(k for k in schema.INTERFACES_DIMS if k != "frame_label")):
+        attach_dimensions(g[name], schema.INTERFACES_DIMS[name])
+    write_attrs(
         g,
         {
             "orientation": data.orientation,
@@ -324,7 +491,11 @@ def _write_interfaces_group(f, data: InterfaceData) -> None:
     if data.frame_data:
         fd = g.create_group("frame_data")
         for name, arr in data.frame_data.items():
-            fd.create_dataset(name, data=np.asarray(arr))
+            ds = fd.create_dataset(name, data=np.asarray(arr))
+            dims = schema.FRAME_DATA_DIMS[: ds.ndim]
+            dims += tuple(f"{name}_{axis}" for axis in range(len(dims), ds.ndim))
+            attach_dimensions(ds, dims, g)
+    set_coordinates(g, schema.INTERFACES_COORDS)
 
 
 def write_interfaces(
@@ -398,7 +569,7 @@ def read_interfaces(path: str | os.PathLike) -> tuple[InterfaceData, FileMeta]:
     with open_checked(p) as f:
         _check_group(f, p, "interfaces", schema.INTERFACES_DATASETS, schema.INTERFACES_ATTRS)
         g = f["interfaces"]
-        attrs = _read_attrs(g)
+        attrs = read_attrs(g)
         extra = {
             k: v
             for k, v in attrs.items()
@@ -478,7 +649,10 @@ def write_spectrum(
             arr = np.asarray(arr)
             kw = {"compression": "gzip", "shuffle": True} if arr.size > 4096 else {}
             g.create_dataset(name, data=arr, **kw)
-        _write_attrs(g, spec.attrs)
+        for name in (*schema.SPECTRUM_DATASETS, *spec.extra):
+            attach_dimensions(g[name], schema.SPECTRUM_DIMS[name])
+        write_attrs(g, spec.attrs)  # verdicts and warnings become string datasets
+        set_coordinates(g, schema.SPECTRUM_COORDS)
     return Path(path)
 
 
@@ -493,7 +667,7 @@ def read_spectrum(path: str | os.PathLike) -> SpectrumData:
         if present:
             _check_group(f, p, "spectrum", {**schema.SPECTRUM_DATASETS, **present}, ())
         extra = {name: g[name][...] for name in present}
-        attrs = _read_attrs(g)
+        attrs = read_attrs(g)
         meta = _meta(f, p)
     for name in ("q", "hk2_mean"):
         if not np.all(np.isfinite(arrays[name])):
@@ -539,7 +713,7 @@ def summarize(path: str | os.PathLike) -> dict:
                 "open": int(period.size - finite.size),
                 "periods": sorted({float(x) for x in np.unique(finite)})[:8],
                 "time_range": [float(time.min()), float(time.max())] if time.size else None,
-                **{k: _from_attr(v) for k, v in g.attrs.items()},
+                **read_attrs(g),
             }
             fd = g.get("frame_data")
             if fd is not None and "found" in fd:
@@ -560,12 +734,12 @@ def summarize(path: str | os.PathLike) -> dict:
                 "n_cells": int(g["types"].shape[0]) if "types" in g else None,
                 "steps": [int(step.min()), int(step.max())] if step.size else None,
                 "resumable": "checkpoint" in f,
-                **_read_attrs(g),
+                **read_attrs(g),
             }
         if "spectrum" in f:
             _check_group(f, p, "spectrum", schema.SPECTRUM_DATASETS, schema.SPECTRUM_ATTRS)
             g = f["spectrum"]
-            attrs = _read_attrs(g)
+            attrs = read_attrs(g)
             out["frames"] = max(out["frames"], int(np.unique(g["frame"][...]).size))
             out["spectrum"] = {
                 "modes": int(g["q"].shape[0]),

@@ -1,14 +1,19 @@
-"""The interfacelab HDF5 format, version 1: names, shapes and dtypes in one place.
+"""The interfacelab HDF5 format, version 2: names, shapes, dtypes and dimensions in one place.
 
 ``docs/format.md`` documents the same layout for people; the readers in
 :mod:`interfacelab.io.hdf5` validate files against the tables below.  A dataset
 entry is ``name: (dtype kind, shape)`` where the shape uses the symbols
-``P`` (points), ``M`` (polylines), ``F`` (frames), ``K`` (modes) and ``R``
-(spectrum rows, one per polyline used).
+``P`` (points), ``M`` (polylines), ``F`` (frames), ``K`` (modes), ``R``
+(spectrum rows, one per polyline used) and ``W`` (time windows).
+
+Version 2 adds HDF5 dimension scales (netCDF-4 dimensions) to every dataset, named by
+the ``*_DIMS`` tables below, and stores lists of strings (spectrum verdicts,
+warnings) as string datasets instead of JSON text in attributes.  Version 1 files
+(no dimension scales, JSON lists) are still read.
 """
 
 FORMAT_NAME = "interfacelab"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 
 #: Root attributes every file carries.
 ROOT_ATTRS = ("format", "format_version", "created", "software_version")
@@ -65,3 +70,89 @@ SPECTRUM_ATTRS = (
 )
 
 NORMALISATION = "|FFT(h)_k / n|^2, k = 1..n//2, not doubled; w2 = mean(h^2)"
+
+
+# --------------------------------------------------------------------------- dimensions (v2)
+
+#: Dimension names of the datasets of ``/interfaces`` (and of ``/interfaces/frame_data``,
+#: whose arrays run along ``frame_label``); ``frame_label`` is the frames' dimension
+#: scale (a coordinate variable), the others are dimensions without a variable.
+INTERFACES_DIMS = {
+    "points": ("point", "yx"),
+    "offsets": ("polyline_edge",),
+    "frame": ("polyline",),
+    "interface": ("polyline",),
+    "period": ("polyline",),
+    "time": ("frame_label",),
+    "frame_label": ("frame_label",),
+}
+#: Dimensions of the per-frame arrays of ``/interfaces/frame_data``: frames, then the
+#: interface number within the frame (simulation diagnostics have one column per
+#: interface); further axes are ``<name>_<axis>``.
+FRAME_DATA_DIMS = ("frame_label", "interface_number")
+#: Variables listed as coordinates (attribute ``coordinates``) of the data along a dimension.
+INTERFACES_COORDS = {"frame_label": ("time",), "polyline": ("frame", "interface")}
+
+#: Dimension names of the datasets of ``/spectrum``.
+SPECTRUM_DIMS = {
+    "q": ("mode",),
+    "hk2": ("row", "mode"),
+    "w2": ("row",),
+    "frame": ("row",),
+    "interface": ("row",),
+    "time": ("row",),
+    "hk2_mean": ("mode",),
+    "hk2_err": ("mode",),
+    "hk2_err_naive": ("mode",),
+    "tau_int": ("mode",),
+    "n_eff": ("mode",),
+    "drift_z": ("mode",),
+    "window_start": ("window",),
+    "window_end": ("window",),
+    "window_time": ("window",),
+    "window_frames": ("window",),
+    "window_hk2": ("window", "mode"),
+    "window_hk2_err": ("window", "mode"),
+}
+SPECTRUM_COORDS = {
+    "mode": ("q",),
+    "row": ("frame", "interface", "time"),
+    "window": ("window_start", "window_end", "window_time"),
+}
+
+#: Dimension of a list-of-strings attribute stored as a string dataset (default
+#: ``<name>_item``); ``verdicts`` has one entry per mode.
+TEXT_LIST_DIMS = {"verdicts": "mode", "warnings": "warning"}
+
+#: Dimension names of the datasets of ``/snapshots``; every per-frame series runs along
+#: ``frame``.  Arrays not listed get ``frame`` and ``<name>_<axis>``.
+SNAPSHOT_DIMS = {
+    "positions": ("frame", "cell", "xy"),
+    "vertices": ("frame", "vertex", "xy"),
+    "cell_vertices": ("frame", "cell", "corner"),
+    "cell_counts": ("frame", "cell"),
+    "types": ("cell",),
+}
+SNAPSHOT_COORDS = {"frame": ("time", "step"), "cell": ("types",)}
+
+#: Dimension names of the checkpointed arrays (``/checkpoint/slot0``, ``slot1``; the
+#: scales live in ``/checkpoint``); ``velocities`` takes the dimensions of the positions
+#: (``positions`` or ``vertices``) beside it.
+CHECKPOINT_DIMS = {
+    "positions": ("cell", "xy"),
+    "vertices": ("vertex", "xy"),
+    "triangles": ("triangle", "triangle_corner"),
+    "tri_nbr": ("triangle", "triangle_corner"),
+    "vertex_vertices": ("vertex", "vertex_neighbour"),
+    "vertex_cells": ("vertex", "vertex_neighbour"),
+    "cell_vertices": ("cell", "corner"),
+    "cell_counts": ("cell",),
+    "scalars": ("scalar",),
+    "counters": ("counter",),
+    "slot_step": ("slot",),
+}
+
+#: Dimensions whose scale holds labels (a string coordinate variable); the label lists of
+#: ``scalar`` and ``counter`` are the checkpoint's ``CHECKPOINT_SCALARS`` and
+#: ``CHECKPOINT_COUNTERS``.
+AXIS_LABELS = {"xy": ("x", "y"), "yx": ("y", "x")}

@@ -26,8 +26,17 @@ from pathlib import Path
 import numpy as np
 
 from interfacelab.errors import DiskFullError, InputError
+from interfacelab.io import schema
 from interfacelab.io.atomic import check_output, make_folder, raise_write_error
-from interfacelab.io.hdf5 import _from_attr, _read_attrs, _write_root, open_checked
+from interfacelab.io.hdf5 import (
+    attach_dimensions,
+    dimension,
+    from_attr,
+    open_checked,
+    read_attrs,
+    set_coordinates,
+    write_root,
+)
 from interfacelab.io.lock import RESERVE, OutputLock
 from interfacelab.io.snapshot_frames import (
     CHECKPOINT_COUNTERS,
@@ -94,6 +103,8 @@ class TrajectoryWriter:
         # Datasets stay open for the writer's life: a dataset closed after a failed write
         # would make the HDF5 library report errors (and crash) while freeing it.
         self._ds = {name: ds for name, ds in self.g.items() if _per_frame(ds)}
+        #: Dimension scales that grow with the frames (``frame``; none in a version 1 file).
+        self._scales = [ds for ds in self._ds.values() if ds.is_scale]
         c = f["checkpoint"]
         self._slot_step = c["slot_step"]
         self._slots = [{name: ds for name, ds in c[f"slot{k}"].items()} for k in (0, 1)]
@@ -105,7 +116,7 @@ class TrajectoryWriter:
         self._frame_bytes = sum(
             int(np.prod(ds.shape[1:], dtype=np.int64)) * ds.dtype.itemsize
             for name, ds in self.g.items()
-            if _per_frame(ds)
+            if _per_frame(ds) and not ds.is_scale
         )
         #: Bytes a frame adds to the file, estimated (compressed topology counted at 1/4).
         self.frame_bytes_estimate = int(
@@ -114,7 +125,7 @@ class TrajectoryWriter:
                 * ds.dtype.itemsize
                 * (0.25 if ds.compression else 1.0)
                 for ds in self.g.values()
-                if _per_frame(ds)
+                if _per_frame(ds) and not ds.is_scale
             )
             * 1.05
             + 256
@@ -170,7 +181,7 @@ class TrajectoryWriter:
                 os.remove(p)
             n = int(types.shape[0])
             f = h5py.File(p, "w", libver="latest")
-            _write_root(f, provenance, parameters)
+            write_root(f, provenance, parameters)
             g = f.create_group("snapshots")
             for name, (shape, dtype) in frame_arrays.items():
                 shape = tuple(int(x) for x in shape)
@@ -203,6 +214,9 @@ class TrajectoryWriter:
                     s.create_dataset(name, shape=tuple(int(x) for x in shape), dtype=dtype)
                 s.create_dataset("scalars", shape=(len(CHECKPOINT_SCALARS),), dtype=np.float64)
                 s.create_dataset("counters", shape=(len(CHECKPOINT_COUNTERS),), dtype=np.int64)
+            # dimension scales now: no object can be made once streaming (SWMR) starts
+            _label_snapshots(g)
+            _label_checkpoint(c)
             f.flush()
             return cls(f, p, lock)
         except BaseException as e:
@@ -248,7 +262,7 @@ class TrajectoryWriter:
                 raise InputError(f"{p}: cannot --resume a read-only file (permission denied)")
             f = h5py.File(p, "a", libver="latest")
             ck = read_checkpoint(f, p)
-            params = _read_attrs(f["parameters"])
+            params = read_attrs(f["parameters"])
             g = f["snapshots"]
             stored = _common_length(g)
             if stored < ck.n_frames:
@@ -306,6 +320,8 @@ class TrajectoryWriter:
                 ds = self._ds[name]
                 ds.resize(i + 1, axis=0)
                 ds[i] = series.get(name, 0)
+            for ds in self._scales:
+                ds.resize(i + 1, axis=0)
             self.f.flush()
         except Exception as e:  # noqa: BLE001 - cut back to the last frame, then re-raise
             self._fail(e)
@@ -394,6 +410,38 @@ class TrajectoryWriter:
             self.lock.release()
 
 
+def _label_snapshots(g) -> None:
+    """Dimension scales and coordinates of a new ``/snapshots`` group (``schema.SNAPSHOT_DIMS``;
+    the ``frame`` dimension grows with the frames)."""
+    for name in sorted(g, key=lambda k: k not in schema.SNAPSHOT_DIMS):
+        ds = g[name]
+        if ds.is_scale:
+            continue
+        dims = schema.SNAPSHOT_DIMS.get(name)
+        if dims is None:
+            first = ("frame",) if _per_frame(ds) else (f"{name}_0",)
+            dims = first + tuple(f"{name}_{axis}" for axis in range(1, ds.ndim))
+        attach_dimensions(ds, dims)
+    set_coordinates(g, schema.SNAPSHOT_COORDS)
+
+
+def _label_checkpoint(c) -> None:
+    """Dimension scales of a new ``/checkpoint`` group; the scales live in ``/checkpoint``
+    and serve both slots."""
+    dimension(c, "scalar", len(CHECKPOINT_SCALARS), labels=CHECKPOINT_SCALARS)
+    dimension(c, "counter", len(CHECKPOINT_COUNTERS), labels=CHECKPOINT_COUNTERS)
+    attach_dimensions(c["slot_step"], schema.CHECKPOINT_DIMS["slot_step"])
+    for slot in (0, 1):
+        s = c[f"slot{slot}"]
+        main = next((k for k in ("positions", "vertices") if k in s), None)
+        for name, ds in s.items():
+            key = main if name == "velocities" and main is not None else name
+            dims = schema.CHECKPOINT_DIMS.get(key)
+            if dims is None or len(dims) != ds.ndim:
+                dims = tuple(f"{name}_{axis}" for axis in range(ds.ndim))
+            attach_dimensions(ds, dims, c)
+
+
 def _require_space(p: Path, need: int, *, replaced: bool = False) -> None:
     have = free_space(p)
     if replaced and p.is_file():
@@ -452,7 +500,7 @@ def read_snapshots(path, *, frames: slice | None = None) -> Snapshots:
         if "snapshots" not in f:
             raise InputError(f"{p}: group /snapshots is missing")
         g = f["snapshots"]
-        attrs = _read_attrs(g)
+        attrs = read_attrs(g)
         main = "vertices" if attrs.get("model") == "vertex" else "positions"
         for name in (main, "types", "time"):
             if name not in g:
@@ -469,12 +517,12 @@ def read_snapshots(path, *, frames: slice | None = None) -> Snapshots:
             if name in g:
                 extra[name] = g[name][idx] if idx.size else np.zeros((0, *g[name].shape[1:]))
         types = g["types"][...]
-        params = _read_attrs(f["parameters"]) if "parameters" in f else {}
+        params = read_attrs(f["parameters"]) if "parameters" in f else {}
     if "box" not in attrs:
         raise InputError(f"{p}: attribute `box` of /snapshots is missing")
     if main == "positions" and types.shape != (positions.shape[1],):
         raise InputError(f"{p}: /snapshots/types must have shape ({positions.shape[1]},)")
     if not np.all(np.isfinite(positions)):
         raise InputError(f"{p}: /snapshots/{main} contains NaN or infinite values")
-    box = float(_from_attr(attrs["box"]))
+    box = float(from_attr(attrs["box"]))
     return Snapshots(positions, types, box, series, attrs, params, idx, extra, tuple(warnings))

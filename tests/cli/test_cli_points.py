@@ -65,9 +65,9 @@ def test_info_summarises(cli, tmp_path):
     )
     cli("extract", src, "--period", "16", "-o", tmp_path / "i.h5")
     info = cli.json("info", tmp_path / "i.h5")
-    assert info["format_version"] == 1
+    assert info["format_version"] == 2
     assert info["frames"] == 3
     assert "interfaces" in info["groups"]
     assert info["interfaces"]["polylines"] == 6
     text = cli("info", tmp_path / "i.h5").stdout
-    assert "interfacelab format 1" in text and "6 polylines" in text
+    assert "interfacelab format 2" in text and "6 polylines" in text

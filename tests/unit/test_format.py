@@ -76,11 +76,11 @@ def test_root_attributes_and_summary(tmp_path):
     write_interfaces(path, make_data([5, 6, 7], 2))
     with h5py.File(path) as f:
         assert f.attrs["format"] == "interfacelab"
-        assert int(f.attrs["format_version"]) == 1
+        assert int(f.attrs["format_version"]) == 2
         assert f["interfaces/points"].dtype == np.float64
         assert f["interfaces/offsets"].shape == (4,)
     s = summarize(path)
-    assert s["format_version"] == 1
+    assert s["format_version"] == 2
     assert s["frames"] == 2
     assert s["interfaces"]["polylines"] == 3
     assert s["interfaces"]["points"] == 18
@@ -160,8 +160,8 @@ def test_newer_format_version(tmp_path):
     p = tmp_path / "f.h5"
     write_interfaces(p, make_data([5], 1))
     with h5py.File(p, "a") as f:
-        f.attrs["format_version"] = np.int64(2)
-    with pytest.raises(InputError, match="format_version 2 is newer"):
+        f.attrs["format_version"] = np.int64(3)
+    with pytest.raises(InputError, match="format_version 3 is newer"):
         read_interfaces(p)
 
 
