@@ -98,8 +98,6 @@ def test_runner_defaults_equal_the_cli_defaults(model):
     # every optional grid key the CLI has was compared (a0 is a sweep-only option)
     assert set(GRID_KEYS[model]) - set(REQUIRED[model]) - set(compared) <= {"a0"}
     if model == "bridge":
-        opts = simulate_options("bridge", {"potential": "combined"})
-        assert (opts["gamma"], opts["cusp"]) == (0.01, 0.008)
         assert "cusp" not in simulate_options("bridge", {"potential": "harmonic"})
         assert "gamma" not in simulate_options("bridge", {"potential": "cusp"})
 

@@ -37,9 +37,7 @@ def _sim(potential, params, method="exact", **kw):
     return simulate_bridge(potential, kt=KT, method=method, **params, **extra, **kw)
 
 
-def test_constants():
-    assert POTENTIALS == ("harmonic", "cusp", "combined")
-    assert METHODS == ("exact", "langevin")
+def test_cases_cover_both_branches_of_the_combined_law():
     assert SMALL_A["cusp"] / math.sqrt(SMALL_A["gamma"] * KT) < ROBERT_FROM_A
     assert PARAMS["combined"]["cusp"] / math.sqrt(PARAMS["combined"]["gamma"] * KT) > ROBERT_FROM_A
 

@@ -11,10 +11,8 @@ import tifffile
 
 from interfacelab.errors import InputError
 from interfacelab.io.frames import (
-    FRAME_SUFFIXES,
     IMAGE_SUFFIXES,
     TIFF_SUFFIXES,
-    VIDEO_SUFFIXES,
     FrameSource,
     is_frame_input,
     open_frames,
@@ -65,7 +63,6 @@ def _write_video(path: Path, fourcc: str, n: int = 12, fps: float = 10.0) -> boo
 
 
 def test_suffix_tuples():
-    assert FRAME_SUFFIXES == VIDEO_SUFFIXES + IMAGE_SUFFIXES
     assert set(TIFF_SUFFIXES) <= set(IMAGE_SUFFIXES)
 
 

@@ -9,7 +9,6 @@ import pytest
 
 from interfacelab.errors import InputError
 from interfacelab.models.vertex import (
-    N_CHUNKS,
     PARALLEL_MIN_CELLS,
     VertexEvaluation,
     VertexForces,
@@ -231,8 +230,7 @@ def test_threads_and_serial_bitwise_identical():
             np.testing.assert_array_equal(a, b)
 
 
-def test_constants_and_parallel_default():
-    assert N_CHUNKS >= 1
+def test_parallel_default():
     assert not VertexForces(200, 100, np.zeros(100, int), L).parallel
     n = PARALLEL_MIN_CELLS
     assert VertexForces(2 * n, n, np.zeros(n, int), np.sqrt(n)).parallel

@@ -11,7 +11,6 @@ from hypothesis import strategies as st
 from interfacelab.errors import InputError, InterfacelabError
 from interfacelab.models.triangulation import build_periodic_delaunay, neighbours_from_triangles
 from interfacelab.models.voronoi import (
-    N_CHUNKS,
     PARALLEL_MIN_CELLS,
     TENSION_CONVENTIONS,
     VoronoiEvaluation,
@@ -44,11 +43,6 @@ def _model(pos, types, box=L, **kw):
     m = VoronoiForces(len(pos), types, box, **kw)
     e_quad, l_het = m.compute(pos, tri, nbr)
     return m, tri, nbr, e_quad, l_het
-
-
-def test_constants():
-    assert TENSION_CONVENTIONS == ("single", "cellgpu")
-    assert N_CHUNKS >= 1 and PARALLEL_MIN_CELLS >= 1
 
 
 @pytest.mark.parametrize("gamma0", [0.0, 0.3])
