@@ -21,6 +21,7 @@ returns, so both ways give the same numbers).  See docs/api.md.
 
 from __future__ import annotations
 
+import inspect
 import os
 import tempfile
 from pathlib import Path
@@ -39,7 +40,7 @@ from interfacelab.io.hdf5 import (
     write_spectrum,
 )
 from interfacelab.io.trajectory import read_snapshots
-from interfacelab.models.bridge import DEFAULT_CUSP, DEFAULT_GAMMA
+from interfacelab.parameters import BRIDGE, PARAMETERS, VERTEX, VORONOI, ParameterSet
 from interfacelab.results import (
     BridgeFit,
     CWTFit,
@@ -274,21 +275,59 @@ def read(path: str | os.PathLike) -> Interfaces | Spectrum | Simulation:
 # --------------------------------------------------------------------------- simulate
 
 
+def _declared(declared: ParameterSet, given: dict, call: str) -> dict:
+    """The run's parameters: those given, the declared defaults for the others (an
+    ``optional`` one left out: the use case applies its rule); unknown names refused."""
+    for key in given:
+        if key not in declared:
+            raise TypeError(f"{call}() got an unexpected keyword argument {key!r}")
+    return {
+        p.name: given.get(p.name, p.default) for p in declared if p.name in given or not p.optional
+    }
+
+
+def _signature(declared: ParameterSet, first: str):
+    """``(output=None, *, <the model's parameters>, resume=False, progress=False,
+    force=False)`` for ``inspect.signature`` (help, tab completion)."""
+    kw = inspect.Parameter.KEYWORD_ONLY
+    params = [inspect.Parameter(first, inspect.Parameter.POSITIONAL_OR_KEYWORD, default=None)]
+    params += [
+        inspect.Parameter(p.name, kw, default=None if p.optional else p.default, annotation=p.type)
+        for p in declared
+    ]
+    extra = ("resume", "progress", "force") if declared.model != "bridge" else ("progress", "force")
+    params += [inspect.Parameter(n, kw, default=False, annotation=bool) for n in extra]
+    return inspect.Signature(params)
+
+
+def _parameter_doc(declared: ParameterSet) -> str:
+    """The numpydoc entries of a model's parameters, from their declaration."""
+    lines = []
+    for p in declared:
+        unit = f" [{p.unit}]" if p.unit else ""
+        default = "None" if p.optional else repr(p.default)
+        rule = str(p.rule)
+        lines.append(f"    {p.name} : {p.type.__name__}, default {default}")
+        lines.append(f"        {p.help_text}{unit}" + (f" ({rule})" if rule else ""))
+    return "\n".join(lines)
+
+
+def _declared_call(func):
+    """Give ``func`` (a ``simulate_*`` taking ``**parameters``) the signature and the
+    parameter docs of its model's declaration."""
+    declared = PARAMETERS[func.__name__.removeprefix("simulate_")]
+    func.__signature__ = _signature(declared, "output")
+    func.__doc__ = func.__doc__.replace("    {parameters}", _parameter_doc(declared))
+    return func
+
+
+@_declared_call
 def simulate_bridge(
     output: str | os.PathLike | None = None,
     *,
-    potential: str = "combined",
-    kt: float = 0.01,
-    gamma: float | None = None,
-    cusp: float | None = None,
-    length: int = 100,
-    samples: int = 10000,
-    method: str = "exact",
-    seed: int = 0,
-    relax: float = 8.0,
-    inner_dt: float = 0.05,
     progress: bool = False,
     force: bool = False,
+    **parameters,
 ) -> Interfaces:
     """Brownian bridges (``interfacelab simulate bridge``), one periodic interface per frame.
 
@@ -296,22 +335,7 @@ def simulate_bridge(
     ----------
     output : path, optional
         The interfaces file to write; None keeps the bridges in memory.
-    potential : {"harmonic", "cusp", "combined"}
-        The potential of the slopes (docs/bridge.md).
-    kt : float
-        Temperature kT (energy units).
-    gamma, cusp : float, optional
-        The harmonic and the cusp coefficient; None: the defaults of the command for the
-        terms the potential has (0.01 and 0.008), 0 for the others.  Giving one the
-        potential does not use is an error, as on the command line.
-    length : int
-        Bridge length L, unit steps in y.
-    samples : int
-        Number of independent bridges.
-    method : {"exact", "langevin"}
-        Exact sampling, or Langevin dynamics (``relax`` and ``inner_dt`` apply).
-    seed : int
-        Random seed; the same seed gives the same bridges.
+    {parameters}
     progress : bool
         A progress bar on stderr.
     force : bool
@@ -320,28 +344,11 @@ def simulate_bridge(
     Returns
     -------
     Interfaces
-        ``data``: S frames of one interface of L points, (y, h) in lattice units.
+        ``data``: ``samples`` frames of one periodic interface of ``length`` points, (y, h)
+        in lattice units; ``to_dict()`` as ``simulate bridge --json`` (``wall_seconds``
+        and ``steps_per_second`` are wall-clock figures).
     """
-    uses_gamma = potential in ("harmonic", "combined")
-    uses_cusp = potential in ("cusp", "combined")
-    if gamma is not None and not uses_gamma:
-        raise InputError(f"gamma is not used by the {potential} potential", option="gamma")
-    if cusp is not None and not uses_cusp:
-        raise InputError(f"cusp is not used by the {potential} potential", option="cusp")
-    g = (DEFAULT_GAMMA if gamma is None else gamma) if uses_gamma else 0.0
-    c = (DEFAULT_CUSP if cusp is None else cusp) if uses_cusp else 0.0
-    args = dict(
-        potential=potential,
-        kt=kt,
-        gamma=g,
-        cusp=c,
-        length=length,
-        samples=samples,
-        method=method,
-        seed=seed,
-        relax=relax,
-        inner_dt=inner_dt,
-    )
+    args = _declared(BRIDGE, parameters, "simulate_bridge")
     with _Scratch() as scratch:
         out, temporary = scratch.output(output, "bridges")
         res = simulate_bridge_file(
@@ -349,171 +356,107 @@ def simulate_bridge(
             **args,
             force=force,
             progress=progress,
-            command_line=_call_text("simulate_bridge", args),
+            command_line=_call_text("simulate_bridge", parameters),
         )
         return _interfaces_result(out, temporary, scratch.summary(res))
 
 
+def _simulate_cells(run, declared, output, parameters, resume, progress, force) -> Simulation:
+    name = f"simulate_{declared.model}"
+    args = _declared(declared, parameters, name)
+    if resume and output is None:
+        raise InputError("resume needs output= (the file of the run to continue)", option="resume")
+    with _Scratch() as scratch:
+        out, temporary = scratch.output(output, declared.model)
+        res = run(
+            out,
+            **args,
+            resume=resume,
+            force=force,
+            progress=progress,
+            command_line=_call_text(name, parameters),
+        )
+        return _simulation_result(out, temporary, scratch.summary(res))
+
+
+@_declared_call
 def simulate_voronoi(
     output: str | os.PathLike | None = None,
     *,
-    length: float = 20.0,
-    kt: float = 0.005,
-    gamma0: float = 0.02,
-    dt: float = 0.01,
-    steps: int = 10000,
-    save_every: int = 100,
-    seed: int = 0,
-    dynamics: str = "brownian",
-    p0: float = 4.0,
-    ka: float = 1.0,
-    tension_convention: str = "single",
-    thermostat: str = "nose-hoover",
-    thermostat_tau: float = 1.0,
-    relax_steps: int = 0,
     resume: bool = False,
     progress: bool = False,
     force: bool = False,
+    **parameters,
 ) -> Simulation:
     """Run the periodic Voronoi model (``interfacelab simulate voronoi``).
 
     N = round(L^2) cells of unit area in a periodic box of side sqrt(N), two types in
     strips of width L/2 (docs/voronoi.md).  A frame is stored at step 0 and every
-    ``save_every`` steps.
+    ``save_every`` steps.  The parameters are those of the command (declared in
+    :data:`interfacelab.parameters.VORONOI`), with their defaults.
 
     Parameters
     ----------
     output : path, optional
         The simulation file to write, frame by frame; None keeps the frames in memory
         (the run then streams to a temporary file, read back when it ends).
-    length : float
-        Box side L in cell lengths (N = round(L^2) >= 16 cells).
-    kt : float
-        Temperature kT (>= 0).
-    gamma0 : float
-        Heterotypic line tension gamma0 (>= 0).
-    dt : float
-        Time step, in tau.
-    steps : int
-        Total number of steps of the run.
-    save_every : int
-        A frame every this many steps.
-    seed : int
-        Random seed; the same seed gives the same run (bit for bit).
-    dynamics : {"brownian", "md"}
-    p0, ka : float
-        Preferred perimeter and area stiffness.
-    tension_convention : {"single", "cellgpu"}
-    thermostat : {"nose-hoover", "none"}
-        For ``dynamics="md"``, with ``thermostat_tau``.
-    relax_steps : int
-        Zero-temperature relaxation steps before the run.
+    {parameters}
     resume : bool
         Continue the run in ``output`` up to ``steps`` (needs ``output``).
-    progress, force : bool
-        A progress bar on stderr; overwrite ``output``.
+    progress : bool
+        A progress bar on stderr.
+    force : bool
+        Overwrite ``output``.
 
     Returns
     -------
     Simulation
-        ``snapshots.positions`` (F, N, 2) cell centres in cell lengths, ``time`` (F,) in
-        tau; ``to_dict()`` as ``simulate voronoi --json`` (with ``wall_seconds`` and
-        ``cell_steps_per_second``, wall-clock figures).
+        ``positions`` (F, N, 2) cell centres in cell lengths, ``time`` (F,) in tau,
+        ``snapshots`` the whole run; ``to_dict()`` as ``simulate voronoi --json``
+        (``wall_seconds`` and ``cell_steps_per_second`` are wall-clock figures).
     """
-    args = dict(
-        length=length,
-        kt=kt,
-        gamma0=gamma0,
-        dt=dt,
-        steps=steps,
-        save_every=save_every,
-        seed=seed,
-        dynamics=dynamics,
-        p0=p0,
-        ka=ka,
-        tension_convention=tension_convention,
-        thermostat=thermostat,
-        thermostat_tau=thermostat_tau,
-        relax_steps=relax_steps,
+    return _simulate_cells(
+        simulate_voronoi_file, VORONOI, output, parameters, resume, progress, force
     )
-    if resume and output is None:
-        raise InputError("resume needs output= (the file of the run to continue)", option="resume")
-    with _Scratch() as scratch:
-        out, temporary = scratch.output(output, "voronoi")
-        res = simulate_voronoi_file(
-            out,
-            **args,
-            resume=resume,
-            force=force,
-            progress=progress,
-            command_line=_call_text("simulate_voronoi", args),
-        )
-        return _simulation_result(out, temporary, scratch.summary(res))
 
 
+@_declared_call
 def simulate_vertex(
     output: str | os.PathLike | None = None,
     *,
-    length: float = 20.0,
-    kt: float = 0.005,
-    gamma0: float = 0.02,
-    dt: float = 0.01,
-    steps: int = 10000,
-    save_every: int = 100,
-    seed: int = 0,
-    dynamics: str = "brownian",
-    p0: float = 4.0,
-    ka: float = 1.0,
-    t1_length: float = 0.01,
-    thermostat: str = "nose-hoover",
-    thermostat_tau: float = 1.0,
-    relax_steps: int = 0,
     resume: bool = False,
     progress: bool = False,
     force: bool = False,
+    **parameters,
 ) -> Simulation:
     """Run the periodic vertex model (``interfacelab simulate vertex``).
 
-    The initial network is the Voronoi tessellation of the points ``simulate_voronoi``
+    The initial network is the Voronoi tessellation of the points :func:`simulate_voronoi`
     starts from; gamma0 acts once per heterotypic edge; edges shorter than ``t1_length``
-    undergo T1 transitions (docs/vertex.md).  Parameters as :func:`simulate_voronoi`,
-    plus ``t1_length`` (cell lengths).
+    undergo T1 transitions (docs/vertex.md).  The parameters are those of the command
+    (declared in :data:`interfacelab.parameters.VERTEX`), with their defaults.
+
+    Parameters
+    ----------
+    output : path, optional
+        The simulation file to write; None keeps the frames in memory.
+    {parameters}
+    resume : bool
+        Continue the run in ``output`` up to ``steps`` (needs ``output``).
+    progress : bool
+        A progress bar on stderr.
+    force : bool
+        Overwrite ``output``.
 
     Returns
     -------
     Simulation
-        ``snapshots.positions`` (F, V, 2) vertices in cell lengths, the cell-vertex loops
-        in ``snapshots.arrays``; ``to_dict()`` as ``simulate vertex --json``.
+        ``positions`` (F, V, 2) vertices in cell lengths, the cell-vertex loops in
+        ``snapshots.arrays``; ``to_dict()`` as ``simulate vertex --json``.
     """
-    args = dict(
-        length=length,
-        kt=kt,
-        gamma0=gamma0,
-        dt=dt,
-        steps=steps,
-        save_every=save_every,
-        seed=seed,
-        dynamics=dynamics,
-        p0=p0,
-        ka=ka,
-        t1_length=t1_length,
-        thermostat=thermostat,
-        thermostat_tau=thermostat_tau,
-        relax_steps=relax_steps,
+    return _simulate_cells(
+        simulate_vertex_file, VERTEX, output, parameters, resume, progress, force
     )
-    if resume and output is None:
-        raise InputError("resume needs output= (the file of the run to continue)", option="resume")
-    with _Scratch() as scratch:
-        out, temporary = scratch.output(output, "vertex")
-        res = simulate_vertex_file(
-            out,
-            **args,
-            resume=resume,
-            force=force,
-            progress=progress,
-            command_line=_call_text("simulate_vertex", args),
-        )
-        return _simulation_result(out, temporary, scratch.summary(res))
 
 
 # --------------------------------------------------------------------------- extract
