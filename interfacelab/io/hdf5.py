@@ -606,6 +606,9 @@ class SpectrumData:
     eq. equ:width normalisation, not doubled); ``hk2_mean`` and ``hk2_err`` are the
     mean over rows and its standard error.  ``extra`` holds the optional datasets of
     ``schema.SPECTRUM_OPTIONAL`` (correlation times, time windows), when present.
+    ``attrs`` holds the group's attributes; ``attrs["verdicts"]`` (one per mode) and
+    ``attrs["warnings"]`` are lists of str, stored as string datasets (JSON text in a
+    version 1 file).
     """
 
     q: np.ndarray
