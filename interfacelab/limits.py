@@ -1,9 +1,10 @@
-"""Bounds checked before any work: seeds, counts, memory and disk space.
+"""Bounds checked before any work: memory and disk space.
 
 Every size-like option of a command (samples, points, frames, grid points, a smoothing
-width) is checked here against a sane range and against the memory and disk the work
-would need, so that an absurd value ends in one line naming the option and the limit
-instead of a hang, a runaway allocation or a file that fills the disk.
+width) is checked against a sane range (:mod:`interfacelab.validation`) and here against
+the memory and disk the work would need, so that an absurd value ends in one line naming
+the option and the limit instead of a hang, a runaway allocation or a file that fills
+the disk.
 """
 
 from __future__ import annotations
@@ -14,45 +15,12 @@ import shutil
 from pathlib import Path
 
 from interfacelab.errors import InputError
+from interfacelab.validation import flag
 
-#: Seeds are stored as signed 64-bit integers in the files' parameters.
-MAX_SEED = 2**63 - 1
-#: Longest run, in time steps (2^53: times stay exact in float64).
-MAX_STEPS = 2**53
 #: Fraction of the available memory one command may plan to allocate.
 MEMORY_FRACTION = 0.5
 #: Disk space kept free beyond what a file is estimated to need (bytes).
 DISK_MARGIN = 64 << 10
-
-
-def _as_int(option: str, value) -> int:
-    """``value`` as an int, if it is one (an integral float too), else raise."""
-    try:
-        v = int(value)
-    except (TypeError, ValueError, OverflowError):
-        v = None
-    if v is None or (isinstance(value, float) and value != v):
-        raise InputError(f"--{_flag(option)} must be an integer; got {value!r}", option=option)
-    return v
-
-
-def require_seed(value, option: str = "seed") -> int:
-    """Return ``value`` as an int if it is a valid seed (0 <= seed < 2**63), else raise."""
-    v = _as_int(option, value)
-    if not 0 <= v <= MAX_SEED:
-        raise InputError(
-            f"--{_flag(option)} must lie in 0..{MAX_SEED} (2^63 - 1); got {value}", option=option
-        )
-    return v
-
-
-def require_count(option: str, value, *, low: int = 1, high: int | None = None) -> int:
-    """Return ``value`` as an int in ``low..high``, else raise naming ``--option``."""
-    v = _as_int(option, value)
-    if v < low or (high is not None and v > high):
-        rng = f"lie in {low}..{high}" if high is not None else f"be >= {low}"
-        raise InputError(f"--{_flag(option)} must {rng}; got {value}", option=option)
-    return v
 
 
 def available_memory() -> int:
@@ -85,7 +53,7 @@ def check_memory(nbytes: float, what: str, option: str | None = None) -> None:
     """
     limit = MEMORY_FRACTION * available_memory()
     if nbytes > limit:
-        hint = f"; lower --{_flag(option)}" if option else ""
+        hint = f"; lower --{flag(option)}" if option else ""
         raise InputError(
             f"{what} would need {human_bytes(nbytes)} of memory, more than the "
             f"{human_bytes(limit)} this command may use{hint}",
@@ -162,7 +130,3 @@ def is_disk_full(exc: BaseException) -> bool:
         s in text
         for s in ("No space left", "File too large", "Disk quota", "errno = 28", "errno = 27")
     )
-
-
-def _flag(option: str | None) -> str:
-    return (option or "").replace("_", "-")

@@ -16,29 +16,35 @@ from collections.abc import Callable
 from pathlib import Path
 
 from interfacelab._json import jsonable
-from interfacelab.errors import InputError, require_positive
+from interfacelab.errors import InputError
 from interfacelab.io.atomic import check_output, write_json
+from interfacelab.parameters import BRIDGE, MODELS, PARAMETERS, VORONOI
+from interfacelab.validation import require_count, require_positive
 from interfacelab.workflows.chain import run_chain
-
-MODELS = ("voronoi", "vertex", "bridge")
 
 #: Total time steps of the default run, chosen for about 30 s on one core (measured on a
 #: 2-core machine, see the command's help): t = steps * dt = 3000 tau at dt = 0.01.
 DEFAULT_STEPS = {"voronoi": 300_000, "vertex": 300_000}
-#: Time step of the cell models (the paper's).
-DT = 0.01
+#: Fewest time steps of a cell-model pipeline (at least a few frames to fit).
+MIN_STEPS = 100
+#: Time step of the cell models: the model's default (the paper's).
+DT = VORONOI["dt"].default
 #: A frame is saved every this many steps (fewer for short runs: at least ~20 frames).
 SAVE_EVERY = 500
 #: Fraction of the run dropped as burn-in before the spectrum (``t_min``).
 BURN_IN = 0.2
-#: Default box side of the cell models and length of the bridges.
-DEFAULT_LENGTH = {"voronoi": 12.0, "vertex": 12.0, "bridge": 100}
-DEFAULT_KT = {"voronoi": 0.005, "vertex": 0.005, "bridge": 0.01}
-DEFAULT_GAMMA0 = 0.02
-#: The paper's combined bridge potential: eps(s) = c|s| + (gamma/2) s^2.
-BRIDGE_GAMMA = 0.01
-BRIDGE_CUSP = 0.008
+#: Default box side of the cell models (a small demonstration: 144 cells) and length of
+#: the bridges (the model's).
+DEFAULT_LENGTH = {"voronoi": 12.0, "vertex": 12.0, "bridge": BRIDGE["length"].default}
+#: The pipeline's kT and gamma0 are the models' defaults (the paper's).
+DEFAULT_KT = {model: PARAMETERS[model]["kt"].default for model in MODELS}
+#: The paper's combined bridge potential, eps(s) = c|s| + (gamma/2) s^2, at the model's
+#: default coefficients.
+BRIDGE_GAMMA = BRIDGE["gamma"].default
+BRIDGE_CUSP = BRIDGE["cusp"].default
 DEFAULT_SAMPLES = 20_000
+#: Fewest bridges of a bridge pipeline.
+MIN_SAMPLES = 3
 #: CWT fit window: q^2 < 5 (the fit cwt default) for cells; the lattice walk of the bridge
 #: follows Var(s)/q^2 only at small q (docs/tutorial.md, section 5).
 DEFAULT_Q2_MAX = {"voronoi": 5.0, "vertex": 5.0, "bridge": 0.5}
@@ -59,29 +65,15 @@ FILE_NAMES = {
 }
 
 
-def _whole(name: str, value, minimum: int) -> int:
-    try:
-        v = int(value)
-        ok = v == value
-    except (TypeError, ValueError, OverflowError):
-        ok = False
-    if not ok:
-        raise InputError(f"--{name} must be a whole number; got {value!r}", option=name)
-    if v < minimum:
-        raise InputError(f"--{name} must be >= {minimum}; got {v}", option=name)
-    return v
-
-
 def _check_options(model, length, steps, samples, kt, gamma0, tension_convention, q2_max):
+    """The pipeline's options checked by the model's rules (:mod:`interfacelab.parameters`)
+    and its own: at least :data:`MIN_STEPS` steps or :data:`MIN_SAMPLES` bridges, and
+    kT > 0 (a fit needs thermal fluctuations)."""
     if model not in MODELS:
         raise InputError(
             f"--model must be one of {', '.join(MODELS)}; got {model!r}", option="model"
         )
-    if tension_convention not in ("single", "cellgpu"):
-        raise InputError(
-            f"--tension-convention must be single or cellgpu; got {tension_convention!r}",
-            option="tension_convention",
-        )
+    tension_convention = VORONOI["tension_convention"].check(tension_convention)
     if tension_convention != "single" and model != "voronoi":
         raise InputError(
             f"--tension-convention {tension_convention} is a Voronoi option; the {model} "
@@ -89,8 +81,8 @@ def _check_options(model, length, steps, samples, kt, gamma0, tension_convention
             option="tension_convention",
         )
     length = DEFAULT_LENGTH[model] if length is None else length
+    kt = DEFAULT_KT[model] if kt is None else kt
     if model == "bridge":
-        length = _whole("length", length, 2)
         if steps is not None:
             raise InputError(
                 "--steps is not used by the bridge model (exact sampling); use --samples",
@@ -102,24 +94,22 @@ def _check_options(model, length, steps, samples, kt, gamma0, tension_convention
                 f"gamma = {BRIDGE_GAMMA:g}, c = {BRIDGE_CUSP:g})",
                 option="gamma0",
             )
-        samples = _whole("samples", DEFAULT_SAMPLES if samples is None else samples, 3)
+        samples = DEFAULT_SAMPLES if samples is None else samples
+        checked = BRIDGE.check(potential="combined", kt=kt, length=length, samples=samples)
+        samples = require_count("samples", checked["samples"], low=MIN_SAMPLES)
     else:
-        length = require_positive("length", length)
-        if round(length * length) < 16:
-            raise InputError(
-                f"--length must be >= 4 (N = round(L^2) >= 16 cells); got {length:g}",
-                option="length",
-            )
         if samples is not None:
             raise InputError(
                 f"--samples is a bridge option; the {model} model takes --steps",
                 option="samples",
             )
-        steps = _whole("steps", DEFAULT_STEPS[model] if steps is None else steps, 100)
-        gamma0 = require_positive(
-            "gamma0", DEFAULT_GAMMA0 if gamma0 is None else gamma0, strict=False
-        )
-    kt = require_positive("kt", DEFAULT_KT[model] if kt is None else kt)
+        steps = DEFAULT_STEPS[model] if steps is None else steps
+        gamma0 = PARAMETERS[model]["gamma0"].default if gamma0 is None else gamma0
+        checked = PARAMETERS[model].check(length=length, kt=kt, gamma0=gamma0, steps=steps)
+        steps = require_count("steps", checked["steps"], low=MIN_STEPS)
+        gamma0 = checked["gamma0"]
+    length = checked["length"]
+    kt = require_positive("kt", checked["kt"])
     q2_max = require_positive("q2_max", DEFAULT_Q2_MAX[model] if q2_max is None else q2_max)
     return length, steps, samples, kt, gamma0, q2_max
 
@@ -203,7 +193,7 @@ def run_pipeline(
     length, steps, samples, kt, gamma0, q2_max = _check_options(
         model, length, steps, samples, kt, gamma0, tension_convention, q2_max
     )
-    seed = _whole("seed", seed, 0)
+    seed = PARAMETERS[model]["seed"].check(seed)
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InputError(f"{out}: exists and is not a folder", option="output")

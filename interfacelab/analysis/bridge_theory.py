@@ -21,14 +21,13 @@ combined potential, a value 6-40 % above the paper's approximation c^2/kT + 2 ga
 """
 
 import math
-import operator
 
 import numpy as np
 from scipy import integrate, special
 
-from interfacelab.errors import InputError, require_positive
-
-POTENTIALS = ("harmonic", "cusp", "combined")
+from interfacelab.errors import InputError
+from interfacelab.parameters import POTENTIALS
+from interfacelab.validation import require_choice, require_integer, require_positive
 
 #: Above this reduced cusp strength a = c / sqrt(gamma kT) the closed form switches from
 #: the erfcx expression (relative rounding ~ 1e-16 a^4) to its asymptotic series.
@@ -47,11 +46,7 @@ def check_bridge_parameters(potential, kt, gamma, cusp) -> tuple[str, float, flo
     InputError
         Naming the offending parameter.
     """
-    if not isinstance(potential, str) or potential not in POTENTIALS:
-        raise InputError(
-            f"`potential` must be one of {', '.join(POTENTIALS)}; got {potential!r}",
-            option="potential",
-        )
+    potential = require_choice("potential", potential, POTENTIALS)
     kt = require_positive("kt", kt)
     uses_gamma = potential in ("harmonic", "combined")
     uses_cusp = potential in ("cusp", "combined")
@@ -73,32 +68,9 @@ def _require_zero(name: str, value, potential: str) -> float:
     return v
 
 
-def check_integer(name: str, value, minimum: int, maximum: int | None = None) -> int:
-    """Return ``value`` as an int if it is an integer in [minimum, maximum], else raise.
-
-    Python and NumPy integers are accepted; bools, floats (even 8.0) and strings are not.
-
-    Raises
-    ------
-    InputError
-        E.g. "`length` must be an integer >= 2; got 1".
-    """
-    bound = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"
-    message = f"`{name}` must be an integer {bound}; got {value!r}"
-    if isinstance(value, bool | np.bool_):
-        raise InputError(message, option=name)
-    try:
-        n = operator.index(value)
-    except TypeError:
-        raise InputError(message, option=name) from None
-    if n < minimum or (maximum is not None and n > maximum):
-        raise InputError(message, option=name)
-    return n
-
-
 def check_length(length) -> int:
     """Return ``length`` as an int if it is an integer >= 2, else raise :class:`InputError`."""
-    return check_integer("length", length, 2)
+    return require_integer("length", length, 2)
 
 
 # ----------------------------------------------------------------------------- slope variance

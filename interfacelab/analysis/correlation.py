@@ -35,7 +35,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from interfacelab.errors import InputError, require_positive
+from interfacelab.errors import InputError
+from interfacelab.validation import require_positive
 
 __all__ = [
     "CorrelatedMean",

@@ -25,7 +25,8 @@ from interfacelab.analysis.bridge_theory import (
     predict_gamma_eff,
     predict_gamma_eff_paper,
 )
-from interfacelab.errors import InputError, require_positive
+from interfacelab.errors import InputError
+from interfacelab.validation import require_positive
 
 __all__ = ["BridgeFit", "fit_bridge"]
 

@@ -32,7 +32,8 @@ import numpy as np
 
 from interfacelab.analysis._least_squares import as_1d as _as_1d
 from interfacelab.analysis._least_squares import positive_interval
-from interfacelab.errors import InputError, require_positive
+from interfacelab.errors import InputError
+from interfacelab.validation import require_positive
 
 __all__ = ["CWTFit", "FitRange", "choose_fit_range", "default_fit_range", "fit_cwt"]
 
@@ -350,7 +351,7 @@ def fit_cwt(
     hk2_err,
     length: float,
     *,
-    q2_max: float = 5.0,
+    q2_max: float = CELL_Q2_MAX,
     weighted: bool = True,
     kt: float | None = None,
     gamma0: float | None = None,

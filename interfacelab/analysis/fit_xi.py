@@ -42,7 +42,8 @@ from interfacelab.analysis._least_squares import frozen as _frozen
 from interfacelab.analysis._least_squares import inverse_normal as _inverse_normal
 from interfacelab.analysis._least_squares import num as _num
 from interfacelab.analysis._least_squares import positive_interval
-from interfacelab.errors import InputError, require_positive
+from interfacelab.errors import InputError
+from interfacelab.validation import require_positive
 
 __all__ = ["XiFit", "PowerLawFit", "fit_xi", "fit_power_law", "equilibration_time"]
 

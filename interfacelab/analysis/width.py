@@ -46,7 +46,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from interfacelab.analysis._least_squares import positive_interval
-from interfacelab.errors import InputError, require_positive
+from interfacelab.errors import InputError
+from interfacelab.validation import require_positive
 
 __all__ = ["ErfWidth", "erf_profile", "erf_width", "strip_edges"]
 

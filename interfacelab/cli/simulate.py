@@ -1,7 +1,14 @@
-"""``interfacelab simulate ...``: the models (Brownian bridge, Voronoi, vertex)."""
+"""``interfacelab simulate ...``: the models (Brownian bridge, Voronoi, vertex).
+
+The options of each command that are model parameters are built from their declaration
+in :mod:`interfacelab.parameters` (:func:`declared_options`): names, defaults, types,
+choices and help come from there; only the options of the command itself (output,
+resume, threads, progress, force, json) are written here.
+"""
 
 from __future__ import annotations
 
+import inspect
 from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
@@ -17,6 +24,7 @@ from interfacelab.cli._common import (
     set_threads,
     stderr_warning,
 )
+from interfacelab.parameters import BRIDGE, VERTEX, VORONOI, Parameter, ParameterSet
 
 app = typer.Typer(
     help="Simulate models of an interface; write an interfaces file.",
@@ -24,154 +32,105 @@ app = typer.Typer(
     rich_markup_mode=None,
 )
 
-
-class Potential(StrEnum):
-    harmonic = "harmonic"
-    cusp = "cusp"
-    combined = "combined"
+_ENUMS: dict[tuple[str, ...], type] = {}
 
 
-class Method(StrEnum):
-    exact = "exact"
-    langevin = "langevin"
+def _choice_type(p: Parameter) -> type:
+    """A StrEnum of the parameter's choices (typer lists them in --help), one per tuple."""
+    if p.choices not in _ENUMS:
+        members = {c.replace("-", "_"): c for c in p.choices}
+        _ENUMS[p.choices] = StrEnum(p.name.title().replace("_", ""), members)
+    return _ENUMS[p.choices]
 
 
-# kept in the library, shared with the sweep runner (imported here without numpy)
-DEFAULT_GAMMA = 0.01  # = interfacelab.models.bridge.DEFAULT_GAMMA (a test checks)
-DEFAULT_CUSP = 0.008  # = interfacelab.models.bridge.DEFAULT_CUSP
+def _option(p: Parameter) -> inspect.Parameter:
+    """The typer option of a declared parameter."""
+    if p.choices is not None:
+        kind = _choice_type(p)
+        default = kind(p.default)
+    elif p.optional:  # None: the default where used (the help says which)
+        kind, default = p.type | None, None
+    else:
+        kind, default = p.type, p.default
+    return inspect.Parameter(
+        p.name,
+        inspect.Parameter.POSITIONAL_OR_KEYWORD,
+        default=default,
+        annotation=Annotated[kind, typer.Option(help=p.help_text)],
+    )
+
+
+def declared_options(model: ParameterSet):
+    """Decorator: the command takes ``model``'s declared parameters (those with ``cli``)
+    as options, after ``output`` and before its own options; the function receives them
+    in ``**values`` (choices as plain strings, see :func:`plain`)."""
+
+    def decorate(function):
+        signature = inspect.signature(function, eval_str=True)
+        own = [q for q in signature.parameters.values() if q.kind is not q.VAR_KEYWORD]
+        declared = [_option(p) for p in model if p.cli]
+        function.__signature__ = signature.replace(parameters=[own[0], *declared, *own[1:]])
+        return function
+
+    return decorate
+
+
+def plain(values: dict) -> dict:
+    """The options' values with the choices as their strings."""
+    return {k: getattr(v, "value", v) for k, v in values.items()}
 
 
 @app.command("bridge")
+@declared_options(BRIDGE)
 def bridge(
     output: Annotated[Path, typer.Option("-o", "--output", help="Output interfaces file (.h5).")],
-    potential: Annotated[
-        Potential, typer.Option(help="Per-step surface energy eps(s): (gamma/2)s^2, c|s|, or both.")
-    ] = Potential.combined,
-    kt: Annotated[float, typer.Option("--kt", help="Temperature kT (energy units).")] = 0.01,
-    gamma: Annotated[
-        float | None,
-        typer.Option(
-            help=f"Harmonic coefficient gamma (harmonic, combined; default {DEFAULT_GAMMA})."
-        ),
-    ] = None,
-    cusp: Annotated[
-        float | None,
-        typer.Option(help=f"Cusp coefficient c (cusp, combined; default {DEFAULT_CUSP})."),
-    ] = None,
-    length: Annotated[int, typer.Option(help="Bridge length L: number of unit steps in y.")] = 100,
-    samples: Annotated[int, typer.Option(help="Number of independent bridges.")] = 10000,
-    method: Annotated[
-        Method, typer.Option(help="exact: iid equilibrium slopes; langevin: Landau relaxation.")
-    ] = Method.exact,
-    seed: Annotated[int, typer.Option(help="Random seed; the same seed gives the same file.")] = 0,
-    relax: Annotated[
-        float, typer.Option(help="langevin: slope relaxation times per unit step.")
-    ] = 8.0,
-    inner_dt: Annotated[
-        float, typer.Option(help="langevin: inner time step, in slope relaxation times.")
-    ] = 0.05,
     threads: Annotated[int | None, typer.Option(help="Numba threads (default: all cores).")] = None,
     progress: Annotated[
         bool | None, typer.Option("--progress/--no-progress", help="Progress bar on stderr.")
     ] = None,
     force: Annotated[bool, typer.Option(help=FORCE_HELP)] = False,
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
+    **values,
 ) -> None:
     """Brownian bridges h(y), h(0) = h(L) = 0, with harmonic, cusp or combined surface energy.
 
     Each sample is written as one frame holding one periodic interface of period L,
     so `spectrum` and `fit cwt` read the file too; `fit bridge` gives gamma_eff.
     """
-    from interfacelab.errors import InputError
     from interfacelab.workflows.simulate import simulate_bridge_file
 
-    pot = potential.value
-    uses_gamma = pot in ("harmonic", "combined")
-    uses_cusp = pot in ("cusp", "combined")
-    if gamma is not None and not uses_gamma:
-        raise InputError(f"--gamma is not used by the {pot} potential", option="gamma")
-    if cusp is not None and not uses_cusp:
-        raise InputError(f"--cusp is not used by the {pot} potential", option="cusp")
-    g = (DEFAULT_GAMMA if gamma is None else gamma) if uses_gamma else 0.0
-    c = (DEFAULT_CUSP if cusp is None else cusp) if uses_cusp else 0.0
+    values = plain(values)
+    pot, method, length = values["potential"], values["method"], values["length"]
     set_threads(threads)
     res = simulate_bridge_file(
-        output,
-        potential=pot,
-        kt=kt,
-        gamma=g,
-        cusp=c,
-        length=length,
-        samples=samples,
-        method=method.value,
-        seed=seed,
-        relax=relax,
-        inner_dt=inner_dt,
-        force=force,
-        progress=progress,
-        command_line=command_line(),
+        output, force=force, progress=progress, command_line=command_line(), **values
     )
     emit(
         res,
         as_json,
         [
             f"wrote {res['output']}: {res['samples']} {pot} bridges of length {length} "
-            f"({method.value}), {fmt(res['wall_seconds'], 3)} s, "
+            f"({method}), {fmt(res['wall_seconds'], 3)} s, "
             f"{fmt(res['steps_per_second'], 3)} steps/s"
         ],
     )
 
 
-class Dynamics(StrEnum):
-    brownian = "brownian"
-    md = "md"
-
-
-class Convention(StrEnum):
-    single = "single"
-    cellgpu = "cellgpu"
-
-
-class Thermostat(StrEnum):
-    nose_hoover = "nose-hoover"
-    none = "none"
+_RESUME_HELP = "Continue an interrupted run in OUT up to --steps."
 
 
 @app.command("voronoi")
+@declared_options(VORONOI)
 def voronoi(
     output: Annotated[Path, typer.Option("-o", "--output", help="Output simulation file (.h5).")],
-    length: Annotated[float, typer.Option(help="Box side L; N = round(L^2) cells.")] = 20.0,
-    kt: Annotated[float, typer.Option("--kt", help="Temperature kT.")] = 0.005,
-    gamma0: Annotated[float, typer.Option(help="Heterotypic line tension gamma0.")] = 0.02,
-    dt: Annotated[float, typer.Option(help="Time step.")] = 0.01,
-    steps: Annotated[int, typer.Option(help="Total number of time steps of the run.")] = 10000,
-    save_every: Annotated[int, typer.Option(help="Write a frame every K steps.")] = 100,
-    seed: Annotated[int, typer.Option(help="Random seed; the same seed gives the same file.")] = 0,
-    dynamics: Annotated[
-        Dynamics, typer.Option(help="brownian (overdamped) or md (velocity Verlet).")
-    ] = Dynamics.brownian,
-    p0: Annotated[float, typer.Option(help="Preferred perimeter p0.")] = 4.0,
-    ka: Annotated[float, typer.Option(help="Area stiffness kA.")] = 1.0,
-    tension_convention: Annotated[
-        Convention,
-        typer.Option(help="single: forces -grad E; cellgpu: forces with 2 gamma0, as cellGPU."),
-    ] = Convention.single,
-    thermostat: Annotated[
-        Thermostat, typer.Option(help="md: Nose-Hoover at kT, or none (NVE).")
-    ] = Thermostat.nose_hoover,
-    thermostat_tau: Annotated[float, typer.Option(help="md: thermostat time constant.")] = 1.0,
-    relax_steps: Annotated[
-        int, typer.Option(help="Zero-temperature relaxation steps before the run.")
-    ] = 0,
-    resume: Annotated[
-        bool, typer.Option(help="Continue an interrupted run in OUT up to --steps.")
-    ] = False,
+    resume: Annotated[bool, typer.Option(help=_RESUME_HELP)] = False,
     threads: Annotated[int | None, typer.Option(help="Numba threads (default: all cores).")] = None,
     progress: Annotated[
         bool | None, typer.Option("--progress/--no-progress", help="Progress bar on stderr.")
     ] = None,
     force: Annotated[bool, typer.Option(help=FORCE_HELP)] = False,
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
+    **values,
 ) -> None:
     """The periodic Voronoi model of a two-population sheet (paper eq. 1), frames streamed to OUT.
 
@@ -180,35 +139,23 @@ def voronoi(
     """
     from interfacelab.workflows.simulate import simulate_voronoi_file
 
+    values = plain(values)
     set_threads(threads)
     res = simulate_voronoi_file(
         output,
-        length=length,
-        kt=kt,
-        gamma0=gamma0,
-        dt=dt,
-        steps=steps,
-        save_every=save_every,
-        seed=seed,
-        dynamics=dynamics.value,
-        p0=p0,
-        ka=ka,
-        tension_convention=tension_convention.value,
-        thermostat=thermostat.value,
-        thermostat_tau=thermostat_tau,
-        relax_steps=relax_steps,
         resume=resume,
         force=force,
         progress=progress,
         command_line=command_line(),
         on_warning=stderr_warning,
+        **values,
     )
     emit(
         res,
         as_json,
         [
             f"wrote {res['output']}: {res['frames']} frames, {res['n_cells']} cells, "
-            f"step {res['steps']} ({dynamics.value}, tension {tension_convention.value})",
+            f"step {res['steps']} ({res['dynamics']}, tension {res['tension_convention']})",
             f"{fmt(res['cell_steps_per_second'], 3)} cell-steps/s, {res['flips']} flips, "
             f"{res['rebuilds']} rebuilds, {fmt(res['wall_seconds'], 3)} s",
         ],
@@ -216,39 +163,17 @@ def voronoi(
 
 
 @app.command("vertex")
+@declared_options(VERTEX)
 def vertex(
     output: Annotated[Path, typer.Option("-o", "--output", help="Output simulation file (.h5).")],
-    length: Annotated[float, typer.Option(help="Box side L; N = round(L^2) cells.")] = 20.0,
-    kt: Annotated[float, typer.Option("--kt", help="Temperature kT.")] = 0.005,
-    gamma0: Annotated[float, typer.Option(help="Line tension gamma0 per heterotypic edge.")] = 0.02,
-    dt: Annotated[float, typer.Option(help="Time step.")] = 0.01,
-    steps: Annotated[int, typer.Option(help="Total number of time steps of the run.")] = 10000,
-    save_every: Annotated[int, typer.Option(help="Write a frame every K steps.")] = 100,
-    seed: Annotated[int, typer.Option(help="Random seed; the same seed gives the same file.")] = 0,
-    dynamics: Annotated[
-        Dynamics, typer.Option(help="brownian (overdamped) or md (velocity Verlet).")
-    ] = Dynamics.brownian,
-    p0: Annotated[float, typer.Option(help="Preferred perimeter p0.")] = 4.0,
-    ka: Annotated[float, typer.Option(help="Area stiffness kA.")] = 1.0,
-    t1_length: Annotated[
-        float, typer.Option(help="Edges shorter than this undergo a T1 transition.")
-    ] = 0.01,
-    thermostat: Annotated[
-        Thermostat, typer.Option(help="md: Nose-Hoover at kT, or none (NVE).")
-    ] = Thermostat.nose_hoover,
-    thermostat_tau: Annotated[float, typer.Option(help="md: thermostat time constant.")] = 1.0,
-    relax_steps: Annotated[
-        int, typer.Option(help="Zero-temperature relaxation steps before the run.")
-    ] = 0,
-    resume: Annotated[
-        bool, typer.Option(help="Continue an interrupted run in OUT up to --steps.")
-    ] = False,
+    resume: Annotated[bool, typer.Option(help=_RESUME_HELP)] = False,
     threads: Annotated[int | None, typer.Option(help="Numba threads (default: all cores).")] = None,
     progress: Annotated[
         bool | None, typer.Option("--progress/--no-progress", help="Progress bar on stderr.")
     ] = None,
     force: Annotated[bool, typer.Option(help=FORCE_HELP)] = False,
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
+    **values,
 ) -> None:
     """The periodic vertex model with T1 transitions (paper eq. 1), frames streamed to OUT.
 
@@ -258,35 +183,23 @@ def vertex(
     """
     from interfacelab.workflows.simulate import simulate_vertex_file
 
+    values = plain(values)
     set_threads(threads)
     res = simulate_vertex_file(
         output,
-        length=length,
-        kt=kt,
-        gamma0=gamma0,
-        dt=dt,
-        steps=steps,
-        save_every=save_every,
-        seed=seed,
-        dynamics=dynamics.value,
-        p0=p0,
-        ka=ka,
-        t1_length=t1_length,
-        thermostat=thermostat.value,
-        thermostat_tau=thermostat_tau,
-        relax_steps=relax_steps,
         resume=resume,
         force=force,
         progress=progress,
         command_line=command_line(),
         on_warning=stderr_warning,
+        **values,
     )
     emit(
         res,
         as_json,
         [
             f"wrote {res['output']}: {res['frames']} frames, {res['n_cells']} cells, "
-            f"{res['n_vertices']} vertices, step {res['steps']} ({dynamics.value})",
+            f"{res['n_vertices']} vertices, step {res['steps']} ({res['dynamics']})",
             f"{fmt(res['cell_steps_per_second'], 3)} cell-steps/s, {res['t1']} T1 transitions, "
             f"{fmt(res['wall_seconds'], 3)} s",
         ],

@@ -70,7 +70,7 @@ def sweep(
     SIGTERM shut the cluster down (exit 130); the same command then resumes.
     """
     from interfacelab.errors import InputError
-    from interfacelab.limits import require_count
+    from interfacelab.validation import require_count
     from interfacelab.sweep.runner import run_sweep
     from interfacelab.sweep.spec import load_spec
 

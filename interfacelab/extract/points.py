@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from interfacelab.data import UNITS, InterfaceData, offsets_from_counts
-from interfacelab.errors import InputError, require_positive
+from interfacelab.errors import InputError
+from interfacelab.validation import require_positive
 
 MIN_POINTS = 4
 

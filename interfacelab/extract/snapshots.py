@@ -61,7 +61,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from interfacelab.data import InterfaceData, offsets_from_counts
-from interfacelab.errors import InputError, require_positive
+from interfacelab.errors import InputError
+from interfacelab.validation import require_positive
 
 __all__ = [
     "PROFILE_RULES",

@@ -46,9 +46,10 @@ from types import TracebackType
 import cv2
 import numpy as np
 
-from interfacelab.errors import DiskFullError, InputError, require_positive
+from interfacelab.errors import DiskFullError, InputError
 from interfacelab.io.atomic import atomic_path, check_output
 from interfacelab.limits import disk_full_message, free_space
+from interfacelab.validation import require_positive
 
 __all__ = ["OVERLAY_SUFFIXES", "OverlayWriter"]
 

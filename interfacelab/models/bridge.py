@@ -39,16 +39,16 @@ from pathlib import Path
 import numpy as np
 
 from interfacelab.analysis.bridge_theory import (
-    POTENTIALS,
     check_bridge_parameters,
-    check_integer,
     check_length,
     slope_variance,
 )
-from interfacelab.errors import InputError, require_positive
-from interfacelab.limits import check_memory, free_space, human_bytes, require_count, require_seed
+from interfacelab.errors import InputError
+from interfacelab.limits import check_memory, free_space, human_bytes
 from interfacelab.models import _bridge_kernels as _k
 from interfacelab.models import _rng
+from interfacelab.parameters import BRIDGE, METHODS, POTENTIALS, check_inner_steps
+from interfacelab.validation import require_count, require_integer, require_seed
 
 __all__ = [
     "POTENTIALS",
@@ -58,15 +58,10 @@ __all__ = [
     "slope_relaxation_time",
 ]
 
-METHODS = ("exact", "langevin")
-
 #: Reduced cusp a = c / sqrt(gamma kT) above which the combined sampler uses Robert's
 #: exponential proposal instead of half-normal rejection (measured crossover ~0.22-0.3
 #: on one core; see benchmarks/bench_bridge.py).
 ROBERT_FROM_A = 0.25
-
-#: Largest accepted number of MALA steps per unit step (relax / inner_dt).
-MAX_INNER_STEPS = 10_000_000
 
 _MAX_INDEX = 2**63 - 1
 
@@ -81,11 +76,10 @@ MEMORY_PER_SAMPLE = 64
 FILE_PER_STEP = 11
 FILE_PER_SAMPLE = 56
 
-
-#: Default harmonic coefficient gamma of ``simulate bridge`` (and of a sweep's bridge runs).
-DEFAULT_GAMMA = 0.01
-#: Default cusp coefficient c of ``simulate bridge`` (and of a sweep's bridge runs).
-DEFAULT_CUSP = 0.008
+#: Defaults of ``gamma`` and ``c`` where the potential has the term (declared in
+#: :data:`interfacelab.parameters.BRIDGE`).
+DEFAULT_GAMMA = BRIDGE["gamma"].default
+DEFAULT_CUSP = BRIDGE["cusp"].default
 
 
 def slope_relaxation_time(
@@ -198,15 +192,12 @@ def simulate_bridge(
     """
     potential, kt, gamma, cusp = check_bridge_parameters(potential, kt, gamma, cusp)
     length = check_length(length)
-    samples = check_integer("samples", samples, 1)
-    if not isinstance(method, str) or method not in METHODS:
-        raise InputError(
-            f"`method` must be one of {', '.join(METHODS)}; got {method!r}", option="method"
-        )
-    seed = check_integer("seed", seed, 0, 2**64 - 1)
-    first_sample = check_integer("first_sample", first_sample, 0, _MAX_INDEX - samples)
-    relax = require_positive("relax", relax)
-    inner_dt = require_positive("inner_dt", inner_dt)
+    samples = require_integer("samples", samples, 1)
+    method = BRIDGE["method"].check(method)
+    seed = require_integer("seed", seed, 0, 2**64 - 1)
+    first_sample = require_integer("first_sample", first_sample, 0, _MAX_INDEX - samples)
+    relax = BRIDGE["relax"].check(relax)
+    inner_dt = BRIDGE["inner_dt"].check(inner_dt)
     check_memory(8.0 * samples * length, f"`samples` {samples} x `length` {length}", "samples")
 
     out = np.empty((samples, length), dtype=np.float64)
@@ -214,13 +205,7 @@ def simulate_bridge(
     if method == "exact":
         _simulate_exact(out, potential, kt, gamma, cusp, seed_u, first_sample)
     else:
-        n_inner = max(1, round(relax / inner_dt))
-        if n_inner > MAX_INNER_STEPS:
-            raise InputError(
-                f"`inner_dt` must be >= relax / {MAX_INNER_STEPS} = {relax / MAX_INNER_STEPS!r}; "
-                f"got {inner_dt!r}",
-                option="inner_dt",
-            )
+        n_inner = check_inner_steps(relax, inner_dt)
         tau = slope_relaxation_time(potential, kt=kt, gamma=gamma, cusp=cusp)
         dt = relax * tau / n_inner
         _k._bridge_langevin(

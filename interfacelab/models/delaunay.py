@@ -32,9 +32,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from interfacelab.errors import InputError, InterfacelabError, require_positive
+from interfacelab.errors import InputError, InterfacelabError
 from interfacelab.models import _delaunay_kernels as _k
 from interfacelab.models.triangulation import build_periodic_delaunay, neighbours_from_triangles
+from interfacelab.validation import require_positive
 
 __all__ = ["DelaunayState", "TriangulationError", "INCIRCLE_TOL", "ORIENT_TOL"]
 

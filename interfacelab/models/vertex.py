@@ -24,15 +24,16 @@ identical bit for bit serially, in parallel, and with any number of Numba thread
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numba
 import numpy as np
 
-from interfacelab.errors import InputError, require_positive
+from interfacelab.errors import InputError
 from interfacelab.models import _vertex_kernels as _k
-from interfacelab.models.voronoi import _check_types  # one check of per-cell types
+from interfacelab.models.cells import check_cell_types
+from interfacelab.parameters import VERTEX
+from interfacelab.validation import require_positive
 
 __all__ = [
     "N_CHUNKS",
@@ -80,22 +81,12 @@ class VertexEvaluation:
 # ---------------------------------------------------------------------------- validation
 
 
-def _check_finite(name: str, value) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"`{name}` must be a number; got {value!r}", option=name) from None
-    if not math.isfinite(v):
-        raise InputError(f"`{name}` must be finite; got {value!r}", option=name)
-    return v
-
-
 def _check_parameters(box, ka, a0, p0, gamma0):
     box = require_positive("box", box)
-    ka = require_positive("ka", ka, strict=False)
-    a0 = require_positive("a0", a0)
-    p0 = require_positive("p0", p0, strict=False)
-    gamma0 = _check_finite("gamma0", gamma0)
+    ka, a0, p0, gamma0 = (
+        VERTEX[name].check(value)
+        for name, value in (("ka", ka), ("a0", a0), ("p0", p0), ("gamma0", gamma0))
+    )
     return box, ka, a0, p0, gamma0
 
 
@@ -300,7 +291,7 @@ class VertexForces:
         box, ka, a0, p0, gamma0 = _check_parameters(box, ka, a0, p0, gamma0)
         self.n_vertices = nv
         self.n_cells = n
-        self.types = _check_types(types, n).copy()
+        self.types = check_cell_types(types, n).copy()
         self.box = box
         self.ka = ka
         self.a0 = a0
@@ -417,7 +408,7 @@ def evaluate(
     h = _check_vertices(vertices)
     cell_vertices, cell_counts = _check_cells(cells, h.shape[0])
     n = cell_counts.shape[0]
-    typ = _check_types(types, n)
+    typ = check_cell_types(types, n)
     vertex_vertices, vertex_cells = network_from_cells(cell_vertices, cell_counts, h.shape[0])
     h = np.mod(h, box)
     h[h >= box] = 0.0  # -tiny % box rounds to box

@@ -37,13 +37,15 @@ doi:10.1103/PhysRevX.6.021011 (appendix: forces through the circumcentre Jacobia
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from interfacelab.errors import InputError, InterfacelabError, require_positive
+from interfacelab.errors import InputError, InterfacelabError
 from interfacelab.models import _voronoi_kernels as _k
+from interfacelab.models.cells import check_cell_types
+from interfacelab.parameters import TENSION_CONVENTIONS, VORONOI
+from interfacelab.validation import require_positive
 
 __all__ = [
     "N_CHUNKS",
@@ -53,8 +55,6 @@ __all__ = [
     "VoronoiForces",
     "evaluate",
 ]
-
-TENSION_CONVENTIONS = ("single", "cellgpu")
 
 #: Number of chunks the triangles and cells are split into for the parallel kernels.
 #: Results depend on it (summation order) but not on the number of Numba threads; at most
@@ -101,42 +101,19 @@ class VoronoiEvaluation:
 # ---------------------------------------------------------------------------- validation
 
 
-def _check_finite(name: str, value) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"`{name}` must be a number; got {value!r}", option=name) from None
-    if not math.isfinite(v):
-        raise InputError(f"`{name}` must be finite; got {value!r}", option=name)
-    return v
-
-
 def _check_parameters(box, ka, a0, p0, gamma0, tension_convention):
     box = require_positive("box", box)
-    ka = require_positive("ka", ka, strict=False)
-    a0 = require_positive("a0", a0)
-    p0 = require_positive("p0", p0, strict=False)
-    gamma0 = _check_finite("gamma0", gamma0)
-    if not isinstance(tension_convention, str) or tension_convention not in TENSION_CONVENTIONS:
-        raise InputError(
-            f"`tension_convention` must be one of {', '.join(TENSION_CONVENTIONS)}; "
-            f"got {tension_convention!r}",
-            option="tension_convention",
+    ka, a0, p0, gamma0, tension_convention = (
+        VORONOI[name].check(value)
+        for name, value in (
+            ("ka", ka),
+            ("a0", a0),
+            ("p0", p0),
+            ("gamma0", gamma0),
+            ("tension_convention", tension_convention),
         )
+    )
     return box, ka, a0, p0, gamma0, tension_convention
-
-
-def _check_types(types, n: int) -> np.ndarray:
-    arr = np.asarray(types)
-    if arr.ndim != 1:
-        raise InputError(f"`types` must be a 1-D array; got {arr.ndim} dimensions", option="types")
-    if arr.shape[0] != n:
-        raise InputError(
-            f"`types` must have shape ({n},), one per cell; got {arr.shape}", option="types"
-        )
-    if not (np.issubdtype(arr.dtype, np.integer) or arr.dtype == np.bool_):
-        raise InputError(f"`types` must be integers; got dtype {arr.dtype}", option="types")
-    return np.ascontiguousarray(arr, dtype=np.int64)
 
 
 def _check_positions(positions) -> np.ndarray:
@@ -236,7 +213,7 @@ class VoronoiForces:
             box, ka, a0, p0, gamma0, tension_convention
         )
         self.n_cells = n
-        self.types = _check_types(types, n).copy()
+        self.types = check_cell_types(types, n).copy()
         self.box = box
         self.ka = ka
         self.a0 = a0
@@ -459,7 +436,7 @@ def evaluate(
     """
     pos = _check_positions(positions)
     n = pos.shape[0]
-    typ = _check_types(types, n)
+    typ = check_cell_types(types, n)
     box, ka, a0, p0, gamma0, tension_convention = _check_parameters(
         box, ka, a0, p0, gamma0, tension_convention
     )

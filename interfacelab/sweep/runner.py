@@ -24,8 +24,6 @@ processes.  Either way the manifest stays valid, and the same command resumes th
 from __future__ import annotations
 
 import contextlib
-import functools
-import inspect
 import itertools
 import json
 import math
@@ -68,55 +66,20 @@ def _write_json(path: Path, data) -> None:
 # --------------------------------------------------------------------------- checks
 
 
-@functools.cache
-def _defaults(function) -> dict:
-    """The keyword defaults of ``function``."""
-    return {
-        k: p.default
-        for k, p in inspect.signature(function).parameters.items()
-        if p.default is not inspect.Parameter.empty
-    }
-
-
 def _check_bridge(opts: dict, output: Path | None) -> None:
-    from interfacelab.analysis.bridge_theory import check_bridge_parameters
-    from interfacelab.errors import require_positive
-    from interfacelab.models.bridge import MAX_INNER_STEPS, METHODS, check_bridge_size
-    from interfacelab.workflows.simulate import simulate_bridge_file
+    from interfacelab.models.bridge import check_bridge_size
+    from interfacelab.parameters import BRIDGE
 
-    o = {**_defaults(simulate_bridge_file), **opts}
-    check_bridge_parameters(o["potential"], o["kt"], o["gamma"], o["cusp"])
-    if o["method"] not in METHODS:
-        raise InputError(
-            f"`method` must be one of {', '.join(METHODS)}; got {o['method']!r}", option="method"
-        )
-    relax = require_positive("relax", o["relax"])
-    inner_dt = require_positive("inner_dt", o["inner_dt"])
-    if o["method"] == "langevin" and round(relax / inner_dt) > MAX_INNER_STEPS:
-        raise InputError(
-            f"`inner_dt` must be >= relax / {MAX_INNER_STEPS}; got {inner_dt!r}", option="inner_dt"
-        )
-    # ranges, memory, and the file against the free space and ulimit -f (seeds are in range)
-    check_bridge_size(0, o["samples"], o["length"], output)
+    params = BRIDGE.check(**opts)  # the rules of simulate bridge (interfacelab.parameters)
+    # memory, and the file against the free space and ulimit -f
+    check_bridge_size(params["seed"], params["samples"], params["length"], output)
 
 
 def _check_cell(model: str, opts: dict) -> None:
-    from interfacelab.errors import require_positive
-    from interfacelab.workflows import simulate
+    from interfacelab.parameters import PARAMETERS
+    from interfacelab.workflows.simulate import check_cell_run
 
-    run = simulate.simulate_voronoi_file if model == "voronoi" else simulate.simulate_vertex_file
-    o = {**_defaults(run), **opts}
-    if model == "vertex":
-        require_positive("t1_length", o["t1_length"])
-        o["tension_convention"] = "single"
-    simulate.voronoi_parameters(**{k: o[k] for k in _defaults_names() if k in o})
-
-
-@functools.cache
-def _defaults_names() -> tuple:
-    from interfacelab.workflows import simulate
-
-    return tuple(inspect.signature(simulate.voronoi_parameters).parameters)
+    check_cell_run(PARAMETERS[model], opts)  # the rules of simulate MODEL, and memory
 
 
 def _point_text(params: dict, axes) -> str:

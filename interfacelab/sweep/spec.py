@@ -40,6 +40,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from interfacelab.errors import InputError
+from interfacelab.parameters import MODELS, PARAMETERS
+from interfacelab.validation import MAX_SEED
 
 __all__ = [
     "MAX_RUNS",
@@ -53,47 +55,19 @@ __all__ = [
     "simulate_options",
 ]
 
-MODELS = ("voronoi", "vertex", "bridge")
 #: The most runs one sweep may hold (grid points x replicates).
 MAX_RUNS = 100_000
 #: The largest specification file read (bytes): a spec holds lists of values, not data.
 MAX_SPEC_BYTES = 1 << 20
-#: Seeds are stored as signed 64-bit integers.
-MAX_SEED = 2**63 - 1
 #: The most samples per interface a sweep's spectra may ask for ([analysis] points).
 MAX_POINTS = 1 << 20
 
 _NUM = (int, float)
-_COMMON_CELL = {
-    "length": _NUM,
-    "kt": _NUM,
-    "gamma0": _NUM,
-    "dt": _NUM,
-    "steps": int,
-    "save_every": int,
-    "dynamics": str,
-    "p0": _NUM,
-    "ka": _NUM,
-    "a0": _NUM,
-    "thermostat": str,
-    "thermostat_tau": _NUM,
-    "relax_steps": int,
-}
-#: The simulate options a grid may hold, per model, with their types.
+_KINDS = {float: _NUM, int: int, str: str}
+#: The simulate options a grid may hold, per model, with their types: every declared
+#: parameter (:mod:`interfacelab.parameters`) but the seed, which the sweep derives.
 GRID_KEYS = {
-    "voronoi": {**_COMMON_CELL, "tension_convention": str},
-    "vertex": {**_COMMON_CELL, "t1_length": _NUM},
-    "bridge": {
-        "potential": str,
-        "kt": _NUM,
-        "gamma": _NUM,
-        "cusp": _NUM,
-        "length": int,
-        "samples": int,
-        "method": str,
-        "relax": _NUM,
-        "inner_dt": _NUM,
-    },
+    model: {p.name: _KINDS[p.type] for p in PARAMETERS[model] if p.in_grid} for model in MODELS
 }
 #: Options every run of a model needs.
 REQUIRED = {
@@ -110,18 +84,15 @@ ANALYSIS_KEYS = {
 }
 TOP_KEYS = {"model", "replicates", "seed", "grid", "analysis", "name"}
 
-_MD_ONLY = ("dynamics", ("md",), "brownian")
 #: Options a run uses only for some values of another option: option -> (that option,
 #: the values that use it, its default).  Elsewhere the option is left out of the run.
 USED_ONLY_WITH = {
-    "bridge": {
-        "gamma": ("potential", ("harmonic", "combined"), None),
-        "cusp": ("potential", ("cusp", "combined"), None),
-        "relax": ("method", ("langevin",), "exact"),
-        "inner_dt": ("method", ("langevin",), "exact"),
-    },
-    "voronoi": {"thermostat": _MD_ONLY, "thermostat_tau": _MD_ONLY},
-    "vertex": {"thermostat": _MD_ONLY, "thermostat_tau": _MD_ONLY},
+    model: {
+        p.name: (*p.used_with, PARAMETERS[model][p.used_with[0]].default)
+        for p in PARAMETERS[model]
+        if p.used_with is not None
+    }
+    for model in MODELS
 }
 
 
@@ -146,20 +117,16 @@ def run_params(model: str, point: dict) -> dict:
 def simulate_options(model: str, params: dict) -> dict:
     """The keyword arguments of the model's simulate function for a run's parameters.
 
-    The parameters, plus, for a bridge, ``gamma`` and ``cusp`` where its potential uses
-    them and the point gives none: the defaults of ``interfacelab simulate bridge``
-    (the other options left out take the simulate functions' defaults, which are the
-    command's; a test compares them all).
+    The parameters, plus the defaults of the options that are used only with some
+    values of another (:attr:`interfacelab.parameters.Parameter.optional`: a bridge's
+    ``gamma`` and ``cusp``) where the run uses them and the point gives none.  The
+    other options left out take the declared defaults, which are the command's.
     """
     opts = dict(params)
-    if model == "bridge":
-        from interfacelab.models.bridge import DEFAULT_CUSP, DEFAULT_GAMMA
-
-        pot = opts.get("potential")
-        if pot in ("harmonic", "combined"):
-            opts.setdefault("gamma", DEFAULT_GAMMA)
-        if pot in ("cusp", "combined"):
-            opts.setdefault("cusp", DEFAULT_CUSP)
+    declared = PARAMETERS[model]
+    for p in declared:
+        if p.optional and p.name not in opts and declared.uses(p, opts):
+            opts[p.name] = p.default
     return opts
 
 

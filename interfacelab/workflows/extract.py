@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 
 from interfacelab.data import join_frames
-from interfacelab.errors import InputError, require_positive
+from interfacelab.errors import InputError
+from interfacelab.validation import require_positive
 from interfacelab.extract.boundary import TraceParams
 from interfacelab.extract.images import (
     check_interface_count,

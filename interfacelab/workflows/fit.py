@@ -20,7 +20,8 @@ from interfacelab.analysis.fit_sharpening import fit_sharpening
 from interfacelab.analysis.fit_xi import equilibration_time, fit_power_law, fit_xi
 from interfacelab.analysis.time_series import Windows
 from interfacelab.data import InterfaceData
-from interfacelab.errors import InputError, require_interval, require_positive
+from interfacelab.errors import InputError
+from interfacelab.validation import require_interval, require_positive
 from interfacelab.fit_input import (
     FitInput,
     load_spectrum_for_fit,

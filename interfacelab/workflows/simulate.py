@@ -13,24 +13,20 @@ import time
 import numpy as np
 
 from interfacelab.data import interfaces_from_profiles
-from interfacelab.errors import InputError, require_positive
 from interfacelab.io.atomic import check_output
 from interfacelab.io.hdf5 import make_provenance, write_interfaces
 from interfacelab.io.trajectory import TrajectoryWriter
-from interfacelab.limits import MAX_STEPS, check_memory, require_count, require_seed
+from interfacelab.limits import check_memory
 from interfacelab.models.bridge import check_bridge_size, simulate_bridge
 from interfacelab.models.vertex_dynamics import VertexSimulation
 from interfacelab.models.vertex_network import VertexNetwork, vertex_network_from_points
-from interfacelab.models.voronoi import TENSION_CONVENTIONS
 from interfacelab.models.voronoi_dynamics import (
-    DYNAMICS,
-    THERMOSTATS,
     SimulationError,
     VoronoiSimulation,
     random_positions,
     strip_types,
 )
-from interfacelab.models.voronoi_dynamics import strip_types as _strip_types
+from interfacelab.parameters import BRIDGE, VERTEX, VORONOI, keywords_for, takes_parameters
 from interfacelab.progress import Progress
 from interfacelab.workflows.streaming import (
     CELL_BYTES,
@@ -41,41 +37,32 @@ from interfacelab.workflows.streaming import (
 )
 
 
+@takes_parameters(BRIDGE)
 def simulate_bridge_file(
     output,
     *,
-    potential: str,
-    kt: float,
-    gamma: float = 0.0,
-    cusp: float = 0.0,
-    length: int,
-    samples: int,
-    method: str = "exact",
-    seed: int = 0,
-    relax: float = 8.0,
-    inner_dt: float = 0.05,
     force: bool = False,
     progress: bool | None = None,
     command_line: str | None = None,
+    **parameters,
 ) -> dict:
     """Simulate Brownian bridges (``interfacelab simulate bridge``) and write an interfaces file.
 
     Each sample is one frame holding one periodic interface h(y), y = 0..L-1, of
-    period L (h(0) = h(L) = 0).  See :func:`interfacelab.models.bridge.simulate_bridge`.
+    period L (h(0) = h(L) = 0).  ``parameters``: those of
+    :data:`interfacelab.parameters.BRIDGE` (the command's options, with its defaults;
+    ``gamma`` and ``cusp`` None: the default where the potential has the term, else 0).
+    See :func:`interfacelab.models.bridge.simulate_bridge`.
     """
 
     check_output(output, force=force)
-    seed, samples, length = check_bridge_size(seed, samples, length, output)
-    kwargs = dict(
-        kt=kt,
-        gamma=gamma,
-        cusp=cusp,
-        length=length,
-        method=method,
-        seed=seed,
-        relax=relax,
-        inner_dt=inner_dt,
+    params = BRIDGE.check(**parameters)
+    seed, samples, length = check_bridge_size(
+        params["seed"], params["samples"], params["length"], output
     )
+    potential, method = params["potential"], params["method"]
+    kwargs = keywords_for(simulate_bridge, params)
+    del kwargs["samples"]
     # Validate every parameter before any work (a zero-sample call does no work).
     simulate_bridge(potential, samples=1, **kwargs)
     steps_per_chunk = 2_000_000 if method == "exact" else 100_000
@@ -92,23 +79,11 @@ def simulate_bridge_file(
     wall = time.perf_counter() - t0
     data = interfaces_from_profiles(h, period=float(length))
     del h
-    params = {
-        "model": "bridge",
-        "potential": potential,
-        "kt": float(kt),
-        "gamma": float(gamma),
-        "cusp": float(cusp),
-        "length": int(length),
-        "samples": int(samples),
-        "method": method,
-    }
-    if method == "langevin":
-        params.update(relax=float(relax), inner_dt=float(inner_dt))
     write_interfaces(
         output,
         data,
         provenance=make_provenance(command_line, seed=seed),
-        parameters=params,
+        parameters=BRIDGE.record(params),
         force=force,
     )
     steps = int(samples) * int(length)
@@ -125,99 +100,28 @@ def simulate_bridge_file(
     }
 
 
-def voronoi_parameters(
-    *,
-    length,
-    kt,
-    gamma0,
-    dt,
-    steps,
-    save_every,
-    seed,
-    dynamics,
-    p0,
-    ka,
-    a0,
-    tension_convention,
-    thermostat,
-    thermostat_tau,
-    relax_steps,
-) -> dict:
+def check_cell_run(model, parameters: dict) -> dict:
+    """Check a Voronoi or vertex run's parameters and its memory; return its record.
 
-    length = require_positive("length", length)
-    if length > 1e5:
-        raise InputError(f"--length must be <= 100000; got {length:g}", option="length")
-    n_cells = int(round(length * length))
-    if n_cells < 16:
-        raise InputError(
-            f"--length must be >= 4 (N = round(L^2) >= 16 cells); got {length:g}", option="length"
-        )
+    ``model`` is :data:`~interfacelab.parameters.VORONOI` or
+    :data:`~interfacelab.parameters.VERTEX`; the record is the file's ``/parameters``.
+    """
+    params = model.check(**parameters)
+    n_cells, length = params["n_cells"], params["length"]
     check_memory(n_cells * CELL_BYTES, f"--length {length:g} ({n_cells} cells)", "length")
-    seed = require_seed(seed)
-    steps = require_count("steps", steps, low=0, high=MAX_STEPS)
-    save_every = require_count("save_every", save_every, low=1, high=MAX_STEPS)
-    relax_steps = require_count("relax_steps", relax_steps, low=0, high=MAX_STEPS)
-    for name, value in (("kt", kt), ("gamma0", gamma0)):
-        require_positive(name, value, strict=False)
-    for name, value in (("dt", dt), ("p0", p0), ("ka", ka), ("a0", a0)):
-        require_positive(name, value)
-    for name, value, allowed in (
-        ("dynamics", dynamics, DYNAMICS),
-        ("tension_convention", tension_convention, TENSION_CONVENTIONS),
-        ("thermostat", thermostat, THERMOSTATS),
-    ):
-        if value not in allowed:
-            raise InputError(
-                f"--{name.replace('_', '-')} must be one of {', '.join(allowed)}; got {value!r}",
-                option=name,
-            )
-    if dynamics == "md" and thermostat == "nose-hoover":
-        require_positive("thermostat_tau", thermostat_tau)
-    return {
-        "model": "voronoi",
-        "length": float(length),
-        "n_cells": n_cells,
-        "box": float(np.sqrt(n_cells)),
-        "kt": float(kt),
-        "gamma0": float(gamma0),
-        "dt": float(dt),
-        "steps": int(steps),
-        "save_every": int(save_every),
-        "seed": int(seed),
-        "dynamics": dynamics,
-        "p0": float(p0),
-        "ka": float(ka),
-        "a0": float(a0),
-        "tension_convention": tension_convention,
-        "thermostat": thermostat if dynamics == "md" else "none",
-        "thermostat_tau": float(thermostat_tau),
-        "relax_steps": int(relax_steps),
-    }
+    return params
 
 
+@takes_parameters(VORONOI)
 def simulate_voronoi_file(
     output,
     *,
-    length: float,
-    kt: float,
-    gamma0: float,
-    dt: float = 0.01,
-    steps: int,
-    save_every: int,
-    seed: int = 0,
-    dynamics: str = "brownian",
-    p0: float = 4.0,
-    ka: float = 1.0,
-    a0: float = 1.0,
-    tension_convention: str = "single",
-    thermostat: str = "nose-hoover",
-    thermostat_tau: float = 1.0,
-    relax_steps: int = 0,
     resume: bool = False,
     force: bool = False,
     progress: bool | None = None,
     command_line: str | None = None,
     on_warning=None,
+    **parameters,
 ) -> dict:
     """Run the periodic Voronoi model (``interfacelab simulate voronoi``), streaming frames.
 
@@ -226,40 +130,16 @@ def simulate_voronoi_file(
     positions, optional zero-temperature relaxation (``relax_steps``).  A frame (and a
     checkpoint) is written at step 0 and every ``save_every`` steps; ``steps`` is the
     total number of steps of the run, so ``resume`` continues an interrupted run (or
-    extends a finished one) up to ``steps``.
+    extends a finished one) up to ``steps``.  ``parameters``: those of
+    :data:`interfacelab.parameters.VORONOI` (the command's options and ``a0``, with
+    the command's defaults).
     """
 
-    params = voronoi_parameters(
-        length=length,
-        kt=kt,
-        gamma0=gamma0,
-        dt=dt,
-        steps=steps,
-        save_every=save_every,
-        seed=seed,
-        dynamics=dynamics,
-        p0=p0,
-        ka=ka,
-        a0=a0,
-        tension_convention=tension_convention,
-        thermostat=thermostat,
-        thermostat_tau=thermostat_tau,
-        relax_steps=relax_steps,
-    )
+    params = check_cell_run(VORONOI, parameters)
+    steps, save_every, relax_steps = params["steps"], params["save_every"], params["relax_steps"]
+    dynamics, tension_convention = params["dynamics"], params["tension_convention"]
     box = params["box"]
-    sim_kw = dict(
-        dt=params["dt"],
-        kt=params["kt"],
-        ka=params["ka"],
-        a0=params["a0"],
-        p0=params["p0"],
-        gamma0=params["gamma0"],
-        tension_convention=tension_convention,
-        dynamics=dynamics,
-        thermostat=params["thermostat"],
-        thermostat_tau=params["thermostat_tau"],
-        seed=params["seed"],
-    )
+    sim_kw = keywords_for(VoronoiSimulation, params)
     resumed_from = None
     with setup_interrupted(output, resume):
         if resume:
@@ -367,29 +247,16 @@ def _padded_loops(cell_vertices: np.ndarray, width: int) -> np.ndarray:
     return out
 
 
+@takes_parameters(VERTEX)
 def simulate_vertex_file(
     output,
     *,
-    length: float,
-    kt: float,
-    gamma0: float,
-    dt: float = 0.01,
-    steps: int,
-    save_every: int,
-    seed: int = 0,
-    dynamics: str = "brownian",
-    p0: float = 4.0,
-    ka: float = 1.0,
-    a0: float = 1.0,
-    t1_length: float = 0.01,
-    thermostat: str = "nose-hoover",
-    thermostat_tau: float = 1.0,
-    relax_steps: int = 0,
     resume: bool = False,
     force: bool = False,
     progress: bool | None = None,
     command_line: str | None = None,
     on_warning=None,
+    **parameters,
 ) -> dict:
     """Run the periodic vertex model (``interfacelab simulate vertex``), streaming frames.
 
@@ -397,44 +264,14 @@ def simulate_vertex_file(
     ``simulate voronoi`` uses, in the same two-strip geometry; gamma0 acts once on every
     heterotypic edge (as cellGPU's vertex model); edges shorter than ``t1_length`` undergo
     T1 transitions between steps.  Frames store the vertices and the cell-vertex loops.
+    ``parameters``: those of :data:`interfacelab.parameters.VERTEX`.
     """
 
-    params = voronoi_parameters(
-        length=length,
-        kt=kt,
-        gamma0=gamma0,
-        dt=dt,
-        steps=steps,
-        save_every=save_every,
-        seed=seed,
-        dynamics=dynamics,
-        p0=p0,
-        ka=ka,
-        a0=a0,
-        tension_convention="single",
-        thermostat=thermostat,
-        thermostat_tau=thermostat_tau,
-        relax_steps=relax_steps,
-    )
-    params["model"] = "vertex"
-    del params["tension_convention"]
-    params["t1_length"] = require_positive("t1_length", t1_length)
-    if params["t1_length"] >= 0.5:
-        raise InputError(f"--t1-length must be < 0.5; got {t1_length:g}", option="t1_length")
+    params = check_cell_run(VERTEX, parameters)
+    steps, save_every, relax_steps = params["steps"], params["save_every"], params["relax_steps"]
+    dynamics = params["dynamics"]
     box = params["box"]
-    sim_kw = dict(
-        dt=params["dt"],
-        kt=params["kt"],
-        ka=params["ka"],
-        a0=params["a0"],
-        p0=params["p0"],
-        gamma0=params["gamma0"],
-        t1_length=params["t1_length"],
-        dynamics=dynamics,
-        thermostat=params["thermostat"],
-        thermostat_tau=params["thermostat_tau"],
-        seed=params["seed"],
-    )
+    sim_kw = keywords_for(VertexSimulation, params)
     width = VERTEX_LOOP_WIDTH
     resumed_from = None
     with setup_interrupted(output, resume):
@@ -469,7 +306,7 @@ def simulate_vertex_file(
         else:
             check_output(output, force=force)
             positions = random_positions(params["n_cells"], box, params["seed"])
-            types = _strip_types(positions, box)
+            types = strip_types(positions, box)
             sim = VertexSimulation(vertex_network_from_points(positions, box), types, **sim_kw)
             if relax_steps:
                 sim.relax(relax_steps)

@@ -17,31 +17,13 @@ from interfacelab.limits import DISK_MARGIN, free_space, human_bytes
 from interfacelab.models.delaunay import TriangulationError
 from interfacelab.models.stability import dt_warning
 from interfacelab.models.voronoi_dynamics import SimulationError
+from interfacelab.parameters import PARAMETERS
 from interfacelab.progress import Progress
 from interfacelab.signals import StopSignals
 
 #: Memory a simulated cell needs, bounded generously (bytes; positions, velocities,
 #: triangulation or vertex network, neighbour lists and work arrays).
 CELL_BYTES = 2048
-
-
-#: Parameters that must agree between a run and its ``--resume``.
-RESUME_KEYS = (
-    "length",
-    "n_cells",
-    "kt",
-    "gamma0",
-    "dt",
-    "ka",
-    "a0",
-    "p0",
-    "dynamics",
-    "tension_convention",
-    "thermostat",
-    "thermostat_tau",
-    "seed",
-    "save_every",
-)
 
 
 @contextlib.contextmanager
@@ -64,13 +46,18 @@ def setup_interrupted(output, resume: bool):
 def open_for_resume(output, params: dict):
     """Open an interrupted run for ``--resume``; refuse one made with other parameters.
 
+    ``params`` is the run's record (:meth:`interfacelab.parameters.ParameterSet.check`);
+    the parameters compared are the model's
+    :meth:`~interfacelab.parameters.ParameterSet.resume_keys`.
+
     Returns ``(writer, checkpoint)``; the caller closes the writer.
     """
 
     if not Path(output).exists():
         raise InputError(f"{output}: no such file to --resume", option="resume")
     writer, ck, old = TrajectoryWriter.resume(output)
-    for key in (*RESUME_KEYS, "t1_length", "model"):
+    # the model's physical parameters, seed and save_every (interfacelab.parameters)
+    for key in PARAMETERS[params["model"]].resume_keys():
         if key in old and key in params and old[key] != params[key]:
             writer.close()
             raise InputError(
