@@ -28,9 +28,6 @@ import numpy as np
 from interfacelab.errors import InterfacelabError
 from interfacelab.models import stability
 
-DYNAMICS = ("brownian", "md")
-THERMOSTATS = ("nose-hoover", "none")
-
 
 class SimulationError(InterfacelabError):
     """The integration blew up: cells moved too far, or the energy ran away or is not finite.
