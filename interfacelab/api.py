@@ -276,14 +276,12 @@ def read(path: str | os.PathLike) -> Interfaces | Spectrum | Simulation:
 
 
 def _declared(declared: ParameterSet, given: dict, call: str) -> dict:
-    """The run's parameters: those given, the declared defaults for the others (an
-    ``optional`` one left out: the use case applies its rule); unknown names refused."""
+    """The parameters given, their names checked (the use case applies the declared
+    defaults and rules)."""
     for key in given:
         if key not in declared:
             raise TypeError(f"{call}() got an unexpected keyword argument {key!r}")
-    return {
-        p.name: given.get(p.name, p.default) for p in declared if p.name in given or not p.optional
-    }
+    return given
 
 
 def _signature(declared: ParameterSet, first: str):
