@@ -1,5 +1,5 @@
 """End to end through the commands: simulate/extract -> spectrum -> fit, and the JSON
-keys that scripts rely on (DESIGN.md, "Stable command-line surface")."""
+keys that scripts rely on (docs/tutorial.md, docs/spectrum.md)."""
 
 from __future__ import annotations
 
@@ -157,7 +157,12 @@ def test_fit_cwt_reads_an_interfaces_file_directly(cli, tmp_path):
     src = synthetic_cwt_csv(tmp_path / "p.csv", kt=0.01, gamma=0.05, length=32.0, frames=10, seed=2)
     cli("extract", src, "--period", "32", "-o", tmp_path / "i.h5")
     fit = cli.json("fit", "cwt", tmp_path / "i.h5", "--kt", "0.01", "--gamma0", "0.05")
-    assert fit["spectrum_computed"] is True and fit["A"] is not None
+    assert fit["spectrum_computed"] is True and fit["n_modes"] == 4
+    # gamma0 = gamma, so A = 1.  Over seeds 0-19 of these 20 profiles, A was 0.98 +- 0.12
+    # (0.81 to 1.20) and every 95% interval held 1.
+    assert fit["A_ci"][0] < 1.0 < fit["A_ci"][1]
+    assert fit["A"] == pytest.approx(1.0, abs=0.3)
+    assert fit["A"] == pytest.approx(0.05 / 0.01 * fit["kt_over_gamma_eff"], rel=1e-12)
 
 
 def test_open_interfaces_are_detrended(cli, tmp_path):

@@ -8,6 +8,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from interfacelab.io.trajectory import read_snapshots
 from interfacelab.models.t1 import check_topology
@@ -58,7 +59,17 @@ def test_extract_spectrum_fit_from_a_vertex_run(cli, tmp_path):
     assert ex["frames"] == 4 and ex["interfaces"] == 8 and ex["missing_frames"] == []
     cli("spectrum", tmp_path / "i.h5", "-o", tmp_path / "s.h5")
     fit = cli.json("fit", "cwt", tmp_path / "s.h5")
-    assert fit["A"] is not None
+    # kT and gamma0 travel with the file: A = (gamma0 / kT) kT/gamma_eff, on the 3 modes of
+    # L = 10 with q^2 < 5.
+    assert fit["kt"] == 0.005 and fit["gamma0"] == 0.02 and fit["n_modes"] == 3
+    assert fit["A"] == pytest.approx(4.0 * fit["kt_over_gamma_eff"], rel=1e-12)
+    # A itself is not known from 4 frames at t <= 6: the interface is far from equilibrium
+    # (it takes t ~ 1e4 at L = 20, docs/vertex.md) and 4 frames x 2 interfaces leave 95%
+    # intervals a factor 4 to 10^4 wide (seeds 3-13: A = 0.69 to 1.72).  What is known: the
+    # interval is positive and finite and holds the equilibrium A = 1.0 that docs/vertex.md
+    # measured at L = 20, t = 4e4 (it did for every seed tried).
+    lo, hi = fit["A_ci"]
+    assert 0.0 < lo < 1.0 < hi < np.inf
 
 
 def test_vertex_resume_after_sigkill_matches_an_uninterrupted_run(cli, tmp_path):

@@ -11,6 +11,7 @@ import time
 
 import h5py
 import numpy as np
+import pytest
 
 from interfacelab.io.trajectory import read_snapshots
 
@@ -80,7 +81,17 @@ def test_extract_spectrum_fit_from_a_simulation(cli, tmp_path):
     sp = cli.json("spectrum", tmp_path / "i.h5", "-o", tmp_path / "s.h5")
     assert sp["n_points"] == 10 and sp["n_interfaces"] == 10
     fit = cli.json("fit", "cwt", tmp_path / "s.h5")
-    assert fit["A"] is not None  # gamma0 and kT travel with the file
+    # gamma0 and kT travel with the file: A = (gamma0 / kT) kT/gamma_eff, on the 3 modes of
+    # L = 10 with q^2 < 5.
+    assert fit["kt"] == 0.005 and fit["gamma0"] == 0.02 and fit["n_modes"] == 3
+    assert fit["A"] == pytest.approx(4.0 * fit["kt_over_gamma_eff"], rel=1e-12)
+    # A itself is not known from 5 frames at t <= 4, far from equilibrium (docs/voronoi.md:
+    # the low-q modes grow until t ~ 2.7e4 at L = 20), and the 95% interval is a factor 7
+    # to 2000 wide (seeds 5-15).  What is known: it is positive and finite and holds the
+    # equilibrium A of the single convention, 1.115 [0.955, 1.274] at L = 20, t >= 2.7e4
+    # (docs/voronoi.md), as it did for every seed tried.
+    lo, hi = fit["A_ci"]
+    assert 0.0 < lo < 1.0 < 1.115 < hi < np.inf
     part = cli.json("extract", out, "-o", tmp_path / "p.h5", "--frames", "1:5:2")
     assert part["frames"] == 2 and part["missing_frames"] == []
     from interfacelab.io.hdf5 import read_interfaces
