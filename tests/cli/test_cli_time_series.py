@@ -5,6 +5,7 @@ dynamics are known (tests/synthetic_series.py)."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from interfacelab.io.hdf5 import read_spectrum
 from tests import synthetic_series as ss
@@ -132,11 +133,18 @@ def test_windows_and_fit_xi(cli, tmp_path):
     tau = 20000.0 * (q[0] / q) ** 2
     t = np.array([w["time"] for w in fx["windows"]])
     exact = [fit_xi(q, (1 - np.exp(-2 * tt / tau)) / q**2, 0.01 / q**2).xi for tt in t]
-    alpha_exact = fit_power_law(t, np.array(exact), 0.01 * np.array(exact)).alpha
+    exact_law = fit_power_law(t, np.array(exact), 0.01 * np.array(exact))
     lo, hi = fx["alpha_ci"]
-    assert lo < alpha_exact < hi  # about 0.6 here: ~t^(1/2) only asymptotically
+    assert lo < exact_law.alpha < hi  # about 0.6 here: ~t^(1/2) only asymptotically
     assert 0.4 < fx["alpha"] < 0.9
-    assert fx["t_equilibrium"] > 0
+    # t_eq is where the power law reaches xi = L / (2 pi); its interval holds the t_eq of the
+    # power law fitted to the exact relaxation (measured: 3433 [2261, 5214] against 4379)
+    assert fx["xi_target"] == pytest.approx(L / (2 * np.pi))
+    t_eq = (fx["xi_target"] / fx["B"]) ** (1 / fx["alpha"])
+    assert fx["t_equilibrium"] == pytest.approx(t_eq, rel=1e-9)
+    t_eq_exact = (L / (2 * np.pi * exact_law.B)) ** (1 / exact_law.alpha)
+    lo, hi = fx["t_equilibrium_ci"]
+    assert lo < t_eq_exact < hi
     assert (tmp_path / "xi.png").stat().st_size > 10_000
 
 

@@ -87,9 +87,9 @@ def test_extract_spectrum_fit_from_a_simulation(cli, tmp_path):
     assert fit["A"] == pytest.approx(4.0 * fit["kt_over_gamma_eff"], rel=1e-12)
     # A itself is not known from 5 frames at t <= 4, far from equilibrium (docs/voronoi.md:
     # the low-q modes grow until t ~ 2.7e4 at L = 20), and the 95% interval is a factor 7
-    # to 2000 wide (seeds 5-15).  What is known: it is positive and finite and holds the
-    # equilibrium A of the single convention, 1.115 [0.955, 1.274] at L = 20, t >= 2.7e4
-    # (docs/voronoi.md), as it did for every seed tried.
+    # to 10^5 wide (seeds 5, 6, 10, 12-15: A = 0.66 to 2.16).  What is known: it is
+    # positive and finite and holds the equilibrium A of the single convention, 1.115
+    # [0.955, 1.274] at L = 20, t >= 2.7e4 (docs/voronoi.md), as it did for every seed tried.
     lo, hi = fit["A_ci"]
     assert 0.0 < lo < 1.0 < 1.115 < hi < np.inf
     part = cli.json("extract", out, "-o", tmp_path / "p.h5", "--frames", "1:5:2")
