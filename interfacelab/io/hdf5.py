@@ -492,7 +492,7 @@ def _write_interfaces_group(f, data: InterfaceData) -> None:
         fd = g.create_group("frame_data")
         for name, arr in data.frame_data.items():
             ds = fd.create_dataset(name, data=np.asarray(arr))
-            dims = schema.FRAME_DATA_DIMS[: ds.ndim]
+            dims = schema.FRAME_DATA_DIMS.get(name, schema.FRAME_DATA_DEFAULT_DIMS)[: ds.ndim]
             dims += tuple(f"{name}_{axis}" for axis in range(len(dims), ds.ndim))
             attach_dimensions(ds, dims, g)
     set_coordinates(g, schema.INTERFACES_COORDS)

@@ -86,10 +86,15 @@ INTERFACES_DIMS = {
     "time": ("frame_label",),
     "frame_label": ("frame_label",),
 }
-#: Dimensions of the per-frame arrays of ``/interfaces/frame_data``: frames, then the
-#: interface number within the frame (simulation diagnostics have one column per
-#: interface); further axes are ``<name>_<axis>``.
-FRAME_DATA_DIMS = ("frame_label", "interface_number")
+#: Dimensions of the per-frame arrays of ``/interfaces/frame_data``: frames, then (for
+#: arrays not listed here) the interface number within the frame: the diagnostics of
+#: simulations and images have one column per interface.  Further axes, and a second axis
+#: whose length differs, are ``<name>_<axis>``.
+FRAME_DATA_DIMS = {
+    "threshold": ("frame_label", "signal"),
+    "class_fraction": ("frame_label", "class"),
+}
+FRAME_DATA_DEFAULT_DIMS = ("frame_label", "interface_number")
 #: Variables listed as coordinates (attribute ``coordinates``) of the data along a dimension.
 INTERFACES_COORDS = {"frame_label": ("time",), "polyline": ("frame", "interface")}
 
@@ -155,4 +160,4 @@ CHECKPOINT_DIMS = {
 #: Dimensions whose scale holds labels (a string coordinate variable); the label lists of
 #: ``scalar`` and ``counter`` are the checkpoint's ``CHECKPOINT_SCALARS`` and
 #: ``CHECKPOINT_COUNTERS``.
-AXIS_LABELS = {"xy": ("x", "y"), "yx": ("y", "x")}
+AXIS_LABELS = {"xy": ("x", "y"), "yx": ("y", "x"), "class": ("empty", "A", "B")}
