@@ -524,7 +524,7 @@ def extract(
     """
     given = dict(period=period, units=units, kt=kt, gamma0=gamma0, frames=frames)
     with _Scratch() as scratch:
-        if isinstance(input, Simulation):
+        if isinstance(input, Result):
             inputs = [scratch.input(input, "simulation", (Simulation,))]
         elif isinstance(input, (str, os.PathLike)):
             inputs = [input]

@@ -120,3 +120,42 @@ def test_voronoi_chain_equals_the_commands(cli, tmp_path):
     assert_same(e.to_dict(), ex, files)
     assert_same(il.spectrum(a / "i.h5", a / "s.h5").to_dict(), sp, files)
     assert_same(il.fit_cwt(il.read(a / "s.h5")).to_dict(), fit, files)
+
+
+def test_bridge_chain_equals_the_commands(cli, tmp_path):
+    sim = cli.json(
+        "simulate", "bridge", "--length", "32", "--samples", "400", "--seed", "5",
+        "-o", tmp_path / "b.h5",
+    )  # fmt: skip
+    fit = cli.json("fit", "bridge", tmp_path / "b.h5")
+    fit_c = cli.json("fit", "cwt", tmp_path / "b.h5")
+
+    gone = {str(tmp_path / "b.h5"): None}
+    b = il.simulate_bridge(length=32, samples=400, seed=5)  # gamma, cusp: the defaults
+    assert_same(b.to_dict(), sim, gone)
+    assert b.data.n_frames == 400 and b.parameters["gamma"] == 0.01
+    assert_same(il.fit_bridge(b).to_dict(), fit, gone)
+    assert_same(il.fit_cwt(b).to_dict(), fit_c, gone)
+    assert il.fit_bridge(b).gamma_eff == fit["gamma_eff"]
+
+
+def test_xi_and_sharpening_equal_the_commands(cli, tmp_path):
+    src = SAMPLES / "points.csv"
+    cli_spectra, api_spectra = [], []
+    for g in (0.01, 0.02, 0.04):
+        i, s = tmp_path / f"i{g}.h5", tmp_path / f"s{g}.h5"
+        opts = ["--period", "48", "--units", "cell", "--kt", "0.01", "--gamma0", str(g)]
+        cli("extract", src, *opts, "-o", i)
+        cli("spectrum", i, "--window", "8", "-o", s)
+        cli_spectra.append(s)
+        e = il.extract(src, period=48, units="cell", kt=0.01, gamma0=g)
+        api_spectra.append(il.spectrum(e, window=8))
+    gone = {str(p): None for p in cli_spectra}
+    xi = cli.json("fit", "xi", cli_spectra[0], "--q-range", "0.1,2")
+    got = il.fit_xi(api_spectra[0], q_range=(0.1, 2))
+    assert_same(got.to_dict(), xi, gone)
+    assert got.xi.shape == (len(xi["windows"]),) and np.array_equal(
+        got.time, [w["time"] for w in xi["windows"]]
+    )
+    sh = cli.json("fit", "sharpening", *cli_spectra)
+    assert_same(il.fit_sharpening(api_spectra).to_dict(), sh, gone)
