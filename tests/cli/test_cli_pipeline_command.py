@@ -142,7 +142,12 @@ def test_bridge_model(pcli, tmp_path):
     assert lo < res["gamma_eff"] < hi
     assert res["prediction"] == pytest.approx(0.0366, rel=0.01)  # exact, combined, L = 64
     assert res["prediction_in_ci"] == (lo <= res["prediction"] <= hi)
-    assert res["A"] is None and res["kt_over_gamma_eff"] > 0
+    assert res["A"] is None and res["q2_max"] == 0.5
+    # fit cwt on a bridge reads the slope variance Var(s) = 2 kT/gamma_eff L^2/(L^2 - 1) ...
+    var_s = 2 * res["kt"] / res["prediction"] * 64**2 / (64**2 - 1)
+    # ... times the lattice walk's q^2 / (4 sin^2(q/2)), 1.00-1.04 at q^2 < 0.5 (measured
+    # 0.574 against 1.02 Var(s) = 0.557; the 95% interval is +-5 %)
+    assert res["kt_over_gamma_eff"] == pytest.approx(1.02 * var_s, rel=0.08)
     assert res["samples"] == 400 and res["length"] == 64
     br = json.loads((out / "fit_bridge.json").read_text())
     assert br["gamma_eff"] == pytest.approx(res["gamma_eff"])
