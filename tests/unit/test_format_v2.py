@@ -9,6 +9,7 @@ import gzip
 import json
 import shutil
 import warnings
+from dataclasses import replace
 from pathlib import Path
 
 import h5py
@@ -17,6 +18,7 @@ import pytest
 from typer.testing import CliRunner
 
 from interfacelab.cli.main import app
+from interfacelab.data import InterfaceData, offsets_from_counts
 from interfacelab.io import schema
 from interfacelab.io.hdf5 import (
     SpectrumData,
@@ -25,6 +27,7 @@ from interfacelab.io.hdf5 import (
     read_meta,
     read_spectrum,
     summarize,
+    write_interfaces,
     write_spectrum,
 )
 from interfacelab.io.trajectory import Checkpoint, TrajectoryWriter, read_snapshots
@@ -351,3 +354,58 @@ def test_v1_files_in_info_and_spectrum(v1, tmp_path):
     assert res["w2"] == pytest.approx(1.8651491603582715, rel=1e-12)
     assert read_meta(out).format_version == 2  # what is written is version 2
     assert open_group(out, "spectrum").sizes["mode"] == 24
+
+
+def test_v1_and_v2_spectra_of_the_same_run_fit_alike(v1, files):
+    # spectrum_points.h5 (v1) and files["spectrum"] (v2) are both `spectrum` of samples/points.csv
+    old = run("fit", "cwt", v1 / "spectrum_points.h5")
+    new = run("fit", "cwt", files["spectrum"])
+    assert old["kt_over_gamma_eff"] == pytest.approx(0.4843503605130529, rel=1e-12)
+    for key in ("kt_over_gamma_eff", "kt_over_gamma_eff_err", "chi2_reduced", "n_modes"):
+        assert new[key] == old[key], key
+    assert new["warnings"] == old["warnings"]
+
+
+def test_frame_data_of_images_and_empty_interfaces_open_in_xarray(tmp_path):
+    frames = 3
+    data = InterfaceData(
+        points=np.c_[np.tile(np.arange(5.0), 2), np.ones(10)],
+        offsets=offsets_from_counts(np.array([5, 5])),
+        frame=np.array([0, 2]),
+        interface=np.array([0, 0]),
+        period=np.full(2, np.nan),
+        time=np.arange(3.0),
+        frame_label=np.array([4, 5, 6]),
+        extra={"labels": ["a", "b"]},
+        frame_data={  # as extract writes for microscopy (docs/format.md)
+            "found": np.array([True, False, True]),
+            "length": np.ones((frames, 1)),
+            "class_fraction": np.full((frames, 3), 1 / 3),
+            "threshold": np.ones((frames, 2)),
+        },
+    )
+    path = write_interfaces(tmp_path / "i.h5", data)
+    back, _ = read_interfaces(path)
+    assert back.extra == {"labels": ["a", "b"]}
+    np.testing.assert_array_equal(back.frame_data["found"], [True, False, True])
+    fd = open_group(path, "interfaces/frame_data")
+    assert fd["class_fraction"].dims == ("frame_label", "class")
+    assert fd["threshold"].dims == ("frame_label", "signal")
+    assert fd["length"].dims == ("frame_label", "interface_number")
+    assert fd["found"].dtype == bool
+    g = open_group(path, "interfaces")
+    assert list(g["class"].values) == ["empty", "A", "B"]
+    assert list(g["labels"].values) == ["a", "b"]
+    empty = replace(
+        data,
+        points=np.zeros((0, 2)),
+        offsets=np.array([0]),
+        frame=np.zeros(0, np.int64),
+        interface=np.zeros(0, np.int64),
+        period=np.zeros(0),
+        extra={},
+        frame_data={},
+    )
+    path = write_interfaces(tmp_path / "e.h5", empty)
+    sizes = open_group(path, "interfaces").sizes
+    assert (sizes["point"], sizes["polyline"], sizes["frame_label"]) == (0, 0, 3)
