@@ -179,7 +179,9 @@ def test_stack_in_um_and_spectrum_fit(cli, inputs, tmp_path):
     assert fit["success"] and fit["n_modes"] >= 3 and fit["n_interfaces"] == N_FRAMES
     assert fit["length"] == pytest.approx(spec["length"])
     assert np.isfinite(fit["kt_over_gamma_eff"]) and fit["kt_over_gamma_eff"] > 0
-    assert fit["kt"] == 1.0 and fit["gamma0"] == 2.0 and np.isfinite(fit["A"])
+    # a drawn boundary, not a thermal one: no A is known, but kT and gamma0 travel with the file
+    assert fit["kt"] == 1.0 and fit["gamma0"] == 2.0
+    assert fit["A"] == pytest.approx(2.0 * fit["kt_over_gamma_eff"], rel=1e-12)
 
 
 def test_stack_units_and_scales(cli, inputs, tmp_path):

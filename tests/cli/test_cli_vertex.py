@@ -65,7 +65,7 @@ def test_extract_spectrum_fit_from_a_vertex_run(cli, tmp_path):
     assert fit["A"] == pytest.approx(4.0 * fit["kt_over_gamma_eff"], rel=1e-12)
     # A itself is not known from 4 frames at t <= 6: the interface is far from equilibrium
     # (it takes t ~ 1e4 at L = 20, docs/vertex.md) and 4 frames x 2 interfaces leave 95%
-    # intervals a factor 4 to 10^4 wide (seeds 3-13: A = 0.69 to 1.72).  What is known: the
+    # intervals a factor 10 to 10^5 wide (seeds 3-11: A = 0.69 to 1.72).  What is known: the
     # interval is positive and finite and holds the equilibrium A = 1.0 that docs/vertex.md
     # measured at L = 20, t = 4e4 (it did for every seed tried).
     lo, hi = fit["A_ci"]
