@@ -162,7 +162,10 @@ def read_attrs(obj) -> dict:
     if not isinstance(obj, h5py.Group):
         return out
     out.pop("coordinates", None)  # written by set_coordinates
-    if obj.name != "/provenance":  # its `inputs` is JSON text in both versions
+    version = _from_attr(obj.file.attrs.get("format_version"))
+    if isinstance(version, int) and version < 2 and obj.name != "/provenance":
+        # version 1 stored lists of strings as JSON text (`inputs` of /provenance is
+        # JSON text in every version)
         out = {k: _json_text_list(v) for k, v in out.items()}
     for key, ds in obj.items():
         if (
