@@ -35,15 +35,18 @@ KT, GAMMA0, DT = 0.005, 0.02, 0.01
 
 
 def run_one(args) -> dict:
+    """One seed of one model: simulate -> extract through the chain of ``interfacelab
+    pipeline`` (:func:`interfacelab.workflows.chain.run_chain`)."""
     os.environ["NUMBA_NUM_THREADS"] = "1"
-    from interfacelab.workflows.extract import extract_snapshot_file
-    from interfacelab.workflows.simulate import simulate_vertex_file, simulate_voronoi_file
+    from interfacelab.workflows.chain import run_chain
 
     out, length, steps, save_every, seed, convention = args
-    sim = Path(out) / f"{convention}_seed{seed}.h5"
-    ifc = Path(out) / f"{convention}_seed{seed}_interfaces.h5"
+    files = {
+        "simulation": Path(out) / f"{convention}_seed{seed}.h5",
+        "interfaces": Path(out) / f"{convention}_seed{seed}_interfaces.h5",
+    }
     t0 = time.perf_counter()
-    common = dict(
+    simulate = dict(
         length=length,
         kt=KT,
         gamma0=GAMMA0,
@@ -52,17 +55,14 @@ def run_one(args) -> dict:
         save_every=save_every,
         seed=seed,
         relax_steps=200,
-        force=True,
-        progress=False,
-        resume=False,
     )
+    if convention != "vertex":
+        simulate["tension_convention"] = convention
+    model = "vertex" if convention == "vertex" else "voronoi"
+    res = run_chain(model, files, simulate=simulate, force=True, progress=False)["simulate"]
     if convention == "vertex":
-        res = simulate_vertex_file(sim, **common)
         res["flips"], res["rebuilds"] = res["t1"], 0
-    else:
-        res = simulate_voronoi_file(sim, tension_convention=convention, **common)
-    extract_snapshot_file(sim, ifc, force=True)
-    res["interfaces"] = str(ifc)
+    res["interfaces"] = str(files["interfaces"])
     res["total_seconds"] = time.perf_counter() - t0
     return res
 

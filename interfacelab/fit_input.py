@@ -137,12 +137,11 @@ def _from_statistics(q, stats, length, n_rows, params, units, computed, attrs=No
 
 
 def _spectrum_notes(attrs: dict, where) -> list[str]:
-    """The warnings a spectrum file stored (attr ``warnings``, a JSON list, as ``verdicts``),
-    and one about an open spectrum made with the old least-squares detrend."""
-    import json
+    """The warnings a spectrum file stored, and one about an open spectrum made with the
+    old least-squares detrend."""
+    from interfacelab.io.spectrum_statistics import stored_warnings
 
-    stored = attrs.get("warnings")
-    out = [str(w) for w in (json.loads(stored) if isinstance(stored, str) else stored or [])]
+    out = stored_warnings(attrs)
     if attrs.get("detrend") == "linear" and not bool(attrs.get("periodic", True)):
         out.insert(
             0,
@@ -157,16 +156,16 @@ def load_spectrum_for_fit(input, *, t_min: float | None = None) -> FitInput:
     """The mean spectrum of a spectrum file, or of an interfaces file computed on the fly,
     with correlation-aware errors (recomputed from the rows when ``t_min`` is given); the
     spectrum command's warnings (attr ``warnings``) become the input's notes."""
-    import json
-
     from interfacelab.analysis.time_series import spectrum_statistics
     from interfacelab.io.hdf5 import read_interfaces, read_meta, read_spectrum
+    from interfacelab.io.spectrum_statistics import decode_statistics
 
     meta = read_meta(input)
     if "spectrum" in meta.groups:
         s = read_spectrum(input)
         units = s.attrs.get("units", "")
-        if t_min is not None or "errors" not in s.attrs:  # recompute (or an older file)
+        stored = decode_statistics(s)
+        if t_min is not None or stored is None:  # recompute (or an older file)
             rows = np.ones(s.hk2.shape[0], dtype=bool) if t_min is None else s.time >= t_min
             if not rows.any():
                 raise InputError(f"--t-min {t_min:g} leaves no spectrum rows of {input}")
@@ -177,30 +176,21 @@ def load_spectrum_for_fit(input, *, t_min: float | None = None) -> FitInput:
             )
             fi.notes = _spectrum_notes(s.attrs, input) + fi.notes
             return fi
-        verdicts = s.attrs.get("verdicts", "[]")
-        verdicts = tuple(json.loads(verdicts)) if isinstance(verdicts, str) else tuple(verdicts)
-        stat_from = s.attrs.get("stationary_from")
-        eq = s.attrs.get("equilibrated")
-        k = s.q.shape[0]
         return FitInput(
             q=s.q,
             mean=s.hk2_mean,
             err=s.hk2_err,
-            err_naive=s.extra.get("hk2_err_naive", s.hk2_err),
+            err_naive=stored.err_naive,
             length=s.length,
             n_rows=int(s.hk2.shape[0]),
             params=meta.parameters,
             units=units,
             computed=False,
-            errors=str(s.attrs.get("errors")),
-            verdicts=verdicts if len(verdicts) == k else ("-",) * k,
-            equilibrated=None if eq is None else bool(eq),
-            stationary_from=(
-                float(stat_from)
-                if stat_from is not None and np.isfinite(float(stat_from))
-                else None
-            ),
-            tau_int=s.extra.get("tau_int", np.full(k, np.nan)),
+            errors=stored.errors,
+            verdicts=stored.verdicts,
+            equilibrated=stored.equilibrated,
+            stationary_from=stored.stationary_from,
+            tau_int=stored.tau_int,
             attrs=s.attrs,
             extra=s.extra,
             notes=_spectrum_notes(s.attrs, input),

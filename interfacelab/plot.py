@@ -455,9 +455,9 @@ def _spectrum_figure(
     if ev.shape != qv.shape:
         raise InputError(f"`hk2_err` must have the shape of `q` {qv.shape}; got {ev.shape}")
     length = float(length)
-    rescale = kt is not None and gamma0 is not None
-    scale = float(gamma0) / float(kt) if rescale else 1.0
-    yv, yerr = length * scale * hv, length * scale * ev
+    factor, rescale = _rescale(length, kt, gamma0)
+    scale = factor / length  # gamma0/kT (1 when not rescaled): turns the fitted B into A
+    yv, yerr = factor * hv, factor * ev
 
     have_fit = fit is not None and bool(_get(fit, summary, "success", True))
     if have_fit:
@@ -608,9 +608,12 @@ def plot_spectrum(
     return _save(fig, path)
 
 
-def _rescale(length, kt, gamma0):
-    rescale = kt is not None and gamma0 is not None
-    return float(length) * (float(gamma0) / float(kt) if rescale else 1.0), rescale
+def _rescale(length, kt, gamma0) -> tuple[float, bool]:
+    """(gamma0 L / kT, or L; whether rescaled), by
+    :func:`~interfacelab.analysis.pooling.rescale_factor`."""
+    from interfacelab.analysis.pooling import rescale_factor
+
+    return rescale_factor(length, kt, gamma0), kt is not None and gamma0 is not None
 
 
 # --------------------------------------------------------------------------- time windows

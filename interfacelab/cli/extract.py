@@ -248,7 +248,7 @@ def extract(
     classes, made single-valued; frames without an interface are listed as missing.
     From traced points: one polyline per (frame, interface).
     """
-    from interfacelab.cli.parsing import parse_frames
+    from interfacelab.cli.parsing import parse_frames, parse_roi
     from interfacelab.errors import InputError
     from interfacelab.io.frames import is_frame_input
     from interfacelab.workflows.extract import extract_points_files, extract_snapshot_file
@@ -268,7 +268,7 @@ def extract(
             channel_files=channel_files,
             frames=parse_frames(frames),
             axis=axis.value,
-            roi=roi,
+            roi=parse_roi(roi),
             sigma=sigma,
             threshold=_numbers(threshold, "threshold"),
             threshold_method=threshold_method.value,

@@ -64,3 +64,16 @@ def parse_range(spec: str | None, option: str) -> tuple[float, float] | None:
         )
     return lo, hi
 
+
+
+def parse_roi(spec: str | None) -> tuple[int, int, int, int] | None:
+    """``X0,Y0,X1,Y1`` (pixels, columns then rows, end exclusive) as four ints."""
+    if spec is None:
+        return None
+    try:
+        vals = [int(p) for p in spec.replace(":", ",").split(",")]
+    except ValueError:
+        vals = []
+    if len(vals) != 4:
+        raise InputError(f"--roi must be X0,Y0,X1,Y1 in pixels; got {spec!r}", option="roi")
+    return tuple(vals)

@@ -45,7 +45,7 @@ __all__ = [
     "extract_image_frames",
     "frame_edge_width",
     "measure_edge_width",
-    "parse_roi",
+    "as_roi",
 ]
 
 #: A frame is warned about where the overhang rule drops more than this fraction of a
@@ -104,17 +104,16 @@ def check_interface_count(n, height: int, width: int, n_frames: int, where: str)
     check_memory(32.0 * n * n_frames, f"--interfaces {n} for {n_frames} frames", "interfaces")
 
 
-def parse_roi(spec: str | None) -> Roi | None:
-    """``X0,Y0,X1,Y1`` (pixels, columns then rows, end exclusive) as a :class:`Roi`."""
-    if spec is None:
-        return None
-    parts = spec.replace(":", ",").split(",")
+def as_roi(value) -> Roi | None:
+    """A :class:`Roi` from ``(x0, y0, x1, y1)`` pixels (columns then rows, end exclusive)."""
+    if value is None or isinstance(value, Roi):
+        return value
     try:
-        vals = [int(p) for p in parts]
-    except ValueError:
+        vals = [int(v) for v in value]
+    except (TypeError, ValueError):
         vals = []
     if len(vals) != 4:
-        raise InputError(f"--roi must be X0,Y0,X1,Y1 in pixels; got {spec!r}", option="roi")
+        raise InputError(f"`roi` must be (x0, y0, x1, y1) in pixels; got {value!r}", option="roi")
     return Roi(*vals)
 
 

@@ -1,6 +1,6 @@
 """The files of a sweep folder that its readers share: the manifest and the done markers.
 
-Kept apart from :mod:`interfacelab.sweep.runner` (which runs the use cases of
+Kept in io, apart from :mod:`interfacelab.sweep.runner` (which runs the use cases of
 :mod:`interfacelab.workflows`) so that reading a finished sweep
 (:mod:`interfacelab.sweep.aggregate`, used by ``fit cwt DIR``) imports no runner.
 """

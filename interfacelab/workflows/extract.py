@@ -12,12 +12,18 @@ import numpy as np
 
 from interfacelab.data import join_frames
 from interfacelab.errors import InputError
-from interfacelab.validation import require_positive
 from interfacelab.extract.boundary import TraceParams
+from interfacelab.extract.image_input import (
+    check_channels,
+    choose_mode,
+    default_interfaces,
+    image_scale,
+    segmentation_params,
+)
 from interfacelab.extract.images import (
+    as_roi,
     check_interface_count,
     extract_image_frames,
-    parse_roi,
 )
 from interfacelab.extract.points import interfaces_from_points
 from interfacelab.extract.segment import SegmentationParams
@@ -30,6 +36,7 @@ from interfacelab.io.points import POINT_SUFFIXES, read_points
 from interfacelab.io.trajectory import read_snapshots
 from interfacelab.plot import plot_gap_width
 from interfacelab.progress import Progress
+from interfacelab.validation import require_positive
 
 
 def extract_points_files(
@@ -86,29 +93,6 @@ def extract_points_files(
     }
 
 
-def _image_scale(pixel_size, cell_size, units, meta_pixel_size, where):
-    """(units, output units per pixel, pixel size in µm or None) for image extraction."""
-
-    px = require_positive("pixel_size", pixel_size) if pixel_size is not None else None
-    if px is None and meta_pixel_size is not None:
-        px = float(meta_pixel_size)
-    if cell_size is not None:
-        cs = require_positive("cell_size", cell_size)
-        if units not in (None, "cell"):
-            raise InputError(f"--cell-size gives units cell, not {units}", option="units")
-        return "cell", (px if px is not None else 1.0) / cs, px
-    if units == "cell":
-        raise InputError("--units cell needs --cell-size", option="units")
-    if units == "um" or (units is None and px is not None):
-        if px is None:
-            raise InputError(
-                f"--units um needs --pixel-size: {where} has no pixel size in its metadata",
-                option="units",
-            )
-        return "um", px, px
-    return "px", 1.0, px
-
-
 def extract_images_file(
     inputs,
     output,
@@ -118,7 +102,7 @@ def extract_images_file(
     channel_files: bool | None = None,
     frames: slice | None = None,
     axis: str = "auto",
-    roi: str | None = None,
+    roi: tuple[int, int, int, int] | None = None,
     sigma: float | None = None,
     threshold: list[float] | None = None,
     threshold_method: str = "otsu",
@@ -151,15 +135,15 @@ def extract_images_file(
     check_output(output, force=force)
 
     def seg_params_for(mode_: str, n_channels: int = 1) -> SegmentationParams:
-        return SegmentationParams(
-            mode=mode_,
+        return segmentation_params(
+            mode_,
+            n_channels,
             sigma=sigma,
-            threshold=tuple(threshold) if threshold else None,
+            threshold=threshold,
             threshold_method=threshold_method,
             min_area=min_area,
-            footprint=mode_ == "two-channel" and channels is not None and len(channels) == 3,
-            populations=2 if mode_ == "mask" and n_channels >= 2 else 1,
-            invert=bool(mask_invert),
+            channels=channels,
+            mask_invert=mask_invert,
         )
 
     if mode is not None:
@@ -175,7 +159,7 @@ def extract_images_file(
     if psf is not None:
         psf = require_positive("psf", psf)
     trace_params = TraceParams(axis=axis, n_interfaces=n_interfaces or 1)
-    region = parse_roi(roi)
+    region = as_roi(roi)
     if gap_plot is not None:
         if Path(gap_plot).suffix.lower() != ".png":
             raise InputError(f"{gap_plot}: --gap-plot must end in .png", option="gap_plot")
@@ -191,42 +175,11 @@ def extract_images_file(
         source = stack.enter_context(
             open_frames(inputs, frames=sel, channels=channels, channel_files=channel_files)
         )
-        if mode is None and source.dtype == np.bool_:
-            mode = "mask"  # 1-bit images: masks made elsewhere
-        if mode is None and channels is not None and len(channels) in (2, 3):
-            mode = "two-channel"  # A,B (and a footprint channel)
-        if mode is None:
-            if source.n_channels > 2:
-                raise InputError(
-                    f"{where} has {source.n_channels} channels: give --mode (two-channel, "
-                    "one-label, sheet or mask), and --channels for two-channel",
-                    option="mode",
-                )
-            mode = "two-channel" if source.n_channels == 2 else "sheet"
-        if mode == "mask" and source.n_channels > 2:
-            raise InputError(
-                f"{where} has {source.n_channels} channels: mask mode reads one mask or two "
-                "(populations A and B); pick them with --channels",
-                option="channels",
-            )
+        mode = choose_mode(source, mode, channels, where)
         seg_params = seg_params_for(mode, source.n_channels)
-        if n_interfaces is None:  # the fronts that span the field, in sheet mode
-            one_class = mode == "sheet" or (mode == "mask" and seg_params.populations == 1)
-            trace_params = replace(trace_params, n_interfaces="auto" if one_class else 1)
-        need = seg_params.n_channels
-        if source.n_channels < need:
-            raise InputError(
-                f"{where}: {mode} mode needs {need} channels (one per population); the input "
-                f"has {source.n_channels}. Give one file per channel, pick planes with "
-                "--channels, or use --mode one-label",
-                option="channels",
-            )
-        if channels is None and mode == "two-channel" and source.n_channels > 2:
-            raise InputError(
-                f"{where} has {source.n_channels} channels: say which two hold populations "
-                "A and B with --channels A,B",
-                option="channels",
-            )
+        check_channels(source, mode, seg_params, channels, where)
+        if n_interfaces is None:
+            trace_params = replace(trace_params, n_interfaces=default_interfaces(mode, seg_params))
         if region is not None:
             region.check(source.height, source.width, where)
         rows, cols = (source.height, source.width) if region is None else region.shape
@@ -235,7 +188,7 @@ def extract_images_file(
                 rows, cols, f"the frames of {where}" if region is None else f"the --roi in {where}"
             )
         check_interface_count(trace_params.n_interfaces, rows, cols, source.n_frames, where)
-        out_units, scale, px_um = _image_scale(
+        out_units, scale, px_um = image_scale(
             pixel_size, cell_size, units, source.pixel_size, where
         )
         writer = None

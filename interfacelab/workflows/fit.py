@@ -10,6 +10,7 @@ import numpy as np
 
 from interfacelab.analysis.fit_bridge import fit_bridge
 from interfacelab.analysis.fit_cwt import (
+    CELL_Q2_MAX,
     DOMINANT_SHARE,
     FitRange,
     choose_fit_range,
@@ -18,10 +19,10 @@ from interfacelab.analysis.fit_cwt import (
 )
 from interfacelab.analysis.fit_sharpening import fit_sharpening
 from interfacelab.analysis.fit_xi import equilibration_time, fit_power_law, fit_xi
+from interfacelab.analysis.pooling import joint_blockers, pool_for_joint_fit, rescale_factor
 from interfacelab.analysis.time_series import Windows
 from interfacelab.data import InterfaceData
 from interfacelab.errors import InputError
-from interfacelab.validation import require_interval, require_positive
 from interfacelab.fit_input import (
     FitInput,
     load_spectrum_for_fit,
@@ -35,6 +36,7 @@ from interfacelab.plot import (
     unit_text,  # matplotlib itself is imported only to draw
 )
 from interfacelab.sweep.aggregate import group_fit_input, is_sweep_folder, sweep_groups
+from interfacelab.validation import require_interval, require_positive
 from interfacelab.workflows.spectrum import plot_mean_spectrum
 
 
@@ -232,73 +234,50 @@ def _expand_fit_inputs(inputs, t_min) -> tuple[list[str], list[FitInput]]:
     return names, loaded
 
 
-def _joint_cwt(inputs, loaded, results, q2_max, qr, weighted, naive, plot) -> dict:
+def _unit_suffix(units: str) -> str:
+    return f" {unit_text(units)}".rstrip()
 
-    rescale = all(r["kt"] is not None and r["gamma0"] is not None for r in results)
-    units = {fi.units for fi in loaded}
-    if not rescale and len(units) > 1:
-        raise InputError(
-            "fit cwt: the files have different units (" + ", ".join(sorted(units)) + ") and "
-            "no kT and gamma0 to rescale them; give files of one kind"
-        )
-    if not rescale:
-        physical = ("kt", "gamma", "cusp", "potential", "gamma0", "tension_convention")
-        differ = [k for k in physical if len({json_key(fi.params.get(k)) for fi in loaded}) > 1]
-        if differ:
-            nan = None
-            return {
-                "kt_over_gamma_eff": nan,
-                "kt_over_gamma_eff_ci": nan,
-                "A": nan,
-                "A_ci": nan,
-                "q2_max": results[0]["q2_max"],
-                "q_range": results[0]["q_range"],
-                "wavelength_range": results[0]["wavelength_range"],
-                "range_rule": results[0]["range_rule"],
-                "n_modes": 0,
-                "n_interfaces": sum(r["n_interfaces"] for r in results),
-                "weighted": results[0]["weighted"],
-                "rescaled": False,
-                "joint": False,
-                "dominant_modes": [],
-                "equilibrated": None,
-                "files": results,
-                "warnings": [
-                    "no joint fit: the inputs differ in "
-                    + ", ".join(differ)
-                    + " and have no kT and gamma0 to rescale their spectra onto one curve"
-                ],
-                "plot": None,
-            }
-    pooled_q, pooled_y, pooled_e, curves = [], [], [], []
-    for p, fi, r in zip(inputs, loaded, results, strict=True):
-        factor = fi.length * (r["gamma0"] / r["kt"] if rescale else 1.0)
-        err = fi.err_naive if naive else fi.err
-        pooled_q.append(fi.q)
-        pooled_y.append(factor * fi.mean)
-        pooled_e.append(factor * err)
-        unit = f" {unit_text(fi.units)}".rstrip()
-        label = p if "=" in str(p) else f"{Path(p).stem} (L = {fi.length:.4g}{unit})"
-        curves.append((label, fi.q, factor * fi.mean, factor * err))
-    q = np.concatenate(pooled_q)
-    y = np.concatenate(pooled_y)
-    e = np.concatenate(pooled_e)
-    pooled = FitInput(
-        q=q,
-        mean=y,
-        err=e,
-        err_naive=e,
-        length=1.0,
-        n_rows=sum(fi.n_rows for fi in loaded),
-        params={},
-        units="",
-        computed=False,
-        errors=results[0]["errors"],
-        verdicts=tuple(v for fi in loaded for v in fi.verdicts),
-        equilibrated=None,
-        stationary_from=None,
-        tau_int=np.concatenate([fi.tau_int for fi in loaded]),
-    )
+
+def _no_joint_fit(results: list[dict], differ: list[str]) -> dict:
+    """The result of ``fit cwt`` on inputs that cannot be fitted as one curve."""
+    first = results[0]
+    return {
+        "kt_over_gamma_eff": None,
+        "kt_over_gamma_eff_ci": None,
+        "A": None,
+        "A_ci": None,
+        **{k: first[k] for k in ("q2_max", "q_range", "wavelength_range", "range_rule")},
+        "n_modes": 0,
+        "n_interfaces": sum(r["n_interfaces"] for r in results),
+        "weighted": first["weighted"],
+        "rescaled": False,
+        "joint": False,
+        "dominant_modes": [],
+        "equilibrated": None,
+        "files": results,
+        "warnings": [
+            "no joint fit: the inputs differ in "
+            + ", ".join(differ)
+            + " and have no kT and gamma0 to rescale their spectra onto one curve"
+        ],
+        "plot": None,
+    }
+
+
+def _joint_cwt(inputs, loaded, results, q2_max, qr, weighted, naive, plot) -> dict:
+    """One fit of every input's spectrum, rescaled by gamma0 L / kT onto one curve where
+    every input has kT and gamma0 (:mod:`interfacelab.analysis.pooling`)."""
+    kts = [r["kt"] for r in results]
+    gamma0s = [r["gamma0"] for r in results]
+    differ = joint_blockers(loaded, kts, gamma0s)
+    if differ:
+        return _no_joint_fit(results, differ)
+    labels = [
+        p if "=" in str(p) else f"{Path(p).stem} (L = {fi.length:.4g}{_unit_suffix(fi.units)})"
+        for p, fi in zip(inputs, loaded, strict=True)
+    ]
+    pool = pool_for_joint_fit(labels, loaded, kts, gamma0s, naive=naive)
+    rescale, units, curves, pooled = pool.rescaled, pool.units, pool.curves, pool.fit_input
     joint_range = None
     if q2_max is None and qr is None:
         narrow = min(results, key=lambda r: r["q2_max"])
@@ -382,14 +361,6 @@ def fit_bridge_file(input) -> dict:
     return out
 
 
-def _rescale_factor(params: dict, kt=None, gamma0=None):
-    kt = kt if kt is not None else params.get("kt")
-    gamma0 = gamma0 if gamma0 is not None else params.get("gamma0")
-    if kt is not None and gamma0 is not None:
-        return float(gamma0) / float(kt), kt, gamma0
-    return 1.0, kt, gamma0
-
-
 def fit_xi_file(
     input,
     *,
@@ -434,8 +405,10 @@ def fit_xi_file(
     )
     if win.time.size < 2:
         raise InputError(f"{input}: has {win.time.size} time window; fit xi needs at least 2")
-    factor, kt, gamma0 = _rescale_factor(meta.parameters, kt, gamma0)
-    scale = factor * s.length
+    kt = kt if kt is not None else meta.parameters.get("kt")
+    gamma0 = gamma0 if gamma0 is not None else meta.parameters.get("gamma0")
+    rescaled = kt is not None and gamma0 is not None
+    scale = rescale_factor(s.length, kt, gamma0)
     units = s.attrs.get("units", "")
     if qr is not None:
         rule = f"--q-range {qr[0]:g},{qr[1]:g} given"
@@ -453,9 +426,7 @@ def fit_xi_file(
     ]
     ok = np.array([f.success and np.isfinite(f.xi_ci[1]) for f in fits])
     xi = np.array([f.xi for f in fits])
-    xi_err = np.array(
-        [(f.xi_ci[1] - f.xi_ci[0]) / (2 * 1.959963984540054) if f.success else np.nan for f in fits]
-    )
+    xi_err = np.array([f.xi_err if f.success else np.nan for f in fits])
     t = np.asarray(win.time, dtype=np.float64)
     use = ok & (t > 0)
     if tr is not None:
@@ -492,7 +463,7 @@ def fit_xi_file(
     return {
         "input": str(input),
         "length": s.length,
-        "rescaled": factor != 1.0,
+        "rescaled": rescaled,
         "windows": [
             {
                 "time": float(t[j]),
@@ -565,7 +536,7 @@ def fit_sharpening_file(
         fit, out = _fit_one(
             fi,
             p,
-            q2_max=5.0,
+            q2_max=CELL_Q2_MAX,
             q_range=qr,
             weighted=True,
             naive=naive_errors,

@@ -21,6 +21,7 @@ from interfacelab.fit_input import (
 )
 from interfacelab.io.atomic import check_output
 from interfacelab.io.hdf5 import SpectrumData, make_provenance, read_interfaces, write_spectrum
+from interfacelab.io.spectrum_statistics import encode_statistics
 from interfacelab.plot import plot_spectrum, plot_windows, unit_text
 
 
@@ -113,18 +114,9 @@ def spectrum_file(
         "n_reordered": int(spec.n_reordered),
         "source": data.source,
         "input": str(input),
-        "errors": "correlated" if stats.correlated else "independent",
-        "verdicts": list(stats.verdicts),
     }
-    if stats.correlated:
-        attrs.update(
-            frame_interval=float(stats.dt),
-            equilibrated=bool(stats.equilibrated),
-            stationary_from=(
-                float("nan") if stats.stationary_from is None else float(stats.stationary_from)
-            ),
-            drift_z_crit=float(stats.z_crit),
-        )
+    stat_attrs, extra = encode_statistics(stats, windows)
+    attrs.update(stat_attrs)
     sef = data.frame_data.get("short_edge_fraction")
     if sef is not None and np.isfinite(np.asarray(sef, dtype=np.float64)).any():
         attrs["short_edge_fraction"] = float(np.nanmean(sef))
@@ -136,18 +128,6 @@ def spectrum_file(
         attrs["warnings"] = list(span_warnings)  # read back by fit cwt and printed there
     if left_out:
         attrs["frames_left_out"] = [int(v) for v in left_out]
-    extra = {"hk2_err_naive": stats.err_naive}
-    if stats.correlated:
-        extra.update(tau_int=stats.tau_int, n_eff=stats.n_eff, drift_z=stats.drift_z)
-    if windows is not None:
-        extra.update(
-            window_start=windows.start,
-            window_end=windows.end,
-            window_time=windows.time,
-            window_frames=windows.frames,
-            window_hk2=windows.hk2,
-            window_hk2_err=windows.hk2_err,
-        )
     out = SpectrumData(
         q=spec.q,
         hk2=spec.hk2,

@@ -409,7 +409,9 @@ def test_fit_cwt_file_plots_a_fit_with_units_and_its_json(tmp_path, monkeypatch)
         seen.update(kwargs)
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(plot_module, "plot_spectrum", spy)
+    import interfacelab.workflows.spectrum as spectrum_workflow
+
+    monkeypatch.setattr(spectrum_workflow, "plot_spectrum", spy)
     res = fit_cwt_file(tmp_path / "s.h5", plot=tmp_path / "f.png")
     assert (tmp_path / "f.png").read_bytes()[:8] == PNG
     assert seen["units"] == "um" and seen["title"] is None
