@@ -227,7 +227,9 @@ def _pair(value, name: str):
     if value is None:
         return None
     if isinstance(value, str):
-        raise InputError(f"{name} must be a pair of numbers (lo, hi); got the string {value!r}")
+        raise InputError(
+            f"{name} must be a pair of numbers (lo, hi); got the string {value!r}", option=name
+        )
     return tuple(float(v) for v in value)
 
 
