@@ -338,7 +338,7 @@ def test_verdicts_use_a_reported_p_value_and_flag_a_dominant_mode():
     assert "p = 0.00012  (!)" in text
     assert "largest mode share 91%  (!)" in text and "cell$^{-1}$" in text
     assert "equilibrated in the fit range" in text and "0 warnings" in text
-    assert bad
+    assert bad is True
     summary.update(chi2_p_value=0.4, dominant_modes=[{"q": 0.126, "share": 0.3}])
     assert fit_verdicts(fit, summary)[1] is False
 
