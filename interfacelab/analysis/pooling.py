@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from interfacelab.analysis.mean_spectrum import FitInput
 from interfacelab.errors import InputError
-from interfacelab.fit_input import FitInput
 
 __all__ = [
     "VERDICT_RANK",

@@ -69,10 +69,10 @@ def sweep_groups(folder) -> list[SweepGroup]:
 
 
 def group_fit_input(group: SweepGroup, *, t_min: float | None = None):
-    """The replicate average of one grid point as a :class:`~interfacelab.fit_input.FitInput`
+    """The replicate average of one grid point as a :class:`~interfacelab.analysis.mean_spectrum.FitInput`
     (:func:`interfacelab.analysis.pooling.average_replicates`)."""
     from interfacelab.analysis.pooling import average_replicates
-    from interfacelab.fit_input import load_spectrum_for_fit
+    from interfacelab.io.fit_input import load_spectrum_for_fit
 
     reps = [load_spectrum_for_fit(p, t_min=t_min) for p in group.spectra]
     return average_replicates(reps, [str(p) for p in group.spectra], group.label)

@@ -19,15 +19,13 @@ from interfacelab.analysis.fit_cwt import (
 )
 from interfacelab.analysis.fit_sharpening import fit_sharpening
 from interfacelab.analysis.fit_xi import equilibration_time, fit_power_law, fit_xi
+from interfacelab.analysis.mean_spectrum import FitInput
 from interfacelab.analysis.pooling import joint_blockers, pool_for_joint_fit, rescale_factor
 from interfacelab.analysis.time_series import Windows
 from interfacelab.data import InterfaceData
 from interfacelab.errors import InputError
-from interfacelab.fit_input import (
-    FitInput,
-    load_spectrum_for_fit,
-)
 from interfacelab.io.atomic import check_output
+from interfacelab.io.fit_input import load_spectrum_for_fit
 from interfacelab.io.hdf5 import read_interfaces, read_meta, read_spectrum
 from interfacelab.plot import (
     plot_collapse,

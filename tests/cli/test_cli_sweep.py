@@ -246,7 +246,7 @@ t_min = 1
 
 def test_fits_over_a_sweep_folder(cli, tmp_path):
     """fit cwt / fit sharpening on a sweep folder: replicates averaged per grid point."""
-    from interfacelab.fit_input import load_spectrum_for_fit
+    from interfacelab.io.fit_input import load_spectrum_for_fit
     from interfacelab.sweep.aggregate import group_fit_input, sweep_groups
 
     out = tmp_path / "agg"

@@ -1,5 +1,7 @@
-"""No import circles inside the package: every ``import`` of an interfacelab module, at the
-top of a file or inside a function, is an edge; the graph must have no cycle."""
+"""No import circles inside the package, and no arrow from a lower layer up: every
+``import`` of an interfacelab module, at the top of a file or inside a function, is an
+edge; the graph must have no cycle, and each module imports only its own layer or lower
+ones (:data:`LAYERS`, as docs/architecture.md draws them)."""
 
 from __future__ import annotations
 
@@ -93,3 +95,58 @@ def test_no_import_circles_inside_the_package():
 def test_a_circle_would_be_found():
     graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}
     assert strongly_connected(graph) == [["a", "b", "c"]]
+
+
+#: The layers, lowest first: (name, module prefixes).  A module may import its own layer and
+#: the ones below it, never one above.
+LAYERS = (
+    (
+        "foundations",
+        (
+            "interfacelab._json",
+            "interfacelab._version",
+            "interfacelab.errors",
+            "interfacelab.validation",
+            "interfacelab.limits",
+            "interfacelab.parameters",
+            "interfacelab.data",
+            "interfacelab.progress",
+            "interfacelab.signals",
+        ),
+    ),
+    ("library", ("interfacelab.models", "interfacelab.analysis", "interfacelab.extract")),
+    ("files and figures", ("interfacelab.io", "interfacelab.plot")),
+    ("use cases", ("interfacelab.workflows", "interfacelab.sweep", "interfacelab.quickstart")),
+    ("public API", ("interfacelab.api", "interfacelab.results")),
+    ("command line", ("interfacelab.cli", "interfacelab.__main__")),
+)
+
+
+def layer_of(module: str) -> int:
+    if module == "interfacelab":  # the package's lazy __init__ exposes the public API
+        return 4
+    for i, (_, prefixes) in enumerate(LAYERS):
+        if any(module == p or module.startswith(p + ".") for p in prefixes):
+            return i
+    raise AssertionError(f"{module} is in no layer: add it to LAYERS (and docs/architecture.md)")
+
+
+def upward_imports(graph: dict[str, set[str]]) -> list[str]:
+    return sorted(
+        f"{m} ({LAYERS[layer_of(m)][0]}) -> {d} ({LAYERS[layer_of(d)][0]})"
+        for m, deps in graph.items()
+        for d in deps
+        if layer_of(d) > layer_of(m)
+    )
+
+
+def test_every_module_has_a_layer_and_no_import_points_up():
+    found = upward_imports(import_graph())
+    assert found == [], "imports from a lower layer up: " + "; ".join(found)
+
+
+def test_an_upward_import_would_be_found():
+    graph = {"interfacelab.models.voronoi": {"interfacelab.io.hdf5"}, "interfacelab.io.hdf5": set()}
+    assert upward_imports(graph) == [
+        "interfacelab.models.voronoi (library) -> interfacelab.io.hdf5 (files and figures)"
+    ]
