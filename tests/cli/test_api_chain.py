@@ -159,3 +159,16 @@ def test_xi_and_sharpening_equal_the_commands(cli, tmp_path):
     )
     sh = cli.json("fit", "sharpening", *cli_spectra)
     assert_same(il.fit_sharpening(api_spectra).to_dict(), sh, gone)
+
+
+def test_vertex_run_equals_the_command(cli, tmp_path):
+    sim = cli.json(
+        "simulate", "vertex", "--length", "6", "--steps", "200", "--save-every", "100",
+        "--seed", "3", "-o", tmp_path / "v.h5",
+    )  # fmt: skip
+    ex = cli.json("extract", tmp_path / "v.h5", "-o", tmp_path / "i.h5")
+    gone = {str(tmp_path / n): None for n in ("v.h5", "i.h5")}
+    r = il.simulate_vertex(length=6, steps=200, save_every=100, seed=3)
+    assert_same(r.to_dict(), sim, gone)
+    assert np.array_equal(r.positions, read_snapshots(tmp_path / "v.h5").positions)
+    assert_same(il.extract(r).to_dict(), ex, gone)

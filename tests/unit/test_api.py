@@ -140,3 +140,12 @@ def test_bad_calls_say_what_is_wrong(chain):
     with pytest.raises(InputError) as err:
         il.simulate_voronoi(length=2)
     assert err.value.option == "length"
+
+
+def test_nothing_below_the_api_imports_it():
+    from tests.unit.test_import_graph import import_graph
+
+    graph = import_graph()
+    users = {m for m, deps in graph.items() if deps & {"interfacelab.api", "interfacelab.results"}}
+    assert users == {"interfacelab", "interfacelab.api"}
+    assert "interfacelab.cli.main" not in graph["interfacelab.api"]
