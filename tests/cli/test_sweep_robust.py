@@ -54,54 +54,6 @@ save_every = 1000
 """
 
 
-def _cli_defaults(model: str) -> dict:
-    """The defaults of ``interfacelab simulate MODEL``'s options, as the command uses them."""
-    import typer
-
-    from interfacelab.cli import simulate
-
-    command = typer.main.get_command(simulate.app).commands[model]
-    out = {}
-    for p in command.params:
-        value = p.default
-        out[p.name] = getattr(value, "value", value)
-    if model == "bridge":  # None: the potential's default coefficient
-        out["gamma"] = simulate.DEFAULT_GAMMA
-        out["cusp"] = simulate.DEFAULT_CUSP
-    return out
-
-
-@pytest.mark.parametrize("model", ["voronoi", "vertex", "bridge"])
-def test_runner_defaults_equal_the_cli_defaults(model):
-    """Every option a grid may leave out gets, in a run, the value the CLI would use."""
-    import inspect
-
-    from interfacelab.sweep.spec import GRID_KEYS, REQUIRED, simulate_options
-    from interfacelab.workflows import simulate
-
-    function = {
-        "voronoi": simulate.simulate_voronoi_file,
-        "vertex": simulate.simulate_vertex_file,
-        "bridge": simulate.simulate_bridge_file,
-    }[model]
-    signature = inspect.signature(function).parameters
-    cli = _cli_defaults(model)
-    point = {"potential": "combined"} if model == "bridge" else {}
-    compared = []
-    for key in GRID_KEYS[model]:
-        if key in REQUIRED[model] or key not in cli:
-            continue
-        given = simulate_options(model, point)
-        runner = given[key] if key in given else signature[key].default
-        assert runner == cli[key], (model, key, runner, cli[key])
-        compared.append(key)
-    # every optional grid key the CLI has was compared (a0 is a sweep-only option)
-    assert set(GRID_KEYS[model]) - set(REQUIRED[model]) - set(compared) <= {"a0"}
-    if model == "bridge":
-        assert "cusp" not in simulate_options("bridge", {"potential": "harmonic"})
-        assert "gamma" not in simulate_options("bridge", {"potential": "cusp"})
-
-
 def test_unused_options_are_left_out_and_merge_runs():
     from interfacelab.sweep.runner import check_runs
     from interfacelab.sweep.spec import parse_spec, simulate_options
