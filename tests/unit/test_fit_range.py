@@ -25,7 +25,6 @@ def _lambda_min(rng: FitRange) -> float:
 
 
 def test_blur_factor_keeps_the_transfer_above_its_limit():
-    assert BLUR_FACTOR == pytest.approx(2 * math.pi / math.sqrt(-math.log(MIN_TRANSFER)))
     s = 3.0
     q = 2 * math.pi / (BLUR_FACTOR * s)
     assert math.exp(-(q * s) ** 2) == pytest.approx(MIN_TRANSFER, rel=1e-12)
