@@ -128,6 +128,7 @@ run()
 def test_a_disk_that_cannot_hold_the_run_is_announced_and_ends_cleanly(tmp_path, monkeypatch):
     import interfacelab.io.trajectory as t
     import interfacelab.limits as limits
+    import interfacelab.workflows.streaming as streaming
 
     # a disk with 300 kB free that fills as the file grows
     room = 300_000
@@ -137,8 +138,8 @@ def test_a_disk_that_cannot_hold_the_run_is_announced_and_ends_cleanly(tmp_path,
         size = sum(p.stat().st_size for p in tmp_path.glob("*.h5"))
         return min(real(path), max(room - size, 0))
 
-    monkeypatch.setattr(t, "free_space", fake_free)
-    monkeypatch.setattr(limits, "free_space", fake_free)
+    for module in (t, limits, streaming):  # the writer's checks and the up-front warning
+        monkeypatch.setattr(module, "free_space", fake_free)
     warnings = []
     out = tmp_path / "v.h5"
     with pytest.raises(DiskFullError, match="frames kept") as e:
