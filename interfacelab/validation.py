@@ -30,6 +30,7 @@ __all__ = [
     "require_choice",
     "require_count",
     "require_finite",
+    "require_fraction",
     "require_integer",
     "require_interval",
     "require_positive",
@@ -76,13 +77,18 @@ def require_positive(name: str, value: float, *, strict: bool = True) -> float:
     return v
 
 
-def require_interval(name: str, pair, *, low: float | None = None) -> tuple[float, float] | None:
+def require_interval(
+    name: str, pair, *, low: float | None = None, open_above: bool = False
+) -> tuple[float, float] | None:
     """Return ``pair`` as ``(lo, hi)`` floats with ``lo < hi`` (and ``lo >= low``), None as None.
+
+    Both ends must be finite, except ``hi = inf`` with ``open_above`` (a range with no
+    upper bound).
 
     Raises
     ------
     InputError
-        Naming ``name``, e.g. "`q_range` needs MIN < MAX; got (2.0, 1.0)".
+        Naming ``name``, e.g. "`q_range` needs finite MIN < MAX; got (2.0, 1.0)".
     """
     if pair is None:
         return None
@@ -90,11 +96,23 @@ def require_interval(name: str, pair, *, low: float | None = None) -> tuple[floa
         lo, hi = (float(v) for v in pair)
     except (TypeError, ValueError):
         raise InputError(f"`{name}` must be a pair (MIN, MAX); got {pair!r}", option=name) from None
-    if not (lo < hi and math.isfinite(lo) and math.isfinite(hi * hi)):
+    finite_hi = math.isfinite(hi * hi) or (open_above and hi == math.inf)
+    if not (lo < hi and math.isfinite(lo) and finite_hi):
         raise InputError(f"`{name}` needs finite MIN < MAX; got {pair!r}", option=name)
     if low is not None and lo < low:
         raise InputError(f"`{name}` needs MIN >= {low:g}; got {pair!r}", option=name)
     return lo, hi
+
+
+def require_fraction(name: str, value) -> float:
+    """Return ``float(value)`` if it lies strictly between 0 and 1 (a confidence level)."""
+    try:
+        c = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"`{name}` must be a number; got {value!r}", option=name) from None
+    if not 0.0 < c < 1.0:
+        raise InputError(f"`{name}` must be in (0, 1); got {value!r}", option=name)
+    return c
 
 
 def require_integer(name: str, value, minimum: int, maximum: int | None = None) -> int:

@@ -43,7 +43,7 @@ from interfacelab.analysis._least_squares import inverse_normal as _inverse_norm
 from interfacelab.analysis._least_squares import num as _num
 from interfacelab.analysis._least_squares import positive_interval
 from interfacelab.errors import InputError
-from interfacelab.validation import require_positive
+from interfacelab.validation import require_fraction, require_interval, require_positive
 
 __all__ = ["XiFit", "PowerLawFit", "fit_xi", "fit_power_law", "equilibration_time"]
 
@@ -187,26 +187,6 @@ class PowerLawFit:
         }
 
 
-def _check_confidence(confidence) -> float:
-    try:
-        c = float(confidence)
-    except (TypeError, ValueError):
-        raise InputError(f"`confidence` must be a number; got {confidence!r}") from None
-    if not 0.0 < c < 1.0:
-        raise InputError(f"`confidence` must be in (0, 1); got {confidence!r}", option="confidence")
-    return c
-
-
-def _check_range(name: str, r) -> tuple[float, float]:
-    try:
-        lo, hi = (float(v) for v in r)
-    except (TypeError, ValueError):
-        raise InputError(f"`{name}` must be a pair (lo, hi) of numbers; got {r!r}") from None
-    if not (math.isfinite(lo) and lo >= 0 and hi > lo):
-        raise InputError(f"`{name}` must satisfy 0 <= lo < hi; got {r!r}", option=name)
-    return lo, hi
-
-
 def _t_quantile(confidence: float, dof: int) -> float:
     from scipy.stats import t as student_t
 
@@ -311,8 +291,9 @@ def fit_xi(q, y, y_err, *, q_range=None, confidence: float = 0.95) -> XiFit:
     k = qv.shape[0]
     yv = _as_1d("y", y, k, "q")
     ev = _as_1d("y_err", y_err, k, "q")
-    confidence = _check_confidence(confidence)
-    lo, hi = (0.0, math.inf) if q_range is None else _check_range("q_range", q_range)
+    confidence = require_fraction("confidence", confidence)
+    q_interval = require_interval("q_range", q_range, low=0.0, open_above=True)
+    lo, hi = q_interval or (0.0, math.inf)
 
     in_range = np.isfinite(qv) & (qv > 0) & (qv >= lo) & (qv <= hi)
     n_range = int(np.count_nonzero(in_range))
@@ -537,12 +518,12 @@ def fit_power_law(t, xi, xi_err, *, t_range=None, confidence: float = 0.95) -> P
     k = tv.shape[0]
     xv = _as_1d("xi", xi, k, "t")
     ev = _as_1d("xi_err", xi_err, k, "t")
-    confidence = _check_confidence(confidence)
+    confidence = require_fraction("confidence", confidence)
     if t_range is None:
         in_range = np.isfinite(tv)
         where = ""
     else:
-        lo, hi = _check_range("t_range", t_range)
+        lo, hi = require_interval("t_range", t_range, low=0.0, open_above=True)
         in_range = np.isfinite(tv) & (tv >= lo) & (tv <= hi)
         where = f" in t_range = [{lo:g}, {hi:g}]"
     notes = []
@@ -655,7 +636,7 @@ def equilibration_time(
         raise InputError(f"`fit.alpha` must be > 0 for xi to reach L/2pi; got {fit.alpha!r}")
     length = require_positive("length", length)
     factor = require_positive("factor", factor)
-    confidence = _check_confidence(confidence)
+    confidence = require_fraction("confidence", confidence)
     log_t = (math.log(factor * length / (2.0 * math.pi)) - math.log(fit.B)) / fit.alpha
     grad = np.array([-1.0 / fit.alpha, -log_t / fit.alpha])
     var = float(grad @ np.asarray(fit.cov) @ grad)

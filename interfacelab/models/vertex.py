@@ -33,7 +33,7 @@ from interfacelab.errors import InputError
 from interfacelab.models import _vertex_kernels as _k
 from interfacelab.models.cells import check_cell_types
 from interfacelab.parameters import VERTEX
-from interfacelab.validation import require_positive
+from interfacelab.validation import require_integer, require_positive
 
 __all__ = [
     "N_CHUNKS",
@@ -88,12 +88,6 @@ def _check_parameters(box, ka, a0, p0, gamma0):
         for name, value in (("ka", ka), ("a0", a0), ("p0", p0), ("gamma0", gamma0))
     )
     return box, ka, a0, p0, gamma0
-
-
-def _check_count(name: str, value, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
-        raise InputError(f"`{name}` must be an integer >= {minimum}; got {value!r}", option=name)
-    return int(value)
 
 
 def _check_vertices(vertices) -> np.ndarray:
@@ -286,8 +280,8 @@ class VertexForces:
         gamma0: float = 0.0,
         parallel: bool | None = None,
     ):
-        nv = _check_count("n_vertices", n_vertices, 3)
-        n = _check_count("n_cells", n_cells, 3)
+        nv = require_integer("n_vertices", n_vertices, 3)
+        n = require_integer("n_cells", n_cells, 3)
         box, ka, a0, p0, gamma0 = _check_parameters(box, ka, a0, p0, gamma0)
         self.n_vertices = nv
         self.n_cells = n
