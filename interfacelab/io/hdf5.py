@@ -606,7 +606,7 @@ class SpectrumData:
     """Contents of a ``/spectrum`` group.
 
     ``hk2`` holds one row per polyline used, ``|h_k|^2`` for k = 1..n//2 (paper
-    eq. equ:width normalisation, not doubled); ``hk2_mean`` and ``hk2_err`` are the
+    eq. 3 normalisation, not doubled); ``hk2_mean`` and ``hk2_err`` are the
     mean over rows and its standard error.  ``extra`` holds the optional datasets of
     ``schema.SPECTRUM_OPTIONAL`` (correlation times, time windows), when present.
     ``attrs`` holds the group's attributes; ``attrs["verdicts"]`` (one per mode) and

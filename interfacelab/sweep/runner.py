@@ -36,7 +36,7 @@ from pathlib import Path
 
 from interfacelab.errors import DiskFullError, InputError
 from interfacelab.io.atomic import write_json
-from interfacelab.sweep.manifest import DONE, MANIFEST, read_manifest
+from interfacelab.io.sweep_manifest import DONE, MANIFEST, read_manifest
 from interfacelab.sweep.spec import simulate_options
 
 __all__ = [
@@ -522,7 +522,7 @@ def run_sweep(
     -------
     dict
         ``runs``, ``done``, ``skipped``, ``failed`` (with each failed run's parameters and
-        error), ``output``, ``wall_seconds`` (DESIGN's sweep keys).
+        error), ``output``, ``wall_seconds`` (the keys of ``sweep --json``, docs/sweep.md).
 
     Raises
     ------

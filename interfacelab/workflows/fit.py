@@ -151,8 +151,7 @@ def fit_cwt_file(
     plot=None,
     force: bool = False,
 ) -> dict:
-    """Capillary-wave fit of one or several spectra (``interfacelab fit cwt``), paper eq.
-    equ:CWTspectrum.
+    """Capillary-wave fit of one or several spectra (``interfacelab fit cwt``), paper eq. 4.
 
     With several inputs each is fitted, and the rescaled spectra ``gamma0 L |h_k|^2 / kT``
     (or ``L |h_k|^2`` when gamma0/kT are unknown) are pooled into one joint fit, whose keys
@@ -369,7 +368,7 @@ def fit_xi_file(
     plot=None,
     force: bool = False,
 ) -> dict:
-    """The approach to equilibrium (``interfacelab fit xi``), paper eq. equ:fitxi, Fig. 4.
+    """The approach to equilibrium (``interfacelab fit xi``), paper eq. 15, Fig. 4.
 
     Each time window's rescaled spectrum ``gamma0 L <|h_k|^2> / kT`` (``L <|h_k|^2>`` when
     gamma0/kT are unknown) is fitted with ``A / (q^2 + xi^-2)``; then ``xi(t) = B t^alpha`` over
