@@ -654,7 +654,7 @@ def spectrum(
             command_line=_call_text(
                 "spectrum",
                 {
-                    "input": src if not isinstance(input, Result) else input.path,
+                    "input": input if isinstance(input, (str, os.PathLike)) else None,
                     "points": points,
                     "t_min": t_min,
                     "detrend": detrend,
