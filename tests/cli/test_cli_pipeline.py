@@ -72,7 +72,10 @@ def test_synthetic_cwt_through_the_commands(cli, tmp_path, gamma, length):
         assert key in fit
     lo, hi = fit["kt_over_gamma_eff_ci"]
     assert lo < kt / gamma < hi
+    # gamma0 = gamma, so A = 1: over 8 seeds per case A was 0.98 +- 0.04 (L = 40),
+    # 1.01 +- 0.03 (64) and 0.99 +- 0.03 (100), never more than 0.11 from 1
     assert fit["A_ci"][0] < 1.0 < fit["A_ci"][1]
+    assert fit["A"] == pytest.approx(1.0, abs=0.15)
     assert fit["q2_max"] == 5.0
     assert fit["n_modes"] == int(np.sum((2 * np.pi * np.arange(1, n // 2 + 1) / length) ** 2 < 5))
 
