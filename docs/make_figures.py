@@ -2,8 +2,8 @@
 
 Yue, Packard & Sussman, *Scale-dependent sharpening of interfacial fluctuations in shape-based
 models of dense cellular sheets*: Fig. 2 (Brownian-bridge variance scaling), Fig. 3
-(fig:large_scale, the collapse of the rescaled Voronoi spectra for several L) and Fig. 5
-(fig:varyinggamma, spectra for several gamma0 and kT, and the sharpening factor A against
+(the collapse of the rescaled Voronoi spectra for several L) and Fig. 5
+(spectra for several gamma0 and kT, and the sharpening factor A against
 gamma0/kT with the fit 1/(B1^2 gamma0/kT + B2)).
 
 Every number comes from a real ``interfacelab`` command, run as ``python -m interfacelab ...``

@@ -29,7 +29,6 @@ from pathlib import Path
 from interfacelab._json import jsonable
 from interfacelab.data import InterfaceData
 from interfacelab.errors import InputError
-from interfacelab.io.frames import is_frame_input
 from interfacelab.io.hdf5 import (
     SpectrumData,
     read_interfaces,
@@ -52,9 +51,8 @@ from interfacelab.results import (
     XiFit,
 )
 from interfacelab.workflows.extract import (
-    extract_images_file,
-    extract_points_files,
-    extract_snapshot_file,
+    extract_files,
+    input_kind,
 )
 from interfacelab.workflows.fit import (
     fit_bridge_file,
@@ -84,8 +82,6 @@ __all__ = [
 
 #: What file names of the temporary folder become in a result kept in memory.
 IN_MEMORY = "<in memory>"
-
-_H5 = (".h5", ".hdf5")
 
 
 # --------------------------------------------------------------------------- plumbing
@@ -534,62 +530,33 @@ def extract(
             inputs = list(input)
         out, temporary = scratch.output(output, "interfaces")
         text = _call_text("extract", {"input": inputs if len(inputs) > 1 else inputs[0], **given})
-        images = [is_frame_input(p) for p in inputs]
-        if any(images):
-            if not all(images):
-                bad = inputs[images.index(False)]
-                raise InputError(f"{bad}: cannot mix microscopy frames with other inputs")
-            if period is not None:
-                raise InputError("period is for traced points; images are open", option="period")
-            res = extract_images_file(
-                inputs,
-                out,
-                mode=None if mode in (None, "auto") else mode,
-                channels=None if channels is None else [int(c) for c in channels],
-                channel_files=channel_files,
-                frames=frames,
-                axis=axis,
-                roi=None if roi is None or isinstance(roi, str) else ",".join(map(str, roi)),
-                sigma=sigma,
-                threshold=_numbers(threshold),
-                threshold_method=threshold_method,
-                min_area=min_area,
-                n_interfaces=interfaces,
-                pixel_size=pixel_size,
-                cell_size=cell_size,
-                units=units,
-                overlay=overlay,
-                kt=kt,
-                gamma0=gamma0,
-                psf=psf,
-                mask_invert=mask_invert,
-                gap_plot=gap_plot,
-                force=force,
-                command_line=text,
-                progress=progress,
-            )
-        elif any(Path(p).suffix.lower() in _H5 for p in inputs):
-            if len(inputs) != 1:
-                raise InputError("extract takes one simulation file at a time")
-            if period is not None:
-                raise InputError(
-                    "period is for traced points; a simulation file knows its box",
-                    option="period",
-                )
-            res = extract_snapshot_file(
-                inputs[0], out, frames=frames, force=force, command_line=text, progress=progress
-            )
-        else:
-            res = extract_points_files(
-                inputs,
-                out,
-                period=period,
-                units=units if units is not None else "px",
-                kt=kt,
-                gamma0=gamma0,
-                force=force,
-                command_line=text,
-            )
+        images = dict(
+            mode=None if mode in (None, "auto") else mode,
+            channels=None if channels is None else [int(c) for c in channels],
+            channel_files=channel_files,
+            axis=axis,
+            roi=roi,
+            sigma=sigma,
+            threshold=_numbers(threshold),
+            threshold_method=threshold_method,
+            min_area=min_area,
+            n_interfaces=interfaces,
+            pixel_size=pixel_size,
+            cell_size=cell_size,
+            overlay=overlay,
+            psf=psf,
+            mask_invert=mask_invert,
+            gap_plot=gap_plot,
+        )
+        res = extract_files(
+            inputs,
+            out,
+            **given,
+            force=force,
+            command_line=text,
+            progress=progress,
+            **(images if input_kind(inputs) == "images" else {}),
+        )
         return _interfaces_result(out, temporary, scratch.summary(res))
 
 

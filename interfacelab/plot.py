@@ -550,7 +550,7 @@ def plot_spectrum(
 
     Plots ``L <|h_k|^2>`` [unit³] against ``q`` [unit⁻¹], or the rescaled
     ``gamma0 L <|h_k|^2> / kT`` [unit²] when both ``kt`` and ``gamma0`` are given (paper Fig.
-    large_scale), with error bars; above ``bin_above`` modes as log-binned means
+    3), with error bars; above ``bin_above`` modes as log-binned means
     (:func:`log_bin_spectrum`) with the raw modes faint.  The CWT line (``1 / q^2`` when
     rescaled) and, with ``fit``, the fitted line, solid over the fit range, which is shaded
     (:func:`fit_q_range`; without a fit only in ``cell`` units, fit_cwt's default
@@ -671,7 +671,7 @@ def plot_windows(
 ) -> Path:
     """Spectra of consecutive time windows, coloured from light (early) to dark (late).
 
-    The paper's Fig. xi_time(a): the low-q modes grow towards the CWT line as the interface
+    The paper's Fig. 4(a): the low-q modes grow towards the CWT line as the interface
     equilibrates.  ``windows`` is a :class:`~interfacelab.analysis.time_series.Windows`;
     ``units`` the file's length unit (axes as in :func:`plot_spectrum`); spectra of more than
     ``bin_above`` modes are drawn as their log-binned means.
@@ -767,7 +767,7 @@ def plot_xi(
     q_range=None,
     bin_above: int = BIN_ABOVE,
 ) -> Path:
-    """Two panels as the paper's Fig. xi_time(b, c): one window's spectrum with its fit of
+    """Two panels as the paper's Fig. 4(b, c): one window's spectrum with its fit of
     ``A / (q^2 + xi^-2)`` (``q_range`` shaded when given), and ``xi(t)`` [unit] with the power
     law ``B t^alpha``.  Axes in the file's ``units`` as in :func:`plot_spectrum`."""
     fig = _xi_figure(
@@ -826,7 +826,7 @@ def _sharpening_figure(x, A, A_err, fit=None, short_edges=None, *, units=None, q
 def plot_sharpening(path, x, A, A_err, fit=None, short_edges=None, *, units=None,
                     q_range=None) -> Path:
     """The sharpening factor ``A`` against ``gamma0/kT`` [unit⁻¹] with the fit of
-    ``1/(B1^2 gamma0/kT + B2)`` (paper Fig. varyinggamma inset; ``B1`` [unit^1/2] so that
+    ``1/(B1^2 gamma0/kT + B2)`` (paper Fig. 5 inset; ``B1`` [unit^1/2] so that
     ``B1^2 gamma0/kT`` is dimensionless), the ``q`` window in the legend when given, and the
     short-edge fraction on a second axis when known."""
     fig = _sharpening_figure(x, A, A_err, fit, short_edges, units=units, q_range=q_range)
@@ -878,7 +878,7 @@ def _collapse_figure(spectra, fit=None, q_window=None, *, units=None, rescaled=T
 
 def plot_collapse(path, spectra, fit=None, q_window=None, *, units=None, rescaled=True,
                   bin_above: int = BIN_ABOVE) -> Path:
-    """Rescaled spectra of several files on one plot (the paper's Fig. large_scale): each
+    """Rescaled spectra of several files on one plot (the paper's Fig. 3): each
     ``(label, q, y, y_err)`` with ``y = gamma0 L <|h_k|^2> / kT`` [unit²] (``rescaled``) or
     ``L <|h_k|^2>`` [unit³], the CWT line and the joint fit ``A / q^2``; the fit's ``q``
     window shaded.  Spectra of more than ``bin_above`` modes are drawn log-binned."""

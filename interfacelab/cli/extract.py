@@ -249,62 +249,46 @@ def extract(
     From traced points: one polyline per (frame, interface).
     """
     from interfacelab.cli.parsing import parse_frames, parse_roi
-    from interfacelab.errors import InputError
-    from interfacelab.io.frames import is_frame_input
-    from interfacelab.workflows.extract import extract_points_files, extract_snapshot_file
+    from interfacelab.workflows.extract import extract_files, input_kind
 
-    images = [is_frame_input(p) for p in inputs]
-    if any(images):
-        if not all(images):
-            bad = inputs[images.index(False)]
-            raise InputError(f"{bad}: cannot mix microscopy frames with other inputs")
-        if period is not None:
-            raise InputError("--period is for traced points; images are open", option="period")
-        _extract_images(
-            inputs,
-            output,
-            mode=mode,
-            channels=_numbers(channels, "channels", int),
-            channel_files=channel_files,
-            frames=parse_frames(frames),
-            axis=axis.value,
-            roi=parse_roi(roi),
-            sigma=sigma,
-            threshold=_numbers(threshold, "threshold"),
-            threshold_method=threshold_method.value,
-            min_area=min_area,
-            n_interfaces=_interfaces(interfaces),
-            pixel_size=pixel_size,
-            cell_size=cell_size,
-            units=units.value if units is not None else None,
-            overlay=overlay,
-            kt=kt,
-            gamma0=gamma0,
-            psf=psf,
-            mask_invert=mask_invert,
-            gap_plot=gap_plot,
-            force=force,
-            progress=progress,
-            as_json=as_json,
-        )
-        return
-
-    h5 = [p for p in inputs if p.suffix.lower() in (".h5", ".hdf5")]
-    if h5:
-        if len(inputs) != 1:
-            raise InputError("extract takes one simulation file at a time")
-        if period is not None:
-            raise InputError(
-                "--period is for traced points; a simulation file knows its box", option="period"
+    kind = input_kind(inputs)
+    res = extract_files(
+        inputs,
+        output,
+        period=period,
+        units=units.value if units is not None else None,
+        kt=kt,
+        gamma0=gamma0,
+        frames=parse_frames(frames),
+        force=force,
+        command_line=command_line(),
+        progress=progress,
+        **(
+            dict(
+                mode=None if mode == Mode.auto else mode.value,
+                channels=_numbers(channels, "channels", int),
+                channel_files=channel_files,
+                axis=axis.value,
+                roi=parse_roi(roi),
+                sigma=sigma,
+                threshold=_numbers(threshold, "threshold"),
+                threshold_method=threshold_method.value,
+                min_area=min_area,
+                n_interfaces=_interfaces(interfaces),
+                pixel_size=pixel_size,
+                cell_size=cell_size,
+                overlay=overlay,
+                psf=psf,
+                mask_invert=mask_invert,
+                gap_plot=gap_plot,
             )
-        res = extract_snapshot_file(
-            inputs[0],
-            output,
-            frames=parse_frames(frames),
-            force=force,
-            command_line=command_line(),
-            progress=progress,
-        )
+            if kind == "images"
+            else {}
+        ),
+    )
+    if kind == "images":
+        _report_images(res, as_json)
+    elif kind == "simulation":
         emit(
             res,
             as_json,
@@ -315,38 +299,20 @@ def extract(
             ],
         )
         warn(res["warnings"], as_json)
-        return
-    res = extract_points_files(
-        inputs,
-        output,
-        period=period,
-        units=units.value if units is not None else "px",
-        kt=kt,
-        gamma0=gamma0,
-        force=force,
-        command_line=command_line(),
-    )
-    kind = f"periodic, L = {period:g}" if period is not None else "open"
-    emit(
-        res,
-        as_json,
-        [
-            f"wrote {res['output']}: {res['frames']} frames, {res['interfaces']} interfaces "
-            f"({kind}), {res['points']} points in {res['units']}"
-        ],
-    )
+    else:
+        shape = f"periodic, L = {period:g}" if period is not None else "open"
+        emit(
+            res,
+            as_json,
+            [
+                f"wrote {res['output']}: {res['frames']} frames, {res['interfaces']} "
+                f"interfaces ({shape}), {res['points']} points in {res['units']}"
+            ],
+        )
 
 
-def _extract_images(inputs, output, *, mode, as_json, **options) -> None:
-    from interfacelab.workflows.extract import extract_images_file
-
-    res = extract_images_file(
-        inputs,
-        output,
-        mode=None if mode == Mode.auto else mode.value,
-        command_line=command_line(),
-        **options,
-    )
+def _report_images(res: dict, as_json: bool) -> None:
+    """The lines ``extract`` prints for microscopy frames."""
     missing = res["missing_frames"]
     lines = [
         f"wrote {res['output']}: {res['frames_found']} of {res['frames']} frames with an "

@@ -69,7 +69,8 @@ def sweep_groups(folder) -> list[SweepGroup]:
 
 
 def group_fit_input(group: SweepGroup, *, t_min: float | None = None):
-    """The replicate average of one grid point as a :class:`~interfacelab.analysis.mean_spectrum.FitInput`
+    """The replicate average of one grid point, a
+    :class:`~interfacelab.analysis.mean_spectrum.FitInput`
     (:func:`interfacelab.analysis.pooling.average_replicates`)."""
     from interfacelab.analysis.pooling import average_replicates
     from interfacelab.io.fit_input import load_spectrum_for_fit

@@ -29,7 +29,7 @@ from interfacelab.extract.points import interfaces_from_points
 from interfacelab.extract.segment import SegmentationParams
 from interfacelab.extract.snapshots import extract_vertex_frames, extract_voronoi_frames
 from interfacelab.io.atomic import check_output, remove_stale_temporaries
-from interfacelab.io.frames import open_frames
+from interfacelab.io.frames import is_frame_input, open_frames
 from interfacelab.io.hdf5 import make_provenance, write_interfaces
 from interfacelab.io.overlay import OVERLAY_SUFFIXES, OverlayWriter
 from interfacelab.io.points import POINT_SUFFIXES, read_points
@@ -37,6 +37,73 @@ from interfacelab.io.trajectory import read_snapshots
 from interfacelab.plot import plot_gap_width
 from interfacelab.progress import Progress
 from interfacelab.validation import require_positive
+
+#: File suffixes of interfacelab simulation files.
+SIMULATION_SUFFIXES = (".h5", ".hdf5")
+
+
+def input_kind(inputs) -> str:
+    """What ``extract`` reads from ``inputs``: ``"images"``, ``"simulation"`` or ``"points"``.
+
+    Microscopy frames (videos, TIFF, images, globs; :func:`interfacelab.io.frames.is_frame_input`)
+    cannot be mixed with other inputs; a simulation file comes alone.
+    """
+    images = [is_frame_input(p) for p in inputs]
+    if any(images):
+        if not all(images):
+            bad = inputs[images.index(False)]
+            raise InputError(f"{bad}: cannot mix microscopy frames with other inputs")
+        return "images"
+    if any(Path(p).suffix.lower() in SIMULATION_SUFFIXES for p in inputs):
+        if len(inputs) != 1:
+            raise InputError("extract takes one simulation file at a time")
+        return "simulation"
+    return "points"
+
+
+def extract_files(
+    inputs,
+    output,
+    *,
+    period: float | None = None,
+    units: str | None = None,
+    kt: float | None = None,
+    gamma0: float | None = None,
+    frames: slice | None = None,
+    force: bool = False,
+    command_line: str | None = None,
+    progress: bool | None = None,
+    **image_options,
+) -> dict:
+    """Interfaces from whatever ``inputs`` hold (``interfacelab extract``): microscopy frames
+    (:func:`extract_images_file`, which takes ``image_options``), a simulation file
+    (:func:`extract_snapshot_file`) or traced points (:func:`extract_points_files`).
+    ``image_options`` are ignored for the other inputs, as the command ignores them.
+
+    Returns
+    -------
+    dict
+        The command's ``--json`` result.
+    """
+    inputs = list(inputs)
+    kind = input_kind(inputs)
+    common = dict(force=force, command_line=command_line)
+    if kind == "images":
+        if period is not None:
+            raise InputError("--period is for traced points; images are open", option="period")
+        return extract_images_file(
+            inputs, output, frames=frames, units=units, kt=kt, gamma0=gamma0,
+            progress=progress, **image_options, **common,
+        )  # fmt: skip
+    if kind == "simulation":
+        if period is not None:
+            raise InputError(
+                "--period is for traced points; a simulation file knows its box", option="period"
+            )
+        return extract_snapshot_file(inputs[0], output, frames=frames, progress=progress, **common)
+    return extract_points_files(
+        inputs, output, period=period, units=units or "px", kt=kt, gamma0=gamma0, **common
+    )
 
 
 def extract_points_files(

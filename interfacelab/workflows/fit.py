@@ -156,7 +156,7 @@ def fit_cwt_file(
     With several inputs each is fitted, and the rescaled spectra ``gamma0 L |h_k|^2 / kT``
     (or ``L |h_k|^2`` when gamma0/kT are unknown) are pooled into one joint fit, whose keys
     are the top level of the result; ``--plot`` then draws their collapse (paper Fig.
-    large_scale).
+    3).
 
     Without ``q2_max`` and ``q_range`` each file is fitted over its default window
     (:func:`~interfacelab.analysis.fit_cwt.default_fit_range`: ``q^2 < 5`` in cell units,
@@ -489,7 +489,7 @@ def fit_xi_file(
 
 
 #: Default q window of ``fit sharpening``: about single-cell wavelengths (2 to 3 cells), our
-#: reading of the dotted box of the paper's Fig. varyinggamma (the paper gives no numbers).
+#: reading of the dotted box of the paper's Fig. 5 (the paper gives no numbers).
 SHARPENING_Q_RANGE = (2.0, 3.1)
 
 
