@@ -16,11 +16,13 @@ import math
 import numpy as np
 
 from interfacelab.models.voronoi_dynamics import ParticleDynamics
+from interfacelab.parameters import VERTEX
 
-#: Default T1 threshold.  cellGPU uses 0.01 by default and 0.04 in its two-type example;
-#: 0.01 keeps short edges (the near-four-fold vertices that topological sharpening is about)
-#: as long as possible while leaving a margin above numerical noise of the vertex positions.
-DEFAULT_T1_LENGTH = 0.01
+#: Default T1 threshold (declared in :data:`interfacelab.parameters.VERTEX`).  cellGPU uses
+#: 0.01 by default and 0.04 in its two-type example; 0.01 keeps short edges (the
+#: near-four-fold vertices that topological sharpening is about) as long as possible while
+#: leaving a margin above numerical noise of the vertex positions.
+DEFAULT_T1_LENGTH = VERTEX["t1_length"].default
 
 
 class VertexSimulation(ParticleDynamics):

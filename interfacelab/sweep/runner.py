@@ -37,6 +37,7 @@ from pathlib import Path
 from interfacelab.errors import DiskFullError, InputError
 from interfacelab.io.atomic import write_json
 from interfacelab.io.sweep_manifest import DONE, MANIFEST, read_manifest
+from interfacelab.parameters import BRIDGE, PARAMETERS
 from interfacelab.sweep.spec import simulate_options
 
 __all__ = [
@@ -68,7 +69,6 @@ def _write_json(path: Path, data) -> None:
 
 def _check_bridge(opts: dict, output: Path | None) -> None:
     from interfacelab.models.bridge import check_bridge_size
-    from interfacelab.parameters import BRIDGE
 
     params = BRIDGE.check(**opts)  # the rules of simulate bridge (interfacelab.parameters)
     # memory, and the file against the free space and ulimit -f
@@ -76,7 +76,6 @@ def _check_bridge(opts: dict, output: Path | None) -> None:
 
 
 def _check_cell(model: str, opts: dict) -> None:
-    from interfacelab.parameters import PARAMETERS
     from interfacelab.workflows.simulate import check_cell_run
 
     check_cell_run(PARAMETERS[model], opts)  # the rules of simulate MODEL, and memory
@@ -92,8 +91,11 @@ def _point_text(params: dict, axes) -> str:
 #: Grids of at most this many points have every point checked; larger ones a selection
 #: (:func:`_points_to_check`).
 FULL_CHECK_POINTS = 500
-#: Options that decide which other options a run uses, or how they are checked.
-SELECTORS = {"bridge": ("potential", "method"), "voronoi": ("dynamics",), "vertex": ("dynamics",)}
+#: Options that decide which other options a run uses (``used_with`` in the declarations).
+SELECTORS = {
+    model: tuple(dict.fromkeys(p.used_with[0] for p in declared if p.used_with is not None))
+    for model, declared in PARAMETERS.items()
+}
 #: Options whose largest (smallest) value makes a run the largest, per model.
 LARGEST = {
     "bridge": ("samples", "length"),
