@@ -20,7 +20,7 @@ def _interrupted(output: Path) -> None:
     import json
     import sys
 
-    from interfacelab.sweep.manifest import MANIFEST
+    from interfacelab.io.sweep_manifest import MANIFEST
 
     text = "interrupted; no run was started, nothing was written"
     try:
@@ -70,9 +70,9 @@ def sweep(
     SIGTERM shut the cluster down (exit 130); the same command then resumes.
     """
     from interfacelab.errors import InputError
-    from interfacelab.validation import require_count
     from interfacelab.sweep.runner import run_sweep
     from interfacelab.sweep.spec import load_spec
+    from interfacelab.validation import require_count
 
     if scheduler is not None and workers is not None:
         raise InputError("give --scheduler or --workers, not both", option="workers")

@@ -76,11 +76,6 @@ MEMORY_PER_SAMPLE = 64
 FILE_PER_STEP = 11
 FILE_PER_SAMPLE = 56
 
-#: Defaults of ``gamma`` and ``c`` where the potential has the term (declared in
-#: :data:`interfacelab.parameters.BRIDGE`).
-DEFAULT_GAMMA = BRIDGE["gamma"].default
-DEFAULT_CUSP = BRIDGE["cusp"].default
-
 
 def slope_relaxation_time(
     potential: str, *, kt: float, gamma: float = 0.0, cusp: float = 0.0
