@@ -74,7 +74,7 @@ def pipeline(
     measurement of the sharpening factor.  --model bridge: exact samples of the paper's
     combined bridge, fitted with fit cwt and fit bridge (gamma_eff vs the exact value).
     """
-    from interfacelab.quickstart import run_pipeline
+    from interfacelab.workflows.pipeline import run_pipeline
 
     def log(line: str) -> None:
         sys.stderr.write(f"pipeline: {line}\n")

@@ -18,6 +18,10 @@ FORMAT_VERSION = 2
 #: Root attributes every file carries.
 ROOT_ATTRS = ("format", "format_version", "created", "software_version")
 
+#: Corners stored per cell in vertex snapshots (``cell_vertices``, padded with -1); a run in
+#: which a cell gets more sides stops with an error.
+VERTEX_LOOP_WIDTH = 24
+
 #: Required datasets of ``/interfaces``.
 INTERFACES_DATASETS = {
     "points": ("f", ("P", 2)),

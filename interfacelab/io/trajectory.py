@@ -488,6 +488,26 @@ class Snapshots:
         return str(self.attrs.get("model", self.parameters.get("model", "")))
 
 
+def padded_loops(cell_vertices: np.ndarray, width: int = schema.VERTEX_LOOP_WIDTH) -> np.ndarray:
+    """Each cell's vertex loop padded with -1 to ``width`` corners, as vertex snapshots store it.
+
+    Parameters
+    ----------
+    cell_vertices : (N, K) int64
+        Vertex indices of each cell's loop, -1 past its last corner.
+    width : int
+        Stored corners per cell (:data:`interfacelab.io.schema.VERTEX_LOOP_WIDTH`); loops
+        longer than this are cut, so check ``K`` against it first.
+    """
+    n, k = cell_vertices.shape
+    if k == width:
+        return cell_vertices
+    out = np.full((n, width), -1, dtype=np.int64)
+    m = min(k, width)
+    out[:, :m] = cell_vertices[:, :m]
+    return out
+
+
 def read_snapshots(path, *, frames: slice | None = None) -> Snapshots:
     """Read (a slice of) the frames of a simulation file, validated.
 

@@ -3,7 +3,8 @@
 Each function takes typed values (paths, numbers, tuples, slices; never command-line
 strings), checks its outputs before any work, writes them atomically and returns the
 dictionary its command prints with ``--json``.  The command line (:mod:`interfacelab.cli`)
-and the public API (:mod:`interfacelab.api`) are thin layers over these.
+and the public API (:mod:`interfacelab.api`) are thin layers over these; the sweep
+runner (:mod:`interfacelab.sweep.runner`) runs the chain once per run of its grid.
 
 ==========================  ==============================================
 module                      commands
@@ -14,6 +15,7 @@ module                      commands
 :mod:`.spectrum`            ``spectrum``
 :mod:`.fit`                 ``fit cwt``, ``fit bridge``, ``fit xi``, ``fit sharpening``
 :mod:`.files`               ``export``, ``info``
-:mod:`.chain`               ``pipeline`` and the runs of ``sweep``
+:mod:`.chain`               the chain simulate -> extract -> spectrum -> fit, written once
+:mod:`.pipeline`            ``pipeline`` (the chain on a small default)
 ==========================  ==============================================
 """

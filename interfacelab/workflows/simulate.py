@@ -13,9 +13,10 @@ import time
 import numpy as np
 
 from interfacelab.data import interfaces_from_profiles
+from interfacelab.io import schema
 from interfacelab.io.atomic import check_output
 from interfacelab.io.hdf5 import make_provenance, write_interfaces
-from interfacelab.io.trajectory import TrajectoryWriter
+from interfacelab.io.trajectory import TrajectoryWriter, padded_loops
 from interfacelab.limits import check_memory
 from interfacelab.models.bridge import check_bridge_size, simulate_bridge
 from interfacelab.models.vertex_dynamics import VertexSimulation
@@ -234,19 +235,6 @@ def simulate_voronoi_file(
 
 #: Width of the stored cell-vertex loops of vertex-model frames (cells of more sides stop
 #: the run with a message; at p0 = 4 cells have 3-12 sides).
-VERTEX_LOOP_WIDTH = 24
-
-
-def _padded_loops(cell_vertices: np.ndarray, width: int) -> np.ndarray:
-    n, k = cell_vertices.shape
-    if k == width:
-        return cell_vertices
-    out = np.full((n, width), -1, dtype=np.int64)
-    m = min(k, width)
-    out[:, :m] = cell_vertices[:, :m]
-    return out
-
-
 @takes_parameters(VERTEX)
 def simulate_vertex_file(
     output,
@@ -272,7 +260,7 @@ def simulate_vertex_file(
     dynamics = params["dynamics"]
     box = params["box"]
     sim_kw = keywords_for(VertexSimulation, params)
-    width = VERTEX_LOOP_WIDTH
+    width = schema.VERTEX_LOOP_WIDTH
     resumed_from = None
     with setup_interrupted(output, resume):
         if resume:
@@ -343,7 +331,7 @@ def simulate_vertex_file(
     def loops() -> np.ndarray:
         if int(sim.network.cell_counts.max()) > width:
             raise SimulationError(f"a cell has more than {width} sides at step {sim.step}")
-        return _padded_loops(sim.network.cell_vertices, width)
+        return padded_loops(sim.network.cell_vertices, width)
 
     res = stream_run(
         sim,

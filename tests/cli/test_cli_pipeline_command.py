@@ -15,7 +15,7 @@ from typer.testing import CliRunner
 from interfacelab.cli.main import _Group
 from interfacelab.cli.main import app as main_app
 from interfacelab.cli.pipeline_command import _lines, _verdict, pipeline
-from interfacelab.quickstart import run_pipeline
+from interfacelab.workflows.pipeline import run_pipeline
 
 PNG = b"\x89PNG\r\n\x1a\n"
 CELL_FILES = {"simulation", "interfaces", "spectrum", "spectrum_plot", "fit", "fit_plot"}
@@ -230,7 +230,7 @@ def test_help_imports_neither_numpy_nor_numba():
         "app.command('pipeline')(pipeline)\n"
         "r = CliRunner().invoke(app, ['pipeline', '--help'])\n"
         "assert r.exit_code == 0 and '--model' in r.stdout, r.stdout\n"
-        "bad = [m for m in ('numpy', 'numba', 'interfacelab.quickstart') if m in sys.modules]\n"
+        "bad = [m for m in ('numpy', 'numba', 'interfacelab.workflows') if m in sys.modules]\n"
         "assert not bad, bad\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)

@@ -116,7 +116,7 @@ LAYERS = (
     ),
     ("library", ("interfacelab.models", "interfacelab.analysis", "interfacelab.extract")),
     ("files and figures", ("interfacelab.io", "interfacelab.plot")),
-    ("use cases", ("interfacelab.workflows", "interfacelab.sweep", "interfacelab.quickstart")),
+    ("use cases", ("interfacelab.workflows", "interfacelab.sweep")),
     ("public API", ("interfacelab.api", "interfacelab.results")),
     ("command line", ("interfacelab.cli", "interfacelab.__main__")),
 )

@@ -1,6 +1,7 @@
-"""The whole job on an embedded default (``interfacelab pipeline``).
+"""Use case of ``interfacelab pipeline``: the whole job on an embedded default.
 
-simulate -> extract -> spectrum -> fit cwt (and fit bridge) in one call, on a small
+The chain of :mod:`interfacelab.workflows.chain` (simulate -> extract -> spectrum -> fit
+cwt, and fit bridge for bridges) in one call, on a small
 system with the paper's parameters, every intermediate file and the figures written to
 one folder.  It is a demonstration and a smoke test of the chain, not a measurement:
 at L = 12 and a run of a few thousand tau the low-q modes have not relaxed, and the
