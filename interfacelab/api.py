@@ -142,6 +142,11 @@ class _Scratch:
             return p
         raise TypeError(f"expected a path or a result of interfacelab; got {type(obj).__name__}")
 
+    def label(self, path) -> str | None:
+        """What the files written from ``path`` record as their input: the in-memory marker
+        for a file of this folder (which is removed), None (the path itself) otherwise."""
+        return IN_MEMORY if str(path) in self.names else None
+
     def _fresh(self, stem: str) -> Path:
         p = self.root / f"{stem}.h5"
         k = 1
@@ -551,6 +556,7 @@ def extract(
         res = extract_files(
             inputs,
             out,
+            input_name=scratch.label(inputs[0]) if len(inputs) == 1 else None,
             **given,
             force=force,
             command_line=text,
@@ -611,6 +617,7 @@ def spectrum(
         res = spectrum_file(
             src,
             out,
+            input_name=scratch.label(src),
             n_points=points,
             t_min=t_min,
             detrend=detrend,

@@ -73,12 +73,14 @@ def extract_files(
     force: bool = False,
     command_line: str | None = None,
     progress: bool | None = None,
+    input_name: str | None = None,
     **image_options,
 ) -> dict:
     """Interfaces from whatever ``inputs`` hold (``interfacelab extract``): microscopy frames
     (:func:`extract_images_file`, which takes ``image_options``), a simulation file
     (:func:`extract_snapshot_file`) or traced points (:func:`extract_points_files`).
     ``image_options`` are ignored for the other inputs, as the command ignores them.
+    ``input_name`` names a simulation input in the file and messages (default its path).
 
     Returns
     -------
@@ -100,7 +102,9 @@ def extract_files(
             raise InputError(
                 "--period is for traced points; a simulation file knows its box", option="period"
             )
-        return extract_snapshot_file(inputs[0], output, frames=frames, progress=progress, **common)
+        return extract_snapshot_file(
+            inputs[0], output, frames=frames, progress=progress, input_name=input_name, **common
+        )
     return extract_points_files(
         inputs, output, period=period, units=units or "px", kt=kt, gamma0=gamma0, **common
     )
@@ -378,16 +382,18 @@ def extract_snapshot_file(
     force: bool = False,
     command_line: str | None = None,
     progress: bool | None = None,
+    input_name: str | None = None,
 ) -> dict:
     """Interfaces from the frames of a Voronoi simulation (``interfacelab extract sim.h5``)."""
 
     check_output(output, force=force)
+    name = str(input) if input_name is None else input_name
     snaps = read_snapshots(input, frames=frames)
     if snaps.positions.shape[0] == 0:
-        raise InputError(f"{input}: no frames selected")
+        raise InputError(f"{name}: no frames selected")
     model = snaps.model
     if model not in ("voronoi", "vertex"):
-        raise InputError(f"{input}: snapshots of model {model!r}; expected voronoi or vertex")
+        raise InputError(f"{name}: snapshots of model {model!r}; expected voronoi or vertex")
 
     with Progress(snaps.positions.shape[0], "extract", "frames", enabled=progress) as bar:
         if model == "vertex":
@@ -400,7 +406,7 @@ def extract_snapshot_file(
                 snaps.series["time"],
                 frame_label=snaps.index,
                 progress=bar,
-                where=str(input),
+                where=name,
             )
         else:
             data, diag = extract_voronoi_frames(
@@ -422,7 +428,7 @@ def extract_snapshot_file(
     write_interfaces(
         output,
         data,
-        provenance=make_provenance(command_line, inputs=[input]),
+        provenance=make_provenance(command_line, inputs=[name]),
         parameters=params,
         force=force,
     )

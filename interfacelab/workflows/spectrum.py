@@ -44,6 +44,7 @@ def spectrum_file(
     force: bool = False,
     command_line: str | None = None,
     span_mode: str = "auto",
+    input_name: str | None = None,
 ) -> dict:
     """Spectra of every interface of an interfaces file (``interfacelab spectrum``).
 
@@ -55,6 +56,8 @@ def spectrum_file(
     The mean spectrum's errors account for the correlation between frames
     (:func:`interfacelab.analysis.time_series.spectrum_statistics`), and every mode gets an
     equilibration verdict; with ``window``, mean spectra over time windows are stored too.
+    ``input_name`` is what the file and the messages call the input (default its path; the
+    API names an input it holds in memory so).
     """
 
     check_output(output, force=force)
@@ -68,9 +71,10 @@ def spectrum_file(
         raise InputError(
             f"--span must be one of {', '.join(SPAN_MODES)}; got {span_mode!r}", option="span"
         )
+    name = str(input) if input_name is None else input_name
     data, meta = read_interfaces(input)
-    data = select_t_min(data, t_min, str(input))
-    data, open_span, span_warnings, left_out = open_window_for(data, span_mode, str(input))
+    data = select_t_min(data, t_min, name)
+    data, open_span, span_warnings, left_out = open_window_for(data, span_mode, name)
     spec, mean, err = spectrum_of(data, n_points=n_points, detrend=detrend, span=open_span)
     span_kept = None
     if not spec.periodic:
@@ -90,7 +94,7 @@ def spectrum_file(
     if window is not None:
         if np.unique(row_time).size < 2:
             raise InputError(
-                f"{input}: every frame has the same time ({row_time[0]:g}); --window needs a "
+                f"{name}: every frame has the same time ({row_time[0]:g}); --window needs a "
                 "run with a time axis",
                 option="window",
             )
@@ -113,7 +117,7 @@ def spectrum_file(
         "w2_err": w2_err,
         "n_reordered": int(spec.n_reordered),
         "source": data.source,
-        "input": str(input),
+        "input": name,
     }
     stat_attrs, extra = encode_statistics(stats, windows)
     attrs.update(stat_attrs)
@@ -143,7 +147,7 @@ def spectrum_file(
     write_spectrum(
         output,
         out,
-        provenance=make_provenance(command_line, inputs=[input]),
+        provenance=make_provenance(command_line, inputs=[name]),
         parameters=meta.parameters,
         force=force,
     )
