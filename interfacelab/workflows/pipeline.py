@@ -17,6 +17,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from interfacelab._json import jsonable
+from interfacelab.analysis.fit_cwt import CELL_Q2_MAX
 from interfacelab.errors import InputError
 from interfacelab.io.atomic import check_output, write_json
 from interfacelab.parameters import BRIDGE, MODELS, PARAMETERS, VORONOI
@@ -48,7 +49,7 @@ DEFAULT_SAMPLES = 20_000
 MIN_SAMPLES = 3
 #: CWT fit window: q^2 < 5 (the fit cwt default) for cells; the lattice walk of the bridge
 #: follows Var(s)/q^2 only at small q (docs/tutorial.md, section 5).
-DEFAULT_Q2_MAX = {"voronoi": 5.0, "vertex": 5.0, "bridge": 0.5}
+DEFAULT_Q2_MAX = {"voronoi": CELL_Q2_MAX, "vertex": CELL_Q2_MAX, "bridge": 0.5}
 
 FILES = {
     "voronoi": ("simulation", "interfaces", "spectrum", "spectrum_plot", "fit", "fit_plot"),
