@@ -10,17 +10,11 @@ from typing import Annotated
 import typer
 
 from interfacelab.cli._common import FORCE_HELP, JSON_HELP, command_line, emit, fmt, fmt_ci, warn
+from interfacelab.parameters import BRIDGE, MODELS, TENSION_CONVENTIONS, VORONOI
 
-
-class Model(StrEnum):
-    voronoi = "voronoi"
-    vertex = "vertex"
-    bridge = "bridge"
-
-
-class Convention(StrEnum):
-    single = "single"
-    cellgpu = "cellgpu"
+#: The choices of --model and --tension-convention, as declared in interfacelab.parameters.
+Model = StrEnum("Model", {m: m for m in MODELS})
+Convention = StrEnum("Convention", {c: c for c in TENSION_CONVENTIONS})
 
 
 def pipeline(
@@ -32,7 +26,10 @@ def pipeline(
     ] = Model.voronoi,
     length: Annotated[
         float | None,
-        typer.Option(help="Box side L (default 12: 144 cells), or bridge length (default 100)."),
+        typer.Option(
+            help="Box side L (default 12: 144 cells), or bridge length "
+            f"(default {BRIDGE['length'].default})."
+        ),
     ] = None,
     steps: Annotated[
         int | None,
@@ -43,10 +40,17 @@ def pipeline(
     ] = None,
     seed: Annotated[int, typer.Option(help="Random seed.")] = 1,
     kt: Annotated[
-        float | None, typer.Option("--kt", help="kT (default 0.005; bridge 0.01).")
+        float | None,
+        typer.Option(
+            "--kt",
+            help=f"kT (default {VORONOI['kt'].default:g}; bridge {BRIDGE['kt'].default:g}).",
+        ),
     ] = None,
     gamma0: Annotated[
-        float | None, typer.Option(help="Heterotypic line tension gamma0 (default 0.02).")
+        float | None,
+        typer.Option(
+            help=f"Heterotypic line tension gamma0 (default {VORONOI['gamma0'].default:g})."
+        ),
     ] = None,
     tension_convention: Annotated[
         Convention | None,
