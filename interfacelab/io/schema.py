@@ -19,7 +19,7 @@ FORMAT_VERSION = 2
 ROOT_ATTRS = ("format", "format_version", "created", "software_version")
 
 #: Corners stored per cell in vertex snapshots (``cell_vertices``, padded with -1); a run in
-#: which a cell gets more sides stops with an error.
+#: which a cell gets more sides stops with an error (at p0 = 4 cells have 3-12 sides).
 VERTEX_LOOP_WIDTH = 24
 
 #: Required datasets of ``/interfaces``.

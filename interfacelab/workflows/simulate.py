@@ -233,8 +233,6 @@ def simulate_voronoi_file(
     return res
 
 
-#: Width of the stored cell-vertex loops of vertex-model frames (cells of more sides stop
-#: the run with a message; at p0 = 4 cells have 3-12 sides).
 @takes_parameters(VERTEX)
 def simulate_vertex_file(
     output,
