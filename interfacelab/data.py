@@ -16,7 +16,6 @@ import numpy as np
 from interfacelab.errors import InputError
 
 ORIENTATIONS = ("y", "x")
-UNITS = ("cell", "px", "um")
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,6 @@ from interfacelab.data import InterfaceData
 from interfacelab.errors import InputError
 
 __all__ = [
-    "SPAN_MODES",
     "FitInput",
     "none_nan",
     "open_window_for",
@@ -55,7 +54,6 @@ def none_nan(values) -> list:
     return [float(v) if np.isfinite(v) else None for v in np.asarray(values, dtype=np.float64)]
 
 
-SPAN_MODES = ("auto", "common")
 
 
 def open_window_for(data: InterfaceData, span_mode: str, where: str):

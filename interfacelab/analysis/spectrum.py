@@ -22,6 +22,7 @@ import numba
 import numpy as np
 
 from interfacelab.analysis import _pchip_kernels as _k
+from interfacelab.choices import DETRENDS
 from interfacelab.errors import InputError
 from interfacelab.limits import check_memory
 
@@ -39,7 +40,6 @@ __all__ = [
     "window_coverage",
 ]
 
-_DETRENDS = ("none", "chord", "linear")
 
 # Below this many polylines the serial kernel is used: starting the thread pool costs more than
 # it saves, and OpenMP worker threads that spin after a parallel region slow down the numpy work
@@ -226,7 +226,7 @@ def _check_n_points(n_points, length: float) -> int:
 def _check_detrend(detrend, periodic: bool) -> str:
     if detrend is None:
         return "none" if periodic else "chord"
-    if detrend not in _DETRENDS:
+    if detrend not in DETRENDS:
         raise InputError(
             f"`detrend` must be 'none', 'chord' or 'linear'; got {detrend!r}", option="detrend"
         )

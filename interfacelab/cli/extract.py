@@ -8,33 +8,19 @@ from typing import Annotated
 
 import typer
 
+from interfacelab.choices import AXES, SEGMENTATION_MODES, THRESHOLD_METHODS, UNITS
 from interfacelab.cli._common import FORCE_HELP, JSON_HELP, command_line, emit, fmt, warn
 
 
-class Units(StrEnum):
-    cell = "cell"
-    px = "px"
-    um = "um"
+def _choices(name: str, values) -> type[StrEnum]:
+    """A typer choice type of ``values`` (declared in :mod:`interfacelab.choices`)."""
+    return StrEnum(name, {v: v for v in values})
 
 
-class Mode(StrEnum):
-    auto = "auto"
-    two_channel = "two-channel"
-    one_label = "one-label"
-    sheet = "sheet"
-    mask = "mask"
-
-
-class Axis(StrEnum):
-    auto = "auto"
-    x = "x"
-    y = "y"
-
-
-class ThresholdMethod(StrEnum):
-    otsu = "otsu"
-    triangle = "triangle"
-
+Units = _choices("Units", UNITS)
+Mode = _choices("Mode", ("auto", *SEGMENTATION_MODES))
+Axis = _choices("Axis", AXES)
+ThresholdMethod = _choices("ThresholdMethod", THRESHOLD_METHODS)
 
 IMAGES = "Microscopy frames"
 
@@ -109,7 +95,7 @@ def extract(
             "auto: mask for 1-bit images, two-channel for two channels, sheet for one.",
             rich_help_panel=IMAGES,
         ),
-    ] = Mode.auto,
+    ] = Mode["auto"],
     channels: Annotated[
         str | None,
         typer.Option(
@@ -135,7 +121,7 @@ def extract(
             "which the first traced frame's contours are single-valued (by length).",
             rich_help_panel=IMAGES,
         ),
-    ] = Axis.auto,
+    ] = Axis["auto"],
     roi: Annotated[
         str | None,
         typer.Option(
@@ -165,7 +151,7 @@ def extract(
     threshold_method: Annotated[
         ThresholdMethod,
         typer.Option(help="Images: automatic threshold.", rich_help_panel=IMAGES),
-    ] = ThresholdMethod.otsu,
+    ] = ThresholdMethod["otsu"],
     min_area: Annotated[
         float | None,
         typer.Option(
@@ -265,7 +251,7 @@ def extract(
         progress=progress,
         **(
             dict(
-                mode=None if mode == Mode.auto else mode.value,
+                mode=None if mode == "auto" else mode.value,
                 channels=_numbers(channels, "channels", int),
                 channel_files=channel_files,
                 axis=axis.value,

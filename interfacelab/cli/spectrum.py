@@ -8,18 +8,12 @@ from typing import Annotated
 
 import typer
 
+from interfacelab.choices import DETRENDS, SPAN_MODES
 from interfacelab.cli._common import FORCE_HELP, JSON_HELP, command_line, emit, fmt, warn
 
-
-class SpanMode(StrEnum):
-    auto = "auto"
-    common = "common"
-
-
-class Detrend(StrEnum):
-    none = "none"
-    chord = "chord"
-    linear = "linear"
+#: The choices of --span and --detrend (declared in :mod:`interfacelab.choices`).
+SpanMode = StrEnum("SpanMode", {v: v for v in SPAN_MODES})
+Detrend = StrEnum("Detrend", {v: v for v in DETRENDS})
 
 
 def spectrum(
@@ -52,7 +46,7 @@ def spectrum(
             "(they are left out, and named); common: every frame, cut to the window all "
             "cover."
         ),
-    ] = SpanMode.auto,
+    ] = SpanMode["auto"],
     plot: Annotated[Path | None, typer.Option(help="Write the log-log spectrum as PNG.")] = None,
     force: Annotated[bool, typer.Option(help=FORCE_HELP)] = False,
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,

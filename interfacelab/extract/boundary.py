@@ -48,10 +48,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from interfacelab.choices import AXES
 from interfacelab.errors import InputError
 
 __all__ = [
-    "AXES",
     "Profile",
     "TraceParams",
     "arc_length",
@@ -65,7 +65,6 @@ __all__ = [
     "trace_boundaries",
 ]
 
-AXES = ("auto", "x", "y")
 
 #: ``n_interfaces`` value that keeps every piece spanning the field.
 AUTO = "auto"

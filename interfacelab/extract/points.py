@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from interfacelab.data import UNITS, InterfaceData, offsets_from_counts
+from interfacelab.choices import UNITS
+from interfacelab.data import InterfaceData, offsets_from_counts
 from interfacelab.errors import InputError
 from interfacelab.validation import require_positive
 

@@ -81,23 +81,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from interfacelab.choices import SEGMENTATION_MODES, THRESHOLD_METHODS
 from interfacelab.errors import InputError
 
 __all__ = [
     "DEFAULT_SIGMA",
-    "MODES",
-    "THRESHOLD_METHODS",
     "Segmentation",
     "SegmentationParams",
     "segment_frame",
 ]
 
-MODES = ("two-channel", "one-label", "sheet", "mask")
 
 #: Default smoothing scale (pixels) of each mode (sheet: the fine scale of the contrast,
 #: to which an automatic tissue scale is added unless ``sigma`` is given).
 DEFAULT_SIGMA = {"two-channel": 1.0, "one-label": 1.0, "sheet": 4.0, "mask": 1.0}
-THRESHOLD_METHODS = ("otsu", "triangle")
 #: ``sigma`` must be smaller than this fraction of the frame's smaller side.
 MAX_SIGMA_FRACTION = 0.25
 
@@ -188,8 +185,10 @@ class SegmentationParams:
     auto_scale: bool | None = None
 
     def __post_init__(self):
-        if self.mode not in MODES:
-            raise InputError(f"--mode must be one of {', '.join(MODES)}; got {self.mode!r}")
+        if self.mode not in SEGMENTATION_MODES:
+            raise InputError(
+                f"--mode must be one of {', '.join(SEGMENTATION_MODES)}; got {self.mode!r}"
+            )
         if self.tissue_scale is not None and not (
             self.mode == "sheet" and np.isfinite(self.tissue_scale) and self.tissue_scale >= 0
         ):

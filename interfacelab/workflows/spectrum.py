@@ -10,7 +10,6 @@ import numpy as np
 
 from interfacelab.analysis.fit_cwt import default_fit_range
 from interfacelab.analysis.mean_spectrum import (
-    SPAN_MODES,
     none_nan,
     open_window_for,
     select_t_min,
@@ -18,6 +17,7 @@ from interfacelab.analysis.mean_spectrum import (
 )
 from interfacelab.analysis.spectrum import window_coverage
 from interfacelab.analysis.time_series import spectrum_statistics, time_windows
+from interfacelab.choices import SPAN_MODES
 from interfacelab.errors import InputError
 from interfacelab.io.atomic import check_output
 from interfacelab.io.hdf5 import SpectrumData, make_provenance, read_interfaces, write_spectrum

@@ -109,6 +109,7 @@ LAYERS = (
             "interfacelab.validation",
             "interfacelab.limits",
             "interfacelab.parameters",
+            "interfacelab.choices",
             "interfacelab.data",
             "interfacelab.progress",
             "interfacelab.signals",
