@@ -212,3 +212,19 @@ def test_the_models_apply_the_declared_rules():
     with pytest.raises(InputError, match=r"^`ka` must be finite and >= 0; got -1.0$"):
         vertex_evaluate(np.zeros((3, 2)), [[0, 1, 2]] * 3, [0, 1, 0], 6.0, ka=-1.0)
     assert VORONOI.check(ka=0.0, p0=0.0)["ka"] == 0.0
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_the_sweeps_own_lists_name_only_declared_parameters(model):
+    """The sweep's policies (required grid keys, the options that size a run, the options
+    that select others) are lists of names; each must be a declared parameter."""
+    from interfacelab.sweep import runner, spec
+
+    declared = set(PARAMETERS[model].names)
+    for what, names in (
+        ("REQUIRED", spec.REQUIRED[model]),
+        ("LARGEST", runner.LARGEST[model]),
+        ("SMALLEST", runner.SMALLEST[model]),
+        ("SELECTORS", runner.SELECTORS[model]),
+    ):
+        assert set(names) <= declared, (what, set(names) - declared)
