@@ -17,7 +17,10 @@ from interfacelab.io.trajectory import read_snapshots
 
 
 def wait_for_frames(path, n, proc, timeout=60.0, dataset="snapshots/positions"):
-    """Poll a file that another process is writing until it holds ``n`` frames."""
+    """Poll a file that another process is writing until it holds ``n`` frames.
+
+    Fails if the deadline passes, or if the process ends first (with its exit code: a run
+    that ends before it is interrupted tests nothing)."""
     deadline = time.time() + timeout
     while time.time() < deadline and proc.poll() is None:
         try:  # a running simulation streams in SWMR mode
@@ -27,7 +30,7 @@ def wait_for_frames(path, n, proc, timeout=60.0, dataset="snapshots/positions"):
         except (OSError, KeyError):
             pass
         time.sleep(0.05)
-    raise AssertionError(f"{path} did not reach {n} frames")
+    raise AssertionError(f"{path} did not reach {n} frames (writer exit code {proc.poll()})")
 
 
 BASE = (
