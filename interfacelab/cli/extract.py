@@ -220,6 +220,15 @@ def extract(
             rich_help_panel=IMAGES,
         ),
     ] = None,
+    types: Annotated[
+        str | None,
+        typer.Option(
+            metavar="TYPES",
+            help="Label images (--mode labels): each cell's population, from a second image "
+            "(its mean intensity per cell, thresholded) or a CSV label,type. GSD trajectories: "
+            "the two particle types A,B (default 0,1).",
+        ),
+    ] = None,
     progress: Annotated[
         bool | None, typer.Option("--progress/--no-progress", help="Progress bar on stderr.")
     ] = None,
@@ -238,6 +247,12 @@ def extract(
     from interfacelab.workflows.extract import extract_files, input_kind
 
     kind = input_kind(inputs)
+    if types is None:
+        typed = None
+    elif kind == "gsd":
+        typed = tuple(_numbers(types, "types", int))
+    else:
+        typed = Path(types)
     res = extract_files(
         inputs,
         output,
@@ -249,6 +264,7 @@ def extract(
         force=force,
         command_line=command_line(),
         progress=progress,
+        types=typed,
         **(
             dict(
                 mode=None if mode == "auto" else mode.value,

@@ -40,6 +40,9 @@ from interfacelab.validation import require_positive
 
 #: File suffixes of interfacelab simulation files.
 SIMULATION_SUFFIXES = (".h5", ".hdf5")
+#: The input kinds that take ``types`` (label images: each cell's population; GSD: the two
+#: particle types).
+TYPED_KINDS = ("images", "gsd")
 
 
 def input_kind(inputs) -> str:
@@ -74,6 +77,7 @@ def extract_files(
     command_line: str | None = None,
     progress: bool | None = None,
     input_name: str | None = None,
+    types=None,
     **image_options,
 ) -> dict:
     """Interfaces from whatever ``inputs`` hold (``interfacelab extract``): microscopy frames
@@ -81,6 +85,8 @@ def extract_files(
     (:func:`extract_snapshot_file`) or traced points (:func:`extract_points_files`).
     ``image_options`` are ignored for the other inputs, as the command ignores them.
     ``input_name`` names a simulation input in the file and messages (default its path).
+    ``types``: for label images the populations of the cells (a path), for GSD the two
+    particle types.
 
     Returns
     -------
@@ -90,9 +96,15 @@ def extract_files(
     inputs = list(inputs)
     kind = input_kind(inputs)
     common = dict(force=force, command_line=command_line)
+    if types is not None and kind not in TYPED_KINDS:
+        raise InputError(
+            "--types is for label images (--mode labels) and GSD trajectories", option="types"
+        )
     if kind == "images":
         if period is not None:
             raise InputError("--period is for traced points; images are open", option="period")
+        if types is not None:
+            image_options["types"] = types
         return extract_images_file(
             inputs, output, frames=frames, units=units, kt=kt, gamma0=gamma0,
             progress=progress, **image_options, **common,
