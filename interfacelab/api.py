@@ -216,6 +216,15 @@ def _simulation_result(path: Path, temporary: bool, summary: dict) -> Simulation
     )
 
 
+def _types(value):
+    """``types`` as the use case takes it: a pair of particle types, or a path."""
+    if value is None:
+        return None
+    if isinstance(value, tuple | list):
+        return tuple(int(v) for v in value)
+    return Path(value)
+
+
 def _numbers(value) -> list[float] | None:
     """A number or a sequence of numbers as a list of floats (None stays None)."""
     if value is None:
@@ -488,6 +497,7 @@ def extract(
     psf: float | None = None,
     mask_invert: bool = False,
     gap_plot: str | os.PathLike | None = None,
+    types=None,
     progress: bool = False,
     force: bool = False,
 ) -> Interfaces:
@@ -515,6 +525,9 @@ def extract(
         Microscopy frames only, as the options of the command (docs/images.md):
         ``channels`` a sequence of channel indices, ``threshold`` a number or a pair,
         ``roi`` (x0, y0, x1, y1) in pixels, ``interfaces`` ``"auto"`` or a count.
+    types : path or (int, int), optional
+        Label images (``mode="labels"``): each cell's population, a second image or a CSV
+        ``label,type``; GSD trajectories: the two particle types (default (0, 1)).
     progress, force : bool
         A progress bar on stderr; overwrite the outputs.
 
@@ -557,6 +570,7 @@ def extract(
             inputs,
             out,
             input_name=scratch.label(inputs[0]) if len(inputs) == 1 else None,
+            types=_types(types),
             **given,
             force=force,
             command_line=text,
