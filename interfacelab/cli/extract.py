@@ -61,9 +61,10 @@ def extract(
         list[Path],
         typer.Argument(
             metavar="INPUT...",
-            help="A simulation file (.h5); traced points (CSV with header "
-            "frame,interface,y,x[,time], .npy, .npz); or microscopy frames: a video, a TIFF "
-            "stack, images (a sequence, or a glob in quotes), or one stack per channel.",
+            help="A simulation file (.h5); a HOOMD-blue GSD trajectory (.gsd); traced points "
+            "(CSV with header frame,interface,y,x[,time], .npy, .npz); or microscopy frames: "
+            "a video, a TIFF stack, images (a sequence, or a glob in quotes), or one stack "
+            "per channel.",
         ),
     ],
     output: Annotated[Path, typer.Option("-o", "--output", help="Output interfaces file (.h5).")],
@@ -301,6 +302,8 @@ def extract(
             ],
         )
         warn(res["warnings"], as_json)
+    elif kind == "gsd":
+        _report_gsd(res, as_json)
     else:
         shape = f"periodic, L = {period:g}" if period is not None else "open"
         emit(
@@ -311,6 +314,31 @@ def extract(
                 f"interfaces ({shape}), {res['points']} points in {res['units']}"
             ],
         )
+
+
+def _report_gsd(res: dict, as_json: bool) -> None:
+    """The lines ``extract`` prints for a GSD trajectory."""
+    a, b = res["types"]
+    ia, ib = res["type_ids"]
+    lines = [
+        f"wrote {res['output']}: {res['frames']} frames, {res['interfaces']} interfaces "
+        f"(periodic, L = {res['period']:g}), {res['points']} points in cell; "
+        f"short-edge fraction {fmt(res['short_edge_fraction_mean'], 3)}; cells of type "
+        f"{ia} ({a}) = 0, {ib} ({b}) = 1"
+        + ("; traced on the file's vertex network" if res["network"] else "")
+    ]
+    if res["length_per_cell"] != 1.0:
+        lines.append(
+            f"lengths in cell units: 1 cell = {fmt(res['length_per_cell'], 6)} GSD length "
+            "units (sqrt(box area / N))"
+        )
+    if res["time_units"] == "step":
+        lines.append("time: the GSD step (the file records no time)")
+    if res["missing_frames"]:
+        shown = ", ".join(str(m) for m in res["missing_frames"][:10])
+        lines.append(f"missing frames (not traceable): {shown}")
+    emit(res, as_json, lines)
+    warn(res["warnings"], as_json)
 
 
 def _report_images(res: dict, as_json: bool) -> None:
@@ -350,13 +378,34 @@ def _report_images(res: dict, as_json: bool) -> None:
 
 
 def export(
-    input: Annotated[Path, typer.Argument(metavar="IN.h5", help="Interfaces or spectrum file.")],
-    output: Annotated[Path, typer.Option("-o", "--output", help="Output CSV file.")],
+    input: Annotated[
+        Path,
+        typer.Argument(
+            metavar="IN.h5", help="Interfaces or spectrum file (or a simulation file, for .gsd)."
+        ),
+    ],
+    output: Annotated[
+        Path,
+        typer.Option(
+            "-o", "--output", help="Output CSV file; .gsd: a simulation's snapshots as GSD."
+        ),
+    ],
     force: Annotated[bool, typer.Option(help=FORCE_HELP)] = False,
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
 ) -> None:
-    """Write interfaces (frame,interface,time,y,x) or the mean spectrum (q,hk2,hk2_err) as CSV."""
+    """Write interfaces (frame,interface,time,y,x) or the mean spectrum (q,hk2,hk2_err) as CSV.
+
+    With -o traj.gsd: the snapshots of a Voronoi or vertex simulation as a HOOMD-blue GSD
+    trajectory (cells as particles with type and area), for OVITO, freud and HOOMD tools.
+    """
     from interfacelab.workflows.files import export_file
 
     res = export_file(input, output, force=force)
-    emit(res, as_json, [f"wrote {res['output']}: {res['rows']} rows ({res['kind']})"])
+    if res["kind"] == "gsd":
+        line = (
+            f"wrote {res['output']}: {res['frames']} frames of {res['particles']} cells "
+            f"({res['model']} snapshots as GSD)"
+        )
+    else:
+        line = f"wrote {res['output']}: {res['rows']} rows ({res['kind']})"
+    emit(res, as_json, [line])

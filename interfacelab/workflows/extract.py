@@ -40,13 +40,16 @@ from interfacelab.validation import require_positive
 
 #: File suffixes of interfacelab simulation files.
 SIMULATION_SUFFIXES = (".h5", ".hdf5")
+#: File suffixes of HOOMD-blue GSD trajectories.
+GSD_SUFFIXES = (".gsd",)
 #: The input kinds that take ``types`` (label images: each cell's population; GSD: the two
 #: particle types).
 TYPED_KINDS = ("images", "gsd")
 
 
 def input_kind(inputs) -> str:
-    """What ``extract`` reads from ``inputs``: ``"images"``, ``"simulation"`` or ``"points"``.
+    """What ``extract`` reads from ``inputs``: ``"images"``, ``"simulation"``, ``"gsd"``
+    (a HOOMD-blue GSD trajectory, ``.gsd``) or ``"points"``.
 
     Microscopy frames (videos, TIFF, images, globs; :func:`interfacelab.io.frames.is_frame_input`)
     cannot be mixed with other inputs; a simulation file comes alone.
@@ -61,6 +64,10 @@ def input_kind(inputs) -> str:
         if len(inputs) != 1:
             raise InputError("extract takes one simulation file at a time")
         return "simulation"
+    if any(Path(p).suffix.lower() in GSD_SUFFIXES for p in inputs):
+        if len(inputs) != 1:
+            raise InputError("extract takes one GSD trajectory at a time")
+        return "gsd"
     return "points"
 
 
@@ -117,6 +124,15 @@ def extract_files(
         return extract_snapshot_file(
             inputs[0], output, frames=frames, progress=progress, input_name=input_name, **common
         )
+    if kind == "gsd":
+        if period is not None:
+            raise InputError(
+                "--period is for traced points; a GSD trajectory knows its box", option="period"
+            )
+        return extract_gsd_file(
+            inputs[0], output, types=types, frames=frames, kt=kt, gamma0=gamma0,
+            progress=progress, **common,
+        )  # fmt: skip
     return extract_points_files(
         inputs, output, period=period, units=units or "px", kt=kt, gamma0=gamma0, **common
     )
@@ -456,4 +472,103 @@ def extract_snapshot_file(
         "short_edge_fraction_mean": float(np.nanmean(sef)) if sef.size else None,
         "missing_frames": [int(x) for x in np.atleast_1d(diag.get("failed_frames", []))],
         "warnings": list(snaps.warnings),
+    }
+
+
+def extract_gsd_file(
+    input,
+    output,
+    *,
+    types=None,
+    frames: slice | None = None,
+    kt: float | None = None,
+    gamma0: float | None = None,
+    force: bool = False,
+    command_line: str | None = None,
+    progress: bool | None = None,
+) -> dict:
+    """Interfaces from the frames of a HOOMD-blue GSD trajectory (``interfacelab extract
+    traj.gsd --types A,B``); see docs/gsd.md.
+
+    The particles of the two chosen types (``types``: typeids or names, default ``(0, 1)``)
+    are the cells of types 0 and 1; each frame's periodic Voronoi tessellation is built with
+    interfacelab's Delaunay code and traced exactly as a Voronoi simulation file
+    (:func:`extract_snapshot_file`).  A file that interfacelab exported from a vertex run
+    is traced on its stored network.  Positions are shifted from GSD's centred box into
+    ``[0, L)``; lengths are rescaled to cell units (``sqrt(box area / N)``) unless the
+    mean area per particle is already 1.
+    """
+    from interfacelab.io.gsd_files import read_gsd
+
+    check_output(output, force=force)
+    if kt is not None:
+        kt = require_positive("kt", kt)
+    if gamma0 is not None:
+        gamma0 = require_positive("gamma0", gamma0)
+    name = str(input)
+    g = read_gsd(input, types=(0, 1) if types is None else types, frames=frames)
+    with Progress(g.positions.shape[0], "extract", "frames", enabled=progress) as bar:
+        if g.network is not None:
+            data, diag = extract_vertex_frames(
+                g.network["vertices"],
+                g.network["cell_vertices"],
+                g.network["cell_counts"],
+                g.types,
+                g.box,
+                g.time,
+                frame_label=g.index,
+                time_units=g.time_units,
+                progress=bar,
+                where=name,
+            )
+        else:
+            data, diag = extract_voronoi_frames(
+                g.positions,
+                g.types,
+                g.box,
+                g.time,
+                frame_label=g.index,
+                time_units=g.time_units,
+                progress=bar,
+            )
+    per_frame = {
+        k: np.asarray(v)
+        for k, v in diag.items()
+        if np.ndim(v) >= 1 and np.shape(v)[0] == data.n_frames
+    }
+    data = replace(data, frame_data=per_frame, time_units=g.time_units)
+    params = dict(g.parameters)
+    params.update(
+        source="gsd",
+        gsd_types=list(g.type_names),
+        gsd_length_per_cell=float(g.scale),
+    )
+    if kt is not None:
+        params["kt"] = kt
+    if gamma0 is not None:
+        params["gamma0"] = gamma0
+    write_interfaces(
+        output,
+        data,
+        provenance=make_provenance(command_line, inputs=[name]),
+        parameters=params,
+        force=force,
+    )
+    sef = np.asarray(diag.get("short_edge_fraction", np.nan))
+    return {
+        "output": str(output),
+        "frames": data.n_frames,
+        "interfaces": data.n_polylines,
+        "points": data.n_points,
+        "units": data.units,
+        "periodic": True,
+        "period": float(g.box),
+        "types": list(g.type_names),
+        "type_ids": [int(t) for t in g.type_ids],
+        "length_per_cell": float(g.scale),
+        "time_units": g.time_units,
+        "network": g.network is not None,
+        "short_edge_fraction_mean": float(np.nanmean(sef)) if sef.size else None,
+        "missing_frames": [int(x) for x in np.atleast_1d(diag.get("failed_frames", []))],
+        "warnings": list(g.warnings),
     }

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from interfacelab.errors import InputError
 from interfacelab.extract.points import points_from_interfaces
 from interfacelab.io.atomic import check_output
@@ -13,6 +15,8 @@ def export_file(input, output, *, force: bool = False) -> dict:
     """Interfaces, or the mean spectrum, of a file as CSV (``interfacelab export``)."""
 
     check_output(output, force=force)
+    if Path(output).suffix.lower() == ".gsd":
+        return export_gsd_file(input, output, force=force)
     meta = read_meta(input)
     if "interfaces" in meta.groups:
         data, _ = read_interfaces(input)
@@ -23,6 +27,75 @@ def export_file(input, output, *, force: bool = False) -> dict:
         write_spectrum_csv(output, s.q, s.hk2_mean, s.hk2_err, force=force)
         return {"output": str(output), "kind": "spectrum", "rows": int(s.q.size)}
     raise InputError(f"{input}: has neither /interfaces nor /spectrum; nothing to export")
+
+
+def export_gsd_file(input, output, *, force: bool = False) -> dict:
+    """The snapshots of a Voronoi or vertex simulation file as a HOOMD-blue GSD trajectory
+    (``interfacelab export SIM.h5 -o traj.gsd``; the layout is in docs/gsd.md).
+
+    Cells are particles (types ``A`` = 0 and ``B`` = 1) at their centres (vertex model: the
+    vertex average of each loop), with their areas; a vertex run also logs its network.
+    """
+    import numpy as np
+
+    from interfacelab.extract.snapshots import cell_centres
+    from interfacelab.io.gsd_files import write_gsd
+    from interfacelab.io.trajectory import read_snapshots
+
+    meta = read_meta(input)
+    if "snapshots" not in meta.groups:
+        raise InputError(
+            f"{input}: has no /snapshots; GSD export writes the frames of a Voronoi or "
+            "vertex simulation file"
+        )
+    snaps = read_snapshots(input)
+    model = snaps.model
+    if model not in ("voronoi", "vertex"):
+        raise InputError(f"{input}: snapshots of model {model!r}; expected voronoi or vertex")
+    n_frames = snaps.positions.shape[0]
+    if n_frames == 0:
+        raise InputError(f"{input}: has no frames to export")
+    box = float(snaps.box)
+    types = np.asarray(snaps.types, dtype=np.int64)
+    steps = snaps.series.get("step", np.arange(n_frames, dtype=np.int64))
+    areas, network = [], None
+    if model == "vertex":
+        from interfacelab.models.vertex import evaluate
+
+        cv = np.asarray(snaps.arrays["cell_vertices"], dtype=np.int64)
+        cc = np.asarray(snaps.arrays["cell_counts"], dtype=np.int64)
+        centres = np.stack(
+            [cell_centres(snaps.positions[f], cv[f], cc[f], box) for f in range(n_frames)]
+        )
+        for f in range(n_frames):
+            areas.append(evaluate(snaps.positions[f], cv[f], types, box).areas)
+        network = {"vertices": snaps.positions, "cell_vertices": cv, "cell_counts": cc}
+    else:
+        from interfacelab.models.voronoi import evaluate
+
+        centres = snaps.positions
+        for f in range(n_frames):
+            areas.append(evaluate(snaps.positions[f], types, box).areas)
+    write_gsd(
+        output,
+        centres,
+        types,
+        box,
+        steps,
+        time=snaps.series["time"],
+        areas=np.stack(areas),
+        network=network,
+        parameters=snaps.parameters,
+        force=force,
+    )
+    return {
+        "output": str(output),
+        "kind": "gsd",
+        "rows": n_frames,
+        "frames": n_frames,
+        "particles": int(centres.shape[1]),
+        "model": model,
+    }
 
 
 def info_file(input) -> dict:
