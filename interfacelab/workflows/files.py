@@ -8,14 +8,25 @@ from interfacelab.errors import InputError
 from interfacelab.extract.points import points_from_interfaces
 from interfacelab.io.atomic import check_output
 from interfacelab.io.hdf5 import read_interfaces, read_meta, read_spectrum, summarize
+from interfacelab.io.imagej import ROI_SUFFIXES, write_rois
 from interfacelab.io.points import write_points_csv, write_spectrum_csv
+from interfacelab.validation import require_positive
 
 
-def export_file(input, output, *, force: bool = False) -> dict:
-    """Interfaces, or the mean spectrum, of a file as CSV (``interfacelab export``)."""
+def export_file(input, output, *, px_per_unit: float | None = None, force: bool = False) -> dict:
+    """Interfaces, or the mean spectrum, of a file as CSV (``interfacelab export``); with an
+    output ending in ``.zip`` or ``.roi``, the interfaces as ImageJ ROIs
+    (:func:`export_rois`); with ``.gsd``, the snapshots as GSD (:func:`export_gsd_file`)."""
 
     check_output(output, force=force)
-    if Path(output).suffix.lower() == ".gsd":
+    suffix = Path(output).suffix.lower()
+    if suffix in ROI_SUFFIXES:
+        return export_rois(input, output, px_per_unit=px_per_unit, force=force)
+    if px_per_unit is not None:
+        raise InputError(
+            "--px-per-unit is for ImageJ ROI outputs (.zip, .roi)", option="px_per_unit"
+        )
+    if suffix == ".gsd":
         return export_gsd_file(input, output, force=force)
     meta = read_meta(input)
     if "interfaces" in meta.groups:
@@ -27,6 +38,61 @@ def export_file(input, output, *, force: bool = False) -> dict:
         write_spectrum_csv(output, s.q, s.hk2_mean, s.hk2_err, force=force)
         return {"output": str(output), "kind": "spectrum", "rows": int(s.q.size)}
     raise InputError(f"{input}: has neither /interfaces nor /spectrum; nothing to export")
+
+
+def roi_scale(meta, units: str, where) -> float:
+    """Pixels per unit of an interfaces file: 1 for px, else its ``px_per_unit`` parameter
+    (images), else ``1 / pixel_size_um`` for um.
+
+    Raises
+    ------
+    InputError
+        When the file has no pixel scale (a simulation in cell units, points in um).
+    """
+    par = meta.parameters
+    if units == "px":
+        return 1.0
+    if "px_per_unit" in par:
+        return float(par["px_per_unit"])
+    if units == "um" and "pixel_size_um" in par:
+        return 1.0 / float(par["pixel_size_um"])
+    raise InputError(
+        f"{where}: interfaces in {units} with no pixel scale (no /parameters/px_per_unit); "
+        "give --px-per-unit to write ImageJ ROIs",
+        option="px_per_unit",
+    )
+
+
+def export_rois(input, output, *, px_per_unit: float | None = None, force: bool = False) -> dict:
+    """The interfaces of ``input`` as an ImageJ ROI set (``.zip``) or one ROI (``.roi``).
+
+    One segmented-line ROI per frame and interface, named ``f<frame>-i<interface>``, on
+    stack position frame + 1, in pixels: the file's units times ``px_per_unit`` (default
+    :func:`roi_scale`). See :mod:`interfacelab.io.imagej` for the coordinates.
+
+    Returns
+    -------
+    dict
+        ``output``, ``kind`` ("rois"), ``rois``, ``frames``, ``points``, ``px_per_unit``,
+        ``units`` (of the input), ``orientation``, ``max_round_off_px``.
+    """
+    check_output(output, force=force)
+    if px_per_unit is not None:
+        px_per_unit = require_positive("px_per_unit", px_per_unit)
+    meta = read_meta(input)
+    if "interfaces" not in meta.groups:
+        raise InputError(f"{input}: has no /interfaces; ImageJ ROIs are written from interfaces")
+    data, _ = read_interfaces(input)
+    scale = px_per_unit if px_per_unit is not None else roi_scale(meta, data.units, input)
+    res = write_rois(output, data, px_per_unit=scale, force=force)
+    return {
+        "output": str(output),
+        "kind": "rois",
+        **res,
+        "px_per_unit": scale,
+        "units": data.units,
+        "orientation": data.orientation,
+    }
 
 
 def export_gsd_file(input, output, *, force: bool = False) -> dict:
