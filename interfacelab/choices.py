@@ -14,7 +14,7 @@ UNITS = ("cell", "px", "um")
 #: Direction of an interface in images: found from the frames, or given.
 AXES = ("auto", "x", "y")
 #: Segmentation modes of microscopy frames (docs/images.md); ``auto`` picks one per input.
-SEGMENTATION_MODES = ("two-channel", "one-label", "sheet", "mask")
+SEGMENTATION_MODES = ("two-channel", "one-label", "sheet", "mask", "labels")
 #: Automatic thresholds of the segmentation.
 THRESHOLD_METHODS = ("otsu", "triangle")
 #: How open interfaces of different extents share one window (docs/spectrum.md).

@@ -92,8 +92,10 @@ def extract(
         typer.Option(
             help="Images: two-channel (A and B in two channels), one-label (A labelled, B "
             "unlabelled tissue), sheet (tissue vs empty substrate, phase contrast / bright "
-            "field), mask (binary masks, nonzero = tissue: one mask, or two for A and B); "
-            "auto: mask for 1-bit images, two-channel for two channels, sheet for one.",
+            "field), mask (binary masks, nonzero = tissue: one mask, or two for A and B), "
+            "labels (a label image of cells, 0 = background, with --types); auto: mask for "
+            "1-bit images, labels for integer label images, two-channel for two channels, "
+            "sheet for one.",
             rich_help_panel=IMAGES,
         ),
     ] = Mode["auto"],
@@ -356,6 +358,15 @@ def _report_images(res: dict, as_json: bool) -> None:
         f"sigma {fmt(res['sigma_px'], 3)} px"
         + (f", PSF {fmt(res['psf_px'], 3)} px)" if res["psf_px"] is not None else ")")
     )
+    if res.get("cells") is not None:
+        c = res["cells"]
+        lines.append(
+            f"cells: {fmt(c['n_cells_mean'], 4)} per frame, cell length "
+            f"{fmt(c['cell_size_px'], 4)} px (sqrt of the mean area); interface edges "
+            f"{c['n_interface_edges']}, short-edge fraction {fmt(c['short_edge_fraction'], 3)} "
+            f"(< {c['short_edge']:g} cell); interface vertices 3/4/>=5-fold: "
+            + "/".join(str(v) for v in c["junctions"])
+        )
     gaps = [float(g) for g in res["gap_width"]]
     measured = [g for g in gaps if g == g]  # not NaN
     if measured:

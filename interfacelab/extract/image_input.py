@@ -2,7 +2,8 @@
 
 ``interfacelab extract`` on microscopy frames guesses the mode from the input when none is
 given (1-bit images are masks; two channels, or ``--channels A,B``, are two-channel
-fluorescence; one channel is a sheet against the substrate), refuses channel layouts the
+fluorescence; one channel of 16- or 32-bit integers in regions of one value is a label
+image of cells; one channel otherwise is a sheet against the substrate), refuses channel layouts the
 mode cannot read, and turns ``--pixel-size`` / ``--cell-size`` / ``--units`` and the
 file's own pixel size into the unit of the stored interfaces (docs/images.md).
 """
@@ -10,11 +11,13 @@ file's own pixel size into the unit of the stored interfaces (docs/images.md).
 from __future__ import annotations
 
 from interfacelab.errors import InputError
+from interfacelab.extract.labels import looks_like_labels
 from interfacelab.extract.segment import SegmentationParams
 from interfacelab.validation import require_positive
 
 __all__ = [
     "check_channels",
+    "check_types_option",
     "choose_mode",
     "default_interfaces",
     "image_scale",
@@ -67,23 +70,57 @@ def choose_mode(source, mode: str | None, channels: list[int] | None, where: str
     """
     if mode is None and source.dtype.kind == "b":
         return "mask"  # 1-bit images: masks made elsewhere
+    if mode is None and _integer_labels(source):
+        return "labels"  # uint16/uint32 label images (Cellpose, StarDist, ...)
     if mode is None and channels is not None and len(channels) in (2, 3):
         return "two-channel"  # A,B (and a footprint channel)
     if mode is None:
         if source.n_channels > 2:
             raise InputError(
                 f"{where} has {source.n_channels} channels: give --mode (two-channel, "
-                "one-label, sheet or mask), and --channels for two-channel",
+                "one-label, sheet, mask or labels), and --channels for two-channel",
                 option="mode",
             )
         return "two-channel" if source.n_channels == 2 else "sheet"
     return mode
 
 
+def _integer_labels(source) -> bool:
+    """Whether a one-channel input of 16- or 32-bit integers holds label images: its first
+    frame is read and tested (:func:`interfacelab.extract.labels.looks_like_labels`)."""
+    if source.n_channels != 1 or source.dtype.kind not in "ui" or source.dtype.itemsize < 2:
+        return False
+    for _, frame in source:
+        return frame is not None and looks_like_labels(frame)
+    return False
+
+
+def check_types_option(mode: str, types, where: str | None = None) -> None:
+    """Refuse ``--types`` outside labels mode, and labels mode without it."""
+    if mode == "labels" and types is None:
+        at = f"{where} is a label image: " if where else ""
+        raise InputError(
+            f"{at}--mode labels needs --types TYPES: a types image (each cell's mean "
+            "intensity, thresholded) or a CSV label,type (A/B or 0/1)",
+            option="types",
+        )
+    if mode != "labels" and types is not None:
+        raise InputError(
+            f"--types is for label images (--mode labels); this input is read in {mode} mode",
+            option="types",
+        )
+
+
 def check_channels(
     source, mode: str, params: SegmentationParams, channels: list[int] | None, where: str
 ) -> None:
     """Refuse an input whose channels ``mode`` cannot read, naming the option to fix."""
+    if mode == "labels" and source.n_channels != 1:
+        raise InputError(
+            f"{where} has {source.n_channels} channels: a label image has one (0 = "
+            "background, one number per cell); pick it with --channels",
+            option="channels",
+        )
     if mode == "mask" and source.n_channels > 2:
         raise InputError(
             f"{where} has {source.n_channels} channels: mask mode reads one mask or two "

@@ -12,7 +12,11 @@ profile represents (``coverage``, ``dropped_fraction``; a warning where the over
 drops more than :data:`MAX_DROPPED` of a contour or the profile spans less than
 :data:`MIN_COVERAGE` of it), the blur width of the edge across the stored lines
 (``edge_width``, pixels, :func:`frame_edge_width`) and, in sheet mode with two fronts,
-the width of the gap between them (``gap_width``, output units).
+the width of the gap between them (``gap_width``, output units).  For label images
+(``--mode labels``, :mod:`.labels`) it records each frame's cells: ``n_cells``,
+``mean_cell_area`` (px^2), ``cell_size`` (px), ``short_edge_fraction`` and
+``n_interface_edges`` of the A|B edges, ``junctions_3``, ``junctions_4``,
+``junctions_5plus`` (3-, 4-, >= 5-fold vertices on the interface).
 """
 
 from __future__ import annotations
@@ -34,6 +38,7 @@ from interfacelab.extract.boundary import (
     single_valued_profile,
     trace_boundaries,
 )
+from interfacelab.extract.labels import CellStats, segment_labels
 from interfacelab.extract.segment import SegmentationParams, segment_frame
 from interfacelab.limits import check_memory
 
@@ -320,6 +325,7 @@ def extract_image_frames(
     found, n_over, depth, thresholds, fractions = [], [], [], [], []
     per_frame: list[_Frame] = []
     widths, gaps, scales = [], [], []
+    cell_stats: list[CellStats | None] = []  # labels mode: each frame's cells
     n_thr = seg_params.n_channels
     for k, (label, frame) in enumerate(source):
         labels.append(int(label))
@@ -381,6 +387,7 @@ def extract_image_frames(
         widths.append(width)
         gaps.append(gap)
         scales.append(float(seg.sigma) if seg is not None else np.nan)
+        cell_stats.append(getattr(seg, "cells", None))
         if overlay is not None:
             img = frame if frame is not None else np.zeros((8, 8), np.uint8)
             if np.issubdtype(img.dtype, np.floating):
@@ -424,6 +431,8 @@ def extract_image_frames(
         "threshold": np.asarray(thresholds, dtype=np.float64).reshape(n_frames, n_thr),
         "class_fraction": np.asarray(fractions, dtype=np.float64).reshape(n_frames, 3),
     }
+    if seg_params.mode == "labels":
+        frame_data.update(_cell_frame_data(cell_stats))
     times = np.asarray(source.times, dtype=np.float64)[:n_frames]
     data = InterfaceData(
         points=np.asarray(points, dtype=np.float64),
@@ -458,11 +467,36 @@ def _segment_and_trace(frame, seg_params: SegmentationParams, trace_params: Trac
     bad = _non_finite(frame)
     if bad is not None:
         return None, [], bad
-    seg = segment_frame(frame, seg_params)
+    if seg_params.mode == "labels":  # channel 0: the labels, channel 1: the type signal
+        given = seg_params.threshold[0] if seg_params.threshold else None
+        seg = segment_labels(frame[..., 0], frame[..., 1], threshold=given, sigma=seg_params.sigma)
+    else:
+        seg = segment_frame(frame, seg_params)
     if seg.missing is not None:
         return seg, [], seg.missing
     pieces = trace_boundaries(seg, trace_params, seg.sigma)  # the scale used in this frame
     return seg, pieces, None if pieces else _no_boundary(seg.pair)
+
+
+def _cell_frame_data(stats: list) -> dict:
+    """Per-frame arrays of the cells of label images (NaN / 0 where not measured)."""
+
+    def col(name, fill=np.nan, dtype=np.float64):
+        return np.array([fill if c is None else getattr(c, name) for c in stats], dtype=dtype)
+
+    junctions = np.array(
+        [np.zeros(3, np.int64) if c is None else c.junctions for c in stats], dtype=np.int64
+    ).reshape(len(stats), 3)
+    return {
+        "n_cells": col("n_cells", 0, np.int64),
+        "mean_cell_area": col("mean_area"),
+        "cell_size": col("cell_size"),
+        "short_edge_fraction": col("short_edge_fraction"),
+        "n_interface_edges": col("n_interface_edges", 0, np.int64),
+        "junctions_3": junctions[:, 0],
+        "junctions_4": junctions[:, 1],
+        "junctions_5plus": junctions[:, 2],
+    }
 
 
 def _non_finite(frame: np.ndarray) -> str | None:

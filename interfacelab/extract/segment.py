@@ -94,7 +94,7 @@ __all__ = [
 
 #: Default smoothing scale (pixels) of each mode (sheet: the fine scale of the contrast,
 #: to which an automatic tissue scale is added unless ``sigma`` is given).
-DEFAULT_SIGMA = {"two-channel": 1.0, "one-label": 1.0, "sheet": 4.0, "mask": 1.0}
+DEFAULT_SIGMA = {"two-channel": 1.0, "one-label": 1.0, "sheet": 4.0, "mask": 1.0, "labels": 1.0}
 #: ``sigma`` must be smaller than this fraction of the frame's smaller side.
 MAX_SIGMA_FRACTION = 0.25
 

@@ -15,6 +15,7 @@ from interfacelab.errors import InputError
 from interfacelab.extract.boundary import TraceParams
 from interfacelab.extract.image_input import (
     check_channels,
+    check_types_option,
     choose_mode,
     default_interfaces,
     image_scale,
@@ -25,10 +26,12 @@ from interfacelab.extract.images import (
     check_interface_count,
     extract_image_frames,
 )
+from interfacelab.extract.labels import SHORT_EDGE, cell_summary, label_cell_size
 from interfacelab.extract.points import interfaces_from_points
 from interfacelab.extract.segment import SegmentationParams
 from interfacelab.extract.snapshots import extract_vertex_frames, extract_voronoi_frames
 from interfacelab.io.atomic import check_output, remove_stale_temporaries
+from interfacelab.io.cell_types import TABLE_THRESHOLD, with_cell_types
 from interfacelab.io.frames import is_frame_input, open_frames
 from interfacelab.io.hdf5 import make_provenance, write_interfaces
 from interfacelab.io.overlay import OVERLAY_SUFFIXES, OverlayWriter
@@ -219,6 +222,7 @@ def extract_images_file(
     force: bool = False,
     command_line: str | None = None,
     progress: bool | None = None,
+    types=None,
 ) -> dict:
     """Interfaces from microscopy frames (``interfacelab extract movie.mp4 --mode ...``).
 
@@ -228,7 +232,10 @@ def extract_images_file(
     and 1 otherwise.  ``psf`` (pixels) is recorded as the parameter ``psf_px``; the edge
     width measured from the frames as ``edge_width_px``.  ``gap_plot`` (PNG): the gap
     width between two sheet fronts against time.  If no frame has an interface the command
-    fails, but the overlay (with each frame's diagnostic) is still written.
+    fails, but the overlay (with each frame's diagnostic) is still written.  ``types``
+    (label images, ``mode="labels"``): each cell's population, a table ``label,type`` or
+    an image (:mod:`interfacelab.io.cell_types`); ``units="cell"`` then needs no
+    ``cell_size`` (the square root of the mean cell area is used).
     """
 
     check_output(output, force=force)
@@ -247,6 +254,7 @@ def extract_images_file(
 
     if mode is not None:
         seg_params_for(mode)  # option errors before any file is opened
+        check_types_option(mode, types)
     if kt is not None:
         kt = require_positive("kt", kt)
     if gamma0 is not None:
@@ -275,8 +283,21 @@ def extract_images_file(
             open_frames(inputs, frames=sel, channels=channels, channel_files=channel_files)
         )
         mode = choose_mode(source, mode, channels, where)
+        check_types_option(mode, types, where)
         seg_params = seg_params_for(mode, source.n_channels)
         check_channels(source, mode, seg_params, channels, where)
+        if mode == "labels":
+            if units == "cell" and cell_size is None:  # sqrt of the mean cell area
+                px_known = pixel_size if pixel_size is not None else source.pixel_size
+                cell_size = label_cell_size(source, where) * (px_known or 1.0)
+            source = stack.enter_context(with_cell_types(source, types, frames=sel, where=where))
+            if source.table is not None:
+                if threshold:
+                    raise InputError(
+                        f"--threshold is for a types image; {types} names each cell's type",
+                        option="threshold",
+                    )
+                seg_params = replace(seg_params, threshold=(TABLE_THRESHOLD,))
         if n_interfaces is None:
             trace_params = replace(trace_params, n_interfaces=default_interfaces(mode, seg_params))
         if region is not None:
@@ -348,6 +369,9 @@ def extract_images_file(
             params["kt"] = kt
         if gamma0 is not None:
             params["gamma0"] = gamma0
+        if mode == "labels":
+            params["types"] = str(types)
+            params["short_edge"] = SHORT_EDGE
         write_interfaces(
             output,
             data,
@@ -398,6 +422,7 @@ def extract_images_file(
         "gap_width": gaps,
         "gap_width_units": data.units,
         "gap_plot": str(gap_plot) if gap_plot is not None else None,
+        "cells": cell_summary(data.frame_data) if mode == "labels" else None,
         "wall_seconds": time.perf_counter() - t0,
     }
 
