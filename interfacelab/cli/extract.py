@@ -62,7 +62,9 @@ def extract(
         typer.Argument(
             metavar="INPUT...",
             help="A simulation file (.h5); a HOOMD-blue GSD trajectory (.gsd); traced points "
-            "(CSV with header frame,interface,y,x[,time], .npy, .npz); or microscopy frames: "
+            "(CSV with header frame,interface,y,x[,time], .npy, .npz; ImageJ ROIs .roi, RoiSet "
+            ".zip; Fiji XY files with X,Y columns, one frame each, in order or numbered by "
+            "--frames); or microscopy frames: "
             "a video, a TIFF stack, images (a sequence, or a glob in quotes), or one stack "
             "per channel.",
         ),
@@ -398,21 +400,40 @@ def export(
     output: Annotated[
         Path,
         typer.Option(
-            "-o", "--output", help="Output CSV file; .gsd: a simulation's snapshots as GSD."
+            "-o",
+            "--output",
+            help="Output CSV file; .zip / .roi: the interfaces as an ImageJ ROI set / one "
+            "ROI; .gsd: a simulation's snapshots as GSD.",
         ),
     ],
+    px_per_unit: Annotated[
+        float | None,
+        typer.Option(
+            help="ROI outputs: pixels per unit of the file (default: 1 for px, else the "
+            "file's px_per_unit); needed for files in cell or um without a pixel scale."
+        ),
+    ] = None,
     force: Annotated[bool, typer.Option(help=FORCE_HELP)] = False,
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
 ) -> None:
     """Write interfaces (frame,interface,time,y,x) or the mean spectrum (q,hk2,hk2_err) as CSV.
+
+    With -o rois.zip (or one.roi): the interfaces as ImageJ segmented-line ROIs, one per
+    frame and interface on its stack position, in pixels, for Fiji and napari.
 
     With -o traj.gsd: the snapshots of a Voronoi or vertex simulation as a HOOMD-blue GSD
     trajectory (cells as particles with type and area), for OVITO, freud and HOOMD tools.
     """
     from interfacelab.workflows.files import export_file
 
-    res = export_file(input, output, force=force)
-    if res["kind"] == "gsd":
+    res = export_file(input, output, px_per_unit=px_per_unit, force=force)
+    if res["kind"] == "rois":
+        line = (
+            f"wrote {res['output']}: {res['rois']} ImageJ ROIs (segmented lines) on "
+            f"{res['frames']} frames, {res['points']} points "
+            f"({fmt(res['px_per_unit'], 6)} px per {res['units']})"
+        )
+    elif res["kind"] == "gsd":
         line = (
             f"wrote {res['output']}: {res['frames']} frames of {res['particles']} cells "
             f"({res['model']} snapshots as GSD)"
