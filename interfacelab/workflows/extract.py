@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from interfacelab.choices import AXES
 from interfacelab.data import join_frames
 from interfacelab.errors import InputError
 from interfacelab.extract.boundary import TraceParams
@@ -35,7 +36,7 @@ from interfacelab.io.cell_types import TABLE_THRESHOLD, with_cell_types
 from interfacelab.io.frames import is_frame_input, open_frames
 from interfacelab.io.hdf5 import make_provenance, write_interfaces
 from interfacelab.io.overlay import OVERLAY_SUFFIXES, OverlayWriter
-from interfacelab.io.points import POINT_SUFFIXES, read_points
+from interfacelab.io.points import POINT_SUFFIXES, read_traced_points
 from interfacelab.io.trajectory import read_snapshots
 from interfacelab.plot import plot_gap_width
 from interfacelab.progress import Progress
@@ -93,7 +94,8 @@ def extract_files(
     """Interfaces from whatever ``inputs`` hold (``interfacelab extract``): microscopy frames
     (:func:`extract_images_file`, which takes ``image_options``), a simulation file
     (:func:`extract_snapshot_file`) or traced points (:func:`extract_points_files`).
-    ``image_options`` are ignored for the other inputs, as the command ignores them.
+    ``image_options`` are ignored for the other inputs, as the command ignores them, but
+    ``axis``, which traced points take too (:func:`extract_points_files`, as ``frames``).
     ``input_name`` names a simulation input in the file and messages (default its path).
     ``types``: for label images the populations of the cells (a path), for GSD the two
     particle types.
@@ -137,7 +139,15 @@ def extract_files(
             progress=progress, **common,
         )  # fmt: skip
     return extract_points_files(
-        inputs, output, period=period, units=units or "px", kt=kt, gamma0=gamma0, **common
+        inputs,
+        output,
+        period=period,
+        units=units or "px",
+        kt=kt,
+        gamma0=gamma0,
+        frames=frames,
+        axis=image_options.get("axis", "auto"),
+        **common,
     )
 
 
@@ -149,13 +159,22 @@ def extract_points_files(
     units: str = "px",
     kt: float | None = None,
     gamma0: float | None = None,
+    frames: slice | None = None,
+    axis: str = "auto",
     force: bool = False,
     command_line: str | None = None,
 ) -> dict:
     """Interfaces from traced-point files (``interfacelab extract points.csv``).
 
     Several inputs are joined frame by frame in the order given; a frame number
-    that appears in two inputs is an error.
+    that appears in two inputs is an error. Fiji XY files (one interface each,
+    :mod:`interfacelab.io.points`) are frames in the order given, numbered 0, 1, ... or by
+    ``frames`` (START:STOP:STEP: the k-th XY file is frame START + k STEP); ImageJ ROIs
+    carry their frames (:mod:`interfacelab.io.imagej`) and are in pixels. XY files and
+    ROIs are in image coordinates: ``axis`` ``"auto"`` makes the interface run along the
+    image axis over which their polylines extend more (``"x"`` for a horizontal
+    boundary: the file's orientation is then ``"x"`` and its points (x, y)); tables keep
+    their ``y``, ``x`` columns as (along, height) unless ``axis="x"`` is given.
     """
 
     check_output(output, force=force)
@@ -166,17 +185,39 @@ def extract_points_files(
         params["kt"] = require_positive("kt", kt)
     if gamma0 is not None:
         params["gamma0"] = require_positive("gamma0", gamma0)
-    parts = []
+    if axis not in AXES:
+        raise InputError(f"--axis must be one of {', '.join(AXES)}; got {axis!r}", option="axis")
+    read = []
     for path in inputs:
         p = Path(path)
         if p.suffix.lower() not in POINT_SUFFIXES:
             raise InputError(
                 f"{p}: cannot extract from {p.suffix or 'a file without extension'!r} here; "
-                "this version reads traced points (.csv, .npy, .npz)"
+                "this version reads traced points (.csv, .txt, .npy, .npz) and ImageJ ROIs "
+                "(.roi, .zip)"
             )
-        cols = read_points(p)
-        parts.append(interfaces_from_points(cols, period=period, units=units, where=str(p)))
+        traced = read_traced_points(p)
+        if traced.layout == "imagej" and units != "px":
+            raise InputError(
+                f"{p}: ImageJ ROI coordinates are pixels; --units {units} would mislabel "
+                "them (leave --units out)",
+                option="units",
+            )
+        read.append((p, traced))
+    labels = _xy_frame_labels(read, frames)
+    orientation = _traced_orientation(read, axis)
+    parts = []
+    for p, traced in read:
+        cols = dict(traced.columns)
+        if traced.layout == "xy":
+            cols["frame"] = np.full(cols["x"].size, float(labels.pop(0)))
+        if orientation == "x":
+            cols["y"], cols["x"] = cols["x"], cols["y"]  # (along, height) = (x, y)
+        d = interfaces_from_points(cols, period=period, units=units, where=str(p))
+        parts.append(replace(d, orientation=orientation))
     data = parts[0] if len(parts) == 1 else join_frames(parts, [str(p) for p in inputs])
+    if any(t.image_coordinates for _, t in read):
+        params["axis"] = orientation
     write_interfaces(
         output,
         data,
@@ -192,7 +233,62 @@ def extract_points_files(
         "units": data.units,
         "periodic": period is not None,
         "period": period,
+        "axis": orientation,
     }
+
+
+def _xy_frame_labels(read, frames: slice | None) -> list[int]:
+    """The frame numbers of the Fiji XY files among ``read`` ((path, TracedPoints) pairs),
+    in order: 0, 1, ... or START + k STEP of ``frames``."""
+    n = sum(t.layout == "xy" for _, t in read)
+    if frames is None:
+        return list(range(n))
+    if n == 0:
+        raise InputError(
+            "--frames numbers Fiji XY files (one frame each); ROI sets and "
+            "frame,interface,y,x tables carry their own frame numbers",
+            option="frames",
+        )
+    start, step = frames.start or 0, frames.step or 1
+    if start < 0 or step < 1:
+        raise InputError(
+            "--frames for XY files must be START:STOP:STEP with START >= 0 and STEP >= 1",
+            option="frames",
+        )
+    if frames.stop is not None:
+        count = len(range(start, frames.stop, step))
+        if count != n:
+            raise InputError(
+                f"--frames {start}:{frames.stop}:{step} numbers {count} frame(s), "
+                f"but {n} XY file(s) were given",
+                option="frames",
+            )
+    return [start + k * step for k in range(n)]
+
+
+def _traced_orientation(read, axis: str) -> str:
+    """The orientation of traced inputs: ``axis``, or for ``"auto"`` the image axis over
+    which the polylines of XY files and ROIs extend more in total ("y" on a tie, and for
+    tables alone)."""
+    if axis != "auto":
+        return axis
+    extent = np.zeros(2)  # along y (rows), along x (columns)
+    for _, t in read:
+        if t.image_coordinates:
+            c = t.columns
+            key = c["frame"] * (c["interface"].max() + 1) + c["interface"]
+            for k in np.unique(key):
+                sel = key == k
+                extent += [np.ptp(c["y"][sel]), np.ptp(c["x"][sel])]
+    orientation = "x" if extent[1] > extent[0] else "y"
+    if orientation == "x":
+        table = next((p for p, t in read if not t.image_coordinates), None)
+        if table is not None:
+            raise InputError(
+                f"{table}: a frame,interface,y,x table cannot be joined with ImageJ ROIs or "
+                "XY files traced along x (a horizontal interface); extract them separately"
+            )
+    return orientation
 
 
 def extract_images_file(
