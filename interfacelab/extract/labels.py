@@ -18,7 +18,11 @@ between A cells and B cells, traced along the cells' own edges:
   (background and the frame's border count as labels there); neighbouring corners with the
   same labels are one junction, at their mean position.  The edge between two cells that
   touch runs between the two junctions where both meet; its length is the chord between
-  them, as for the straight edges of simulated tessellations.  An *interface edge* is one
+  them, as for the straight edges of simulated tessellations.  Where four labels meet at
+  one pixel corner an edge shorter than a pixel is hidden between two opposite cells: it
+  is counted with length 0 between the pair that the Delaunay criterion on the cells'
+  centroids picks (so a four-fold vertex counts as in simulations, where the triangulation
+  gives it a zero-length edge).  An *interface edge* is one
   between an A and a B cell whose two ends are junctions of cells only (not the background,
   not the frame's border).
 - *Short edges.*  The short-edge fraction is the fraction of interface edges shorter than
@@ -379,17 +383,19 @@ def _junctions(grown: np.ndarray, border: int):
         (row, col) of each junction in pixel-centre coordinates.
     pairs : (P, 3) int64 ndarray
         ``(junction, a, b)`` with ``a < b``: labels that share a pixel edge ending there.
+    quads : (Q, 5) int64 ndarray
+        ``(junction, top-left, top-right, bottom-right, bottom-left)`` labels of the
+        corners where four labels meet (one row per such junction), in cyclic order.
     """
     from scipy import ndimage
 
     tl, tr, bl, br = _corner_blocks(grown, border)
-    n_distinct = (
-        1 + (tr != tl) + ((bl != tl) & (bl != tr)) + ((br != tl) & (br != tr) & (br != bl))
-    )
+    n_distinct = 1 + (tr != tl) + ((bl != tl) & (bl != tr)) + ((br != tl) & (br != tr) & (br != bl))
     corner = n_distinct >= 3
     rows, cols = np.nonzero(corner)
     if rows.size == 0:
-        return np.zeros((0, 4), np.int64), np.zeros((0, 2)), np.zeros((0, 3), np.int64)
+        return (np.zeros((0, 4), np.int64), np.zeros((0, 2)), np.zeros((0, 3), np.int64),
+                np.zeros((0, 5), np.int64))  # fmt: skip
     quad = np.stack([tl[corner], tr[corner], bl[corner], br[corner]], axis=1)
     # the distinct labels of each corner, ascending, then -1
     srt = np.sort(quad, axis=1)
@@ -417,7 +423,41 @@ def _junctions(grown: np.ndarray, border: int):
         ok = a != b
         pair_list.append(np.column_stack([jid[ok], np.minimum(a, b)[ok], np.maximum(a, b)[ok]]))
     pairs = np.unique(np.concatenate(pair_list), axis=0)
-    return uniq[:, 1:], pos, pairs
+    four = n_distinct[corner] == 4
+    _, first = np.unique(jid[four], return_index=True)
+    q = quad[four][first]
+    quads = np.column_stack([jid[four][first], q[:, 0], q[:, 1], q[:, 3], q[:, 2]])
+    return uniq[:, 1:], pos, pairs, quads
+
+
+def _diagonals(quads: np.ndarray, centres: np.ndarray) -> np.ndarray:
+    """The pair of opposite cells that shares the unresolved edge at each four-label corner.
+
+    A four-fold corner of pixels hides an edge shorter than a pixel between one of its two
+    pairs of opposite cells.  The pair is the Delaunay diagonal of the four cells'
+    centroids (the tessellation of centres that the cells approximate): ``(b, c)`` if
+    ``c`` lies inside the circle through ``a, b, d`` in cyclic order ``a, b, d, c``,
+    else ``(a, d)``.
+
+    Parameters
+    ----------
+    quads : (Q, 5) int64 ndarray
+        From :func:`_junctions`.
+    centres : (n_cells + 2, 2) float64 ndarray
+        Centroids by label.
+
+    Returns
+    -------
+    (Q, 2) int64 ndarray
+        The two labels of each hidden edge.
+    """
+    p0, p1, p2, p3 = (centres[quads[:, k]] for k in (1, 2, 3, 4))
+    rows = [np.column_stack([p - p3, ((p - p3) ** 2).sum(axis=1)]) for p in (p0, p1, p2)]
+    incircle = np.linalg.det(np.stack(rows, axis=1))
+    d1, d2 = p1 - p0, p2 - p0
+    orient = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    inside = incircle * orient > 0
+    return np.where(inside[:, None], quads[:, [2, 4]], quads[:, [1, 3]])
 
 
 def label_cell_stats(
@@ -450,9 +490,7 @@ def label_cell_stats(
     from scipy.sparse.csgraph import connected_components
 
     area = np.bincount(cells.ravel(), minlength=n_cells + 1)[1:].astype(np.float64)
-    edge_cells = np.unique(
-        np.concatenate([cells[0], cells[-1], cells[:, 0], cells[:, -1]])
-    )
+    edge_cells = np.unique(np.concatenate([cells[0], cells[-1], cells[:, 0], cells[:, -1]]))
     inner = np.ones(n_cells + 1, dtype=bool)
     inner[edge_cells] = False
     inner = inner[1:] & (area > 0)
@@ -460,7 +498,7 @@ def label_cell_stats(
     cell_size = float(np.sqrt(mean_area))
     thr = short_edge * cell_size
     border = n_cells + 1
-    sets, pos, pairs = _junctions(grown, border)
+    sets, pos, pairs, quads = _junctions(grown, border)
     outside = ((sets == 0) | (sets == border)).any(axis=1)
     # edges: pairs of cells with exactly two junction ends
     cellpair = (pairs[:, 1] > 0) & (pairs[:, 2] < border)
@@ -475,6 +513,21 @@ def label_cell_stats(
     a_lab = pr[start[two], 1]
     b_lab = pr[start[two], 2]
     length = np.hypot(*(pos[j0] - pos[j1]).T)
+    if quads.shape[0]:  # the sub-pixel edge hidden in each four-label corner: length 0
+        rr, cc = np.indices(grown.shape)
+        cnt = np.maximum(np.bincount(grown.ravel(), minlength=border + 1), 1)
+        centres = np.column_stack(
+            [
+                np.bincount(grown.ravel(), weights=cc.ravel(), minlength=border + 1) / cnt,
+                np.bincount(grown.ravel(), weights=rr.ravel(), minlength=border + 1) / cnt,
+            ]
+        )
+        diag = np.sort(_diagonals(quads, centres), axis=1)
+        j0 = np.concatenate([j0, quads[:, 0]])
+        j1 = np.concatenate([j1, quads[:, 0]])
+        a_lab = np.concatenate([a_lab, diag[:, 0]])
+        b_lab = np.concatenate([b_lab, diag[:, 1]])
+        length = np.concatenate([length, np.zeros(quads.shape[0])])
     closed = ~outside[j0] & ~outside[j1]
     hetero = is_a[a_lab] != is_a[b_lab]
     iface = hetero & closed
@@ -484,9 +537,7 @@ def label_cell_stats(
     # vertices: junctions joined by short edges; multiplicity = cells around
     n_j = sets.shape[0]
     short = length < thr
-    graph = coo_matrix(
-        (np.ones(int(short.sum())), (j0[short], j1[short])), shape=(n_j, n_j)
-    )
+    graph = coo_matrix((np.ones(int(short.sum())), (j0[short], j1[short])), shape=(n_j, n_j))
     _, comp = connected_components(graph, directed=False)
     members = np.column_stack([np.repeat(comp, 4), sets.ravel()])
     members = members[members[:, 1] >= 0]
@@ -577,14 +628,16 @@ def cell_summary(frame_data: dict) -> dict:
     return {
         "n_cells": [int(v) for v in frame_data["n_cells"]],
         "n_cells_mean": float(np.mean(frame_data["n_cells"])),
-        "mean_cell_area": [None if not np.isfinite(v) else float(v)
-                           for v in frame_data["mean_cell_area"]],  # fmt: skip
+        "mean_cell_area": [
+            None if not np.isfinite(v) else float(v) for v in frame_data["mean_cell_area"]
+        ],  # fmt: skip
         "cell_size_px": float(np.median(size[ok])) if ok.any() else None,
         "short_edge": SHORT_EDGE,
         "n_interface_edges": total,
         "short_edge_fraction": p if total else None,
         "short_edge_fraction_err": err if total else None,
-        "short_edge_fraction_per_frame": [None if not np.isfinite(v) else float(v)
-                                          for v in frac],  # fmt: skip
+        "short_edge_fraction_per_frame": [
+            None if not np.isfinite(v) else float(v) for v in frac
+        ],  # fmt: skip
         "junctions": junctions,
     }
