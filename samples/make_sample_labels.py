@@ -3,8 +3,8 @@ images), ``samples/cell_types.csv`` (each cell's population) and ``samples/cell_
 (a dye channel that marks population A).
 
 What it is: 3 frames of 256 x 256 px, uint16, each pixel labelled by its nearest cell
-centre in a periodic box of 16 x 16 cells (a Voronoi tessellation rendered at 16 px per
-cell, as a segmentation such as Cellpose would deliver it, 0 = background nowhere).  The
+centre in a field of 16 x 16 cells (a Voronoi tessellation rendered at 16 px per cell, as a
+segmentation such as Cellpose would deliver it, 0 = background nowhere).  The
 centres are a square lattice jittered by up to 0.35 cell, afresh in each frame; cell k
 keeps label k + 1 in every frame.  Population A is the cells left of the wavy line
 x = 8 + 1.5 sin(2 pi y / 16) cells, B the rest, so the A|B interface runs along y through
@@ -37,8 +37,10 @@ JITTER = 0.35
 SEED = 20261217
 
 
-def render_labels(centres: np.ndarray, box: float, px_per_cell: float) -> np.ndarray:
-    """(P, P) uint16 label image of the periodic Voronoi tessellation of ``centres``.
+def render_labels(
+    centres: np.ndarray, box: float, px_per_cell: float, *, periodic: bool = True
+) -> np.ndarray:
+    """(P, P) uint16 label image of the Voronoi tessellation of ``centres``.
 
     Parameters
     ----------
@@ -49,16 +51,19 @@ def render_labels(centres: np.ndarray, box: float, px_per_cell: float) -> np.nda
     px_per_cell : float
         Pixels per cell length; the image has ``P = round(box * px_per_cell)`` pixels a
         side, pixel (row, col) covering [col, col + 1) x [row, row + 1) / px_per_cell.
+    periodic : bool
+        Nearest centre by minimum image (a periodic box), or in the plane (a field whose
+        border cuts the cells).
 
     Returns
     -------
     (P, P) uint16 ndarray
-        Label ``k + 1`` where centre ``k`` is the nearest (minimum image).
+        Label ``k + 1`` where centre ``k`` is the nearest.
     """
     from scipy.spatial import cKDTree
 
     size = int(round(box * px_per_cell))
-    tree = cKDTree(np.mod(centres, box) * px_per_cell, boxsize=size)
+    tree = cKDTree(np.mod(centres, box) * px_per_cell, boxsize=size if periodic else None)
     g = np.arange(size) + 0.5
     x, y = np.meshgrid(g, g)
     _, idx = tree.query(np.column_stack([x.ravel(), y.ravel()]))
@@ -76,7 +81,7 @@ def sample(seed: int = SEED):
         centres = np.mod(lattice + rng.uniform(-JITTER, JITTER, lattice.shape), CELLS)
         if is_a is None:
             is_a = centres[:, 0] < CELLS / 2 + 1.5 * np.sin(2 * np.pi * centres[:, 1] / CELLS)
-        lab = render_labels(centres, CELLS, PX_PER_CELL)
+        lab = render_labels(centres, CELLS, PX_PER_CELL, periodic=False)
         frames.append(lab)
         dye = np.where(is_a[lab.astype(np.int64) - 1], 200.0, 40.0)
         dye += rng.normal(0.0, 15.0, dye.shape)
