@@ -29,8 +29,16 @@ def sample(tmp_path_factory):
 
 def test_labels_with_a_table_or_a_dye_give_the_same_interface(cli, sample, tmp_path):
     labels = sample / "cell_labels.tif"
-    table = cli.json("extract", labels, "--mode", "labels", "--types", sample / "cell_types.csv",
-                     "-o", tmp_path / "t.h5")  # fmt: skip
+    table = cli.json(
+        "extract",
+        labels,
+        "--mode",
+        "labels",
+        "--types",
+        sample / "cell_types.csv",
+        "-o",
+        tmp_path / "t.h5",
+    )
     dye = cli.json("extract", labels, "--types", sample / "cell_dye.tif", "-o", tmp_path / "d.h5")
     assert table["mode"] == dye["mode"] == "labels"  # auto mode recognised the label image
     assert table["missing_frames"] == [] and table["frames"] == 3
@@ -44,19 +52,41 @@ def test_labels_with_a_table_or_a_dye_give_the_same_interface(cli, sample, tmp_p
     # the interface runs along y through the middle of the 256 px field
     x = a.points[:, 1]
     assert 100 < x.mean() < 156 and np.ptp(a.points[:, 0]) > 240
-    keys = {"junctions_3", "junctions_4", "junctions_5plus", "mean_cell_area", "n_cells",
-            "short_edge_fraction", "n_interface_edges", "cell_size"}  # fmt: skip
+    keys = {
+        "junctions_3",
+        "junctions_4",
+        "junctions_5plus",
+        "mean_cell_area",
+        "n_cells",
+        "short_edge_fraction",
+        "n_interface_edges",
+        "cell_size",
+    }
     assert keys <= set(a.frame_data)
     assert a.frame_data["n_cells"].tolist() == [256] * 3
 
 
 def test_units_cell_from_the_mean_cell_area(cli, sample, tmp_path):
-    res = cli.json("extract", sample / "cell_labels.tif", "--types", sample / "cell_types.csv",
-                   "--units", "cell", "-o", tmp_path / "c.h5")  # fmt: skip
+    res = cli.json(
+        "extract",
+        sample / "cell_labels.tif",
+        "--types",
+        sample / "cell_types.csv",
+        "--units",
+        "cell",
+        "-o",
+        tmp_path / "c.h5",
+    )
     assert res["units"] == "cell"
     assert res["px_per_unit"] == pytest.approx(16.0, rel=0.01)
-    human = cli("extract", sample / "cell_labels.tif", "--types", sample / "cell_types.csv",
-                "-o", tmp_path / "h.h5")  # fmt: skip
+    human = cli(
+        "extract",
+        sample / "cell_labels.tif",
+        "--types",
+        sample / "cell_types.csv",
+        "-o",
+        tmp_path / "h.h5",
+    )
     assert "short-edge fraction" in human.stdout and "3/4/>=5-fold" in human.stdout
 
 
@@ -65,8 +95,17 @@ def test_bad_inputs(cli, sample, tmp_path):
     out = tmp_path / "o.h5"
     cli.fails("extract", labels, "-o", out, match="--mode labels needs --types")
     cli.fails("extract", labels, "--mode", "labels", "-o", out, match="--mode labels needs --types")
-    cli.fails("extract", sample / "cell_dye.tif", "--mode", "sheet", "--types", sample / "cell_types.csv",
-              "-o", out, match="--types is for label images")  # fmt: skip
+    cli.fails(
+        "extract",
+        sample / "cell_dye.tif",
+        "--mode",
+        "sheet",
+        "--types",
+        sample / "cell_types.csv",
+        "-o",
+        out,
+        match="--types is for label images",
+    )
     # one population
     one = tmp_path / "one.csv"
     one.write_text("label,type\n" + "".join(f"{k},A\n" for k in range(1, 257)))
@@ -77,13 +116,22 @@ def test_bad_inputs(cli, sample, tmp_path):
     lab[:, :, (cols > 90) & (cols < 170)] = 0
     apart = tmp_path / "apart.tif"
     tifffile.imwrite(apart, lab, imagej=True, metadata={"axes": "TYX"})
-    cli.fails("extract", apart, "--types", sample / "cell_types.csv", "-o", out,
-              match="the two populations do not touch")  # fmt: skip
+    cli.fails(
+        "extract",
+        apart,
+        "--types",
+        sample / "cell_types.csv",
+        "-o",
+        out,
+        match="the two populations do not touch",
+    )
     # a TYPES file of another shape
     dye = tifffile.imread(sample / "cell_dye.tif")
     small = tmp_path / "small.tif"
     tifffile.imwrite(small, dye[:, :128, :], imagej=True, metadata={"axes": "TYX"})
-    cli.fails("extract", labels, "--types", small, "-o", out, match="a types image must have their size")
+    cli.fails(
+        "extract", labels, "--types", small, "-o", out, match="a types image must have their size"
+    )
     two = tmp_path / "two.tif"
     tifffile.imwrite(two, dye[:2], imagej=True, metadata={"axes": "TYX"})
     cli.fails("extract", labels, "--types", two, "-o", out, match="2 frame(s)")
@@ -96,6 +144,15 @@ def test_bad_inputs(cli, sample, tmp_path):
     wrong = tmp_path / "wrong.csv"
     wrong.write_text("label,type\n1,C\n")
     cli.fails("extract", labels, "--types", wrong, "-o", out, match="type must be A, B, 0 or 1")
-    cli.fails("extract", labels, "--types", sample / "cell_types.csv", "--threshold", "0.3", "-o", out,
-              match="--threshold is for a types image")  # fmt: skip
+    cli.fails(
+        "extract",
+        labels,
+        "--types",
+        sample / "cell_types.csv",
+        "--threshold",
+        "0.3",
+        "-o",
+        out,
+        match="--threshold is for a types image",
+    )
     assert not out.exists()
