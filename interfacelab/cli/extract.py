@@ -61,7 +61,8 @@ def extract(
         list[Path],
         typer.Argument(
             metavar="INPUT...",
-            help="A simulation file (.h5); a HOOMD-blue GSD trajectory (.gsd); traced points "
+            help="A simulation file (.h5); a HOOMD-blue GSD trajectory (.gsd); a cellGPU "
+            "Voronoi-model NetCDF file (.nc); traced points "
             "(CSV with header frame,interface,y,x[,time], .npy, .npz; ImageJ ROIs .roi, RoiSet "
             ".zip; Fiji XY files with X,Y columns, one frame each, in order or numbered by "
             "--frames); or microscopy frames: "
@@ -306,7 +307,7 @@ def extract(
             ],
         )
         warn(res["warnings"], as_json)
-    elif kind == "gsd":
+    elif kind in ("gsd", "cellgpu"):
         _report_gsd(res, as_json)
     else:
         shape = f"periodic, L = {period:g}" if period is not None else "open"
@@ -321,20 +322,21 @@ def extract(
 
 
 def _report_gsd(res: dict, as_json: bool) -> None:
-    """The lines ``extract`` prints for a GSD trajectory."""
+    """The lines ``extract`` prints for a GSD or cellGPU trajectory."""
     a, b = res["types"]
     ia, ib = res["type_ids"]
+    gsd = res["format"] == "gsd"
     lines = [
         f"wrote {res['output']}: {res['frames']} frames, {res['interfaces']} interfaces "
         f"(periodic, L = {res['period']:g}), {res['points']} points in cell; "
-        f"short-edge fraction {fmt(res['short_edge_fraction_mean'], 3)}; cells of type "
-        f"{ia} ({a}) = 0, {ib} ({b}) = 1"
+        f"short-edge fraction {fmt(res['short_edge_fraction_mean'], 3)}"
+        + (f"; cells of type {ia} ({a}) = 0, {ib} ({b}) = 1" if gsd else "")
         + ("; traced on the file's vertex network" if res["network"] else "")
     ]
     if res["length_per_cell"] != 1.0:
         lines.append(
-            f"lengths in cell units: 1 cell = {fmt(res['length_per_cell'], 6)} GSD length "
-            "units (sqrt(box area / N))"
+            f"lengths in cell units: 1 cell = {fmt(res['length_per_cell'], 6)} "
+            f"{'GSD' if gsd else 'cellGPU'} length units (sqrt(box area / N))"
         )
     if res["time_units"] == "step":
         lines.append("time: the GSD step (the file records no time)")

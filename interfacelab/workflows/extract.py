@@ -46,6 +46,8 @@ from interfacelab.validation import require_positive
 SIMULATION_SUFFIXES = (".h5", ".hdf5")
 #: File suffixes of HOOMD-blue GSD trajectories.
 GSD_SUFFIXES = (".gsd",)
+#: File suffixes of cellGPU's NetCDF trajectories.
+CELLGPU_SUFFIXES = (".nc",)
 #: The input kinds that take ``types`` (label images: each cell's population; GSD: the two
 #: particle types).
 TYPED_KINDS = ("images", "gsd")
@@ -53,7 +55,8 @@ TYPED_KINDS = ("images", "gsd")
 
 def input_kind(inputs) -> str:
     """What ``extract`` reads from ``inputs``: ``"images"``, ``"simulation"``, ``"gsd"``
-    (a HOOMD-blue GSD trajectory, ``.gsd``) or ``"points"``.
+    (a HOOMD-blue GSD trajectory, ``.gsd``), ``"cellgpu"`` (a cellGPU Voronoi-model NetCDF
+    file, ``.nc``) or ``"points"``.
 
     Microscopy frames (videos, TIFF, images, globs; :func:`interfacelab.io.frames.is_frame_input`)
     cannot be mixed with other inputs; a simulation file comes alone.
@@ -72,6 +75,10 @@ def input_kind(inputs) -> str:
         if len(inputs) != 1:
             raise InputError("extract takes one GSD trajectory at a time")
         return "gsd"
+    if any(Path(p).suffix.lower() in CELLGPU_SUFFIXES for p in inputs):
+        if len(inputs) != 1:
+            raise InputError("extract takes one cellGPU trajectory at a time")
+        return "cellgpu"
     return "points"
 
 
@@ -138,6 +145,15 @@ def extract_files(
             inputs[0], output, types=types, frames=frames, kt=kt, gamma0=gamma0,
             progress=progress, **common,
         )  # fmt: skip
+    if kind == "cellgpu":
+        if period is not None:
+            raise InputError(
+                "--period is for traced points; a cellGPU trajectory knows its box",
+                option="period",
+            )
+        return extract_cellgpu_file(
+            inputs[0], output, frames=frames, kt=kt, gamma0=gamma0, progress=progress, **common
+        )
     return extract_points_files(
         inputs,
         output,
@@ -622,12 +638,50 @@ def extract_gsd_file(
     from interfacelab.io.gsd_files import read_gsd
 
     check_output(output, force=force)
-    if kt is not None:
-        kt = require_positive("kt", kt)
-    if gamma0 is not None:
-        gamma0 = require_positive("gamma0", gamma0)
-    name = str(input)
+    kt, gamma0 = _recorded(kt, gamma0)
     g = read_gsd(input, types=(0, 1) if types is None else types, frames=frames)
+    return _extract_cell_frames(g, input, output, "gsd", kt, gamma0, force, command_line, progress)
+
+
+def extract_cellgpu_file(
+    input,
+    output,
+    *,
+    frames: slice | None = None,
+    kt: float | None = None,
+    gamma0: float | None = None,
+    force: bool = False,
+    command_line: str | None = None,
+    progress: bool | None = None,
+) -> dict:
+    """Interfaces from the records of a cellGPU Voronoi-model NetCDF trajectory
+    (``interfacelab extract run.nc``; :mod:`interfacelab.io.cellgpu_files`, docs/gsd.md).
+
+    cellGPU's cell types 0 and 1 are the two populations; each record is tessellated and
+    traced as :func:`extract_gsd_file` does, with the same rescaling to cell units.
+    """
+    from interfacelab.io.cellgpu_files import read_cellgpu
+
+    check_output(output, force=force)
+    kt, gamma0 = _recorded(kt, gamma0)
+    g = read_cellgpu(input, frames=frames)
+    return _extract_cell_frames(
+        g, input, output, "cellgpu", kt, gamma0, force, command_line, progress
+    )
+
+
+def _recorded(kt, gamma0):
+    """``kt`` and ``gamma0`` checked (``None`` stays ``None``)."""
+    return (
+        None if kt is None else require_positive("kt", kt),
+        None if gamma0 is None else require_positive("gamma0", gamma0),
+    )
+
+
+def _extract_cell_frames(g, input, output, source, kt, gamma0, force, command_line, progress):
+    """The interfaces of cell frames read from another simulator's file (``g``:
+    :class:`interfacelab.io.gsd_files.GsdFrames`), written to ``output``; the ``--json``."""
+    name = str(input)
     with Progress(g.positions.shape[0], "extract", "frames", enabled=progress) as bar:
         if g.network is not None:
             data, diag = extract_vertex_frames(
@@ -659,11 +713,11 @@ def extract_gsd_file(
     }
     data = replace(data, frame_data=per_frame, time_units=g.time_units)
     params = dict(g.parameters)
-    params.update(
-        source="gsd",
-        gsd_types=list(g.type_names),
-        gsd_length_per_cell=float(g.scale),
-    )
+    if source == "gsd":
+        params.update(gsd_types=list(g.type_names), gsd_length_per_cell=float(g.scale))
+    else:
+        params["length_per_cell"] = float(g.scale)
+    params["source"] = source
     if kt is not None:
         params["kt"] = kt
     if gamma0 is not None:
@@ -678,6 +732,7 @@ def extract_gsd_file(
     sef = np.asarray(diag.get("short_edge_fraction", np.nan))
     return {
         "output": str(output),
+        "format": source,
         "frames": data.n_frames,
         "interfaces": data.n_polylines,
         "points": data.n_points,

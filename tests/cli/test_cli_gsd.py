@@ -91,3 +91,22 @@ def test_bad_gsd_inputs_end_in_one_line(cli, tmp_path):
     cli.fails("extract", tmp_path / "box3d.gsd", "-o", out, match="has a 3-D box")
     cli.fails("export", traj, "-o", tmp_path / "x.gsd", match="sample.gsd: not an HDF5 file")
     assert not out.exists() and not (tmp_path / "x.gsd").exists()
+
+
+def test_cellgpu_netcdf_through_the_cli(cli, tmp_path):
+    from tests.unit.test_gsd import write_cellgpu
+
+    g = (np.arange(6) + 0.5) * 2.0  # 6 x 6 jittered lattice in a box of side 12: 2 units/cell
+    x, y = (a.ravel() for a in np.meshgrid(g, g))
+    rng = np.random.default_rng(1)
+    pos = np.column_stack([x, y]) + rng.uniform(-0.2, 0.2, (36, 2))
+    types = (pos[:, 0] >= 6.0).astype(np.int32)
+    write_cellgpu(tmp_path / "run.nc", np.stack([pos, pos]), types, 12.0, [0.0, 5.0])
+    out = tmp_path / "nc.h5"
+    lines = cli("extract", tmp_path / "run.nc", "-o", out).stdout.splitlines()
+    assert lines[0].startswith(f"wrote {out}: 2 frames, 4 interfaces (periodic, L = 6)")
+    assert lines[1] == (
+        "lengths in cell units: 1 cell = 2 cellGPU length units (sqrt(box area / N))"
+    )
+    cli.fails("extract", tmp_path / "run.nc", "--types", "0,1", "-o", out,
+              match="--types is for label images")  # fmt: skip

@@ -15,6 +15,7 @@ gsd_hoomd = pytest.importorskip("gsd.hoomd")
 from interfacelab.errors import InputError  # noqa: E402
 from interfacelab.io.hdf5 import read_interfaces  # noqa: E402
 from interfacelab.workflows.extract import (  # noqa: E402
+    extract_cellgpu_file,
     extract_gsd_file,
     extract_snapshot_file,
     input_kind,
@@ -266,3 +267,73 @@ def test_export_refuses_files_without_snapshots(runs, tmp_path):
     with pytest.raises(InputError, match="has no /snapshots"):
         export_file(tmp_path / "if.h5", tmp_path / "x.gsd")
     assert not (tmp_path / "x.gsd").exists()
+
+
+# ---------------------------------------------------------------- cellGPU's NetCDF files
+
+
+def write_cellgpu(path, positions, types, box, time, *, vertex=False):
+    """A netCDF-3 file with the layout of cellGPU's SPVDatabaseNetCDF (docs/gsd.md)."""
+    from scipy.io import netcdf_file
+
+    n_rec, n = positions.shape[:2]
+    with netcdf_file(str(path), "w") as nc:
+        nc.createDimension("rec", None)
+        nc.createDimension("Nv", n)
+        nc.createDimension("dof", 2 * n)
+        nc.createDimension("boxdim", 4)
+        nc.createDimension("unit", 1)
+        variables = {
+            "time": ("d", ("rec", "unit")),
+            "means0": ("d", ("rec", "unit")),
+            "pos": ("d", ("rec", "dof")),
+            "type": ("i", ("rec", "Nv")),
+            "director": ("d", ("rec", "Nv")),
+            "BoxMatrix": ("d", ("rec", "boxdim")),
+        }
+        if vertex:
+            variables["Vneighs"] = ("i", ("rec", "dof"))
+        v = {k: nc.createVariable(k, t, dims) for k, (t, dims) in variables.items()}
+        for r in range(n_rec):
+            v["time"][r] = [time[r]]
+            v["means0"][r] = [3.8]
+            v["pos"][r] = positions[r].reshape(-1)
+            v["type"][r] = types
+            v["director"][r] = np.zeros(n)
+            v["BoxMatrix"][r] = [box, 0.0, 0.0, box]
+            if vertex:
+                v["Vneighs"][r] = np.zeros(2 * n, dtype=np.int32)
+
+
+def test_cellgpu_netcdf_gives_the_interfaces_of_the_same_snapshots(runs, tmp_path):
+    sim = runs / "voronoi.h5"
+    with h5py.File(sim) as f:
+        pos, types = f["snapshots/positions"][...], f["snapshots/types"][...]
+        time = f["snapshots/time"][...]
+    t = types.astype(np.int32).copy()
+    t[:4] -= 5  # cells with an external force: cellGPU stores type - 5
+    write_cellgpu(tmp_path / "run.nc", np.mod(pos, L), t, L, time)
+    assert input_kind([tmp_path / "run.nc"]) == "cellgpu"
+    extract_snapshot_file(sim, tmp_path / "a.h5")
+    res = extract_cellgpu_file(tmp_path / "run.nc", tmp_path / "b.h5")
+    assert res["format"] == "cellgpu" and res["time_units"] == "tau"
+    assert_same_interfaces(interfaces(tmp_path / "a.h5"), interfaces(tmp_path / "b.h5"))
+
+
+def test_bad_cellgpu_files_end_in_one_line(runs, tmp_path):
+    with h5py.File(runs / "voronoi.h5") as f:
+        pos, types = np.mod(f["snapshots/positions"][...], L), f["snapshots/types"][...]
+    cases = {
+        "vertex.nc": (dict(vertex=True), types, "a cellGPU vertex-model file"),
+        "three.nc": ({}, np.where(np.arange(36) < 2, 2, types), "cell type 2 found"),
+        "one.nc": ({}, np.zeros(36, int), "no cell of type 1"),
+    }
+    for name, (kw, t, match) in cases.items():
+        write_cellgpu(tmp_path / name, pos, t, L, np.arange(3.0), **kw)
+        with pytest.raises(InputError) as exc:
+            extract_cellgpu_file(tmp_path / name, tmp_path / "out.h5")
+        assert match in str(exc.value) and "\n" not in str(exc.value), str(exc.value)
+    (tmp_path / "text.nc").write_text("not netcdf\n")
+    with pytest.raises(InputError, match="text.nc: not a netCDF-3 file"):
+        extract_cellgpu_file(tmp_path / "text.nc", tmp_path / "out.h5")
+    assert not (tmp_path / "out.h5").exists()
