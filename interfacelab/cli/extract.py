@@ -244,7 +244,8 @@ def extract(
     """Interface polylines from simulation snapshots, microscopy frames or traced points.
 
     From a Voronoi or vertex simulation: the heterotypic edges joined into the two periodic
-    interfaces of each frame, with the short-edge fraction and the erf width per frame.
+    interfaces of each frame, with the short-edge fraction and the erf width per frame; a
+    GSD (--types A,B) or cellGPU trajectory is tessellated and traced the same way.
     From microscopy frames: segmentation (--mode), the sub-pixel boundary between the two
     classes, made single-valued; frames without an interface are listed as missing.
     From traced points: one polyline per (frame, interface).
