@@ -111,7 +111,7 @@ class CellStats:
 @dataclass(frozen=True)
 class LabelSegmentation(Segmentation):
     """A :class:`~interfacelab.extract.segment.Segmentation` of a label image, with its
-    cells (None where the frame has no interface to measure)."""
+    cells (None where the frame has too few cells to measure)."""
 
     cells: CellStats | None = None
 
@@ -332,9 +332,7 @@ def segment_labels(
     b = _smooth((classes == CLASS_B).astype(np.float32), sigma)
     field = (a / (a + b + np.float32(1e-6))).astype(np.float32)
     fractions = np.bincount(classes.ravel(), minlength=3)[:3] / classes.size
-    stats = None
-    if missing is None:
-        stats = label_cell_stats(cells, grown, is_a, n, short_edge=short_edge)
+    stats = label_cell_stats(cells, grown, is_a, n, short_edge=short_edge)
     return LabelSegmentation(
         classes=classes,
         field=field,

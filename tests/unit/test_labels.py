@@ -177,3 +177,73 @@ def test_bad_inputs_give_one_reason():
         segment_labels(lab, signal[:-1], threshold=0.5)
     with pytest.raises(InputError, match="integer labels"):
         segment_labels(lab + 0.5, signal)
+
+
+def _watershed_collision(root: Path, tmp_path: Path) -> tuple[Path, Path]:
+    """The Cohen lab's two-channel collision stack as label images: a classical watershed
+    (scikit-image) of the summed, normalised dyes, markers at their local maxima, and each
+    cell's population from its mean c2 against its mean c3."""
+    import tifffile
+    from scipy import ndimage
+    from skimage.feature import peak_local_max
+    from skimage.filters import gaussian, threshold_triangle
+    from skimage.segmentation import watershed
+
+    c2 = tifffile.imread(root / "c2.tif").astype(np.float64)
+    c3 = tifffile.imread(root / "c3.tif").astype(np.float64)
+    stack, rows, first = [], ["label,type\n"], 0
+    for f in range(c2.shape[0]):
+        a = c2[f] / np.percentile(c2[f], 99.5)
+        b = c3[f] / np.percentile(c3[f], 99.5)
+        s = gaussian(a + b, 1.5)
+        tissue = ndimage.binary_fill_holes(
+            ndimage.binary_opening(s > threshold_triangle(s), iterations=2)
+        )
+        peaks = peak_local_max(s, min_distance=4, labels=tissue.astype(int), exclude_border=False)
+        markers = np.zeros(s.shape, dtype=np.int64)
+        markers[tuple(peaks.T)] = first + 1 + np.arange(len(peaks))  # labels unique per movie
+        lab = watershed(-s, markers, mask=tissue)
+        n = int(lab.max()) + 1
+        count = np.maximum(np.bincount(lab.ravel(), minlength=n), 1)
+        mean_a = np.bincount(lab.ravel(), weights=a.ravel(), minlength=n) / count
+        mean_b = np.bincount(lab.ravel(), weights=b.ravel(), minlength=n) / count
+        ids = np.unique(lab[lab > 0])
+        rows += [f"{k},{'A' if mean_a[k] > mean_b[k] else 'B'}\n" for k in ids]
+        stack.append(lab.astype(np.uint16))
+        first = n - 1
+    labels, types = tmp_path / "collision_labels.tif", tmp_path / "collision_types.csv"
+    tifffile.imwrite(labels, np.stack(stack), imagej=True, metadata={"axes": "TYX"})
+    types.write_text("".join(rows))
+    return labels, types
+
+
+def test_real_collision_watershed_cell_resolved_interface(shared_dir, tmp_path):
+    from scipy.spatial import cKDTree
+
+    from interfacelab.io.hdf5 import read_interfaces
+    from interfacelab.workflows.extract import extract_files
+
+    root = shared_dir / "data" / "real" / "tissellation_cohenlab"
+    labels, types = _watershed_collision(root, tmp_path)
+    res = extract_files([labels], tmp_path / "cells.h5", types=types)
+    assert res["mode"] == "labels"  # auto mode recognised the uint16 label stack
+    assert res["missing_frames"] == [0]  # the tissues are apart in frame 0
+    cells = res["cells"]
+    assert cells["n_cells"][0] > 100 and cells["n_cells"][-1] > 600  # 170 ... 763
+    assert 12.0 < cells["cell_size_px"] < 15.0  # 13.3 px: the watershed's regions
+    assert cells["n_interface_edges"] > 120  # 153 (5, 37, 52, 59 in frames 1-4)
+    assert 0.0 <= cells["short_edge_fraction"] < 0.06  # 0.020 +- 0.011
+    assert cells["junctions"][0] > 100 and cells["junctions"][2] == 0  # 150 / 4 / 0
+    # beside the two-channel contact line of the same frames (docs/images.md)
+    two = extract_files(
+        [root / "c2.tif", root / "c3.tif"], tmp_path / "dyes.h5", threshold_method="triangle"
+    )
+    assert two["missing_frames"] == [0]
+    a, _ = read_interfaces(tmp_path / "cells.h5")
+    b, _ = read_interfaces(tmp_path / "dyes.h5")
+    for f in (2, 3, 4):
+        pa = a.points[a.offsets[f - 1] : a.offsets[f]]  # one interface per found frame
+        pb = b.points[b.offsets[f - 1] : b.offsets[f]]
+        d, _ = cKDTree(pb).query(pa)
+        assert np.median(d) < 6.0  # 3.8, 3.9, 4.1 px: along cell edges, a third of a cell
+        assert a.frame_data["length"][f, 0] > b.frame_data["length"][f, 0]  # edges zigzag
