@@ -245,7 +245,9 @@ def test_bad_imagej_inputs_are_one_clean_line(tmp_path):
         assert "\n" not in msg and match in msg and name in msg, msg
     with pytest.raises(InputError, match="or X,Y for a Fiji XY file"):
         read_traced_points(tmp_path / "noxy.csv")
-    roifile.roiwrite(tmp_path / "ok.zip", [roi([[0, 0], [1, 1], [2, 1], [3, 2]], ROI_TYPE.POLYLINE)], mode="w")
+    roifile.roiwrite(
+        tmp_path / "ok.zip", [roi([[0, 0], [1, 1], [2, 1], [3, 2]], ROI_TYPE.POLYLINE)], mode="w"
+    )
     with pytest.raises(InputError, match="ImageJ ROI coordinates are pixels; --units um"):
         extract_points_files([tmp_path / "ok.zip"], tmp_path / "o.h5", units="um")
     with pytest.raises(InputError, match="--frames numbers Fiji XY files"):
