@@ -38,7 +38,7 @@ from interfacelab.extract.boundary import (
     single_valued_profile,
     trace_boundaries,
 )
-from interfacelab.extract.labels import CellStats, segment_labels
+from interfacelab.extract.labels import CellStats, cell_edges_image, segment_labels
 from interfacelab.extract.segment import SegmentationParams, segment_frame
 from interfacelab.limits import check_memory
 
@@ -390,6 +390,8 @@ def extract_image_frames(
         cell_stats.append(getattr(seg, "cells", None))
         if overlay is not None:
             img = frame if frame is not None else np.zeros((8, 8), np.uint8)
+            if seg_params.mode == "labels" and frame is not None:
+                img = cell_edges_image(frame[..., 0])  # the cells' outlines, not their numbers
             if np.issubdtype(img.dtype, np.floating):
                 img = np.nan_to_num(img, nan=0.0, posinf=0.0, neginf=0.0)
             extra = _diagnostic(seg) if (reason is not None and seg is not None) else {}

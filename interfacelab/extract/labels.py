@@ -52,6 +52,7 @@ __all__ = [
     "SHORT_EDGE",
     "CellStats",
     "LabelSegmentation",
+    "cell_edges_image",
     "cell_summary",
     "cell_types_from_signal",
     "label_cell_size",
@@ -162,6 +163,20 @@ def looks_like_labels(frame: np.ndarray) -> bool:
     if np.count_nonzero(same & nz) < 0.5 * np.count_nonzero(nz):
         return False
     return np.unique(inner[nz]).size >= 8
+
+
+def cell_edges_image(labels) -> np.ndarray:
+    """(H, W) uint8 picture of a label image for overlays: 255 on the pixels whose label
+    differs from a 4-neighbour's (the cells' outlines), 60 inside cells, 0 on background."""
+    a = np.asarray(labels)
+    edge = np.zeros(a.shape, dtype=bool)
+    dx = a[:, 1:] != a[:, :-1]
+    dy = a[1:, :] != a[:-1, :]
+    edge[:, 1:] |= dx
+    edge[:, :-1] |= dx
+    edge[1:, :] |= dy
+    edge[:-1, :] |= dy
+    return np.where(edge, 255, np.where(a != 0, 60, 0)).astype(np.uint8)
 
 
 # ---------------------------------------------------------------------------- types
