@@ -108,6 +108,38 @@ def test_interface_lies_on_the_label_boundary_and_short_edges_match():
     assert (fd["junctions_3"] > 50).all() and (fd["junctions_4"] >= 1).all()
 
 
+def test_short_edges_of_a_tension_sharpened_tessellation(tmp_path):
+    """A Voronoi-model run with interfacial tension (gamma0 = 0.64, kT = 0.001): four-fold
+    vertices crowd the interfaces, 39 % of their edges are short; rendered at 24 px per
+    cell, the label image gives the same fraction."""
+    import interfacelab
+    from interfacelab.io.trajectory import read_snapshots
+
+    run = tmp_path / "sim.h5"
+    interfacelab.simulate_voronoi(
+        run, length=16, kt=0.001, gamma0=0.64, dt=0.001, steps=20000, save_every=5000, seed=3
+    )
+    snaps = read_snapshots(run)
+    box = float(snaps.box)
+    n_img = short_img = n_exact = short_exact = 0
+    fours = 0
+    for f in range(1, snaps.positions.shape[0]):
+        pos, types = np.mod(snaps.positions[f], box), np.asarray(snaps.types)
+        lab = render_labels(pos, box, 24).astype(np.int64)
+        cells = segment_labels(lab, (types == 0)[lab - 1].astype(float), threshold=0.5).cells
+        n_img += cells.n_interface_edges
+        short_img += int(np.count_nonzero(cells.interface_edge_lengths < cells.short_edge))
+        fours += int(cells.junctions[1])
+        exact = np.concatenate(trace_voronoi_interfaces(pos, types, box).edge_lengths)
+        n_exact += exact.size
+        short_exact += int(np.count_nonzero(exact < 0.05))
+    p_exact = short_exact / n_exact
+    err = np.sqrt(p_exact * (1 - p_exact) / n_exact)
+    assert p_exact > 0.3  # 0.388 +- 0.030 (258 edges in 4 frames)
+    assert abs(short_img / n_img - p_exact) <= 2 * err, (short_img / n_img, p_exact, err)  # 0.394
+    assert fours > 60  # four-fold vertices on the interface: 26 in the last frame alone
+
+
 def test_four_fold_vertices_of_a_square_lattice():
     """A square lattice: every vertex four-fold, a zero-length edge after every unit edge
     (short-edge fraction 1/2, as the simulation tracer counts it)."""
