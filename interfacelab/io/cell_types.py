@@ -183,19 +183,14 @@ def with_cell_types(source, types, *, frames: slice | None = None, where: str) -
     p = Path(types)
     if not is_frame_input(p):
         return LabelFrames(source, table=read_cell_types(p), types_path=p)
-    n_all = None
     tsrc = open_frames([p], frames=frames)
-    if tsrc.n_frames != source.n_frames and frames is not None:
-        n_all = tsrc.n_frames
-    if (tsrc.height, tsrc.width) != (source.height, source.width) or (
-        tsrc.n_frames != source.n_frames
-    ):
-        shape = (tsrc.width, tsrc.height, tsrc.n_frames)
+    shape = (tsrc.width, tsrc.height, tsrc.n_frames)
+    if shape != (source.width, source.height, source.n_frames):
         tsrc.close()
         raise InputError(
             f"--types {p}: {shape[0]} x {shape[1]} px, {shape[2]} frame(s); the label images "
             f"{where} are {source.width} x {source.height} px, {source.n_frames} frame(s)"
-            + ("" if n_all is None else " (after --frames)")
+            + ("" if frames is None else " (after --frames)")
             + ": a types image must have their size and frames",
             option="types",
         )
