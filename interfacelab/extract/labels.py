@@ -342,7 +342,7 @@ def segment_labels(
     cls_of[0] = EMPTY
     classes = cls_of[grown]
     if missing is None and not _touching(classes):
-        missing = "the two populations do not touch (no A cell shares an edge with a B cell)"
+        missing = "the two populations do not touch: no A cell shares an edge with a B cell"
     a = _smooth((classes == CLASS_A).astype(np.float32), sigma)
     b = _smooth((classes == CLASS_B).astype(np.float32), sigma)
     field = (a / (a + b + np.float32(1e-6))).astype(np.float32)
