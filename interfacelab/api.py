@@ -575,7 +575,7 @@ def extract(
             force=force,
             command_line=text,
             progress=progress,
-            **(images if input_kind(inputs) == "images" else {}),
+            **(images if input_kind(inputs) == "images" else {"axis": axis}),
         )
         return _interfaces_result(out, temporary, scratch.summary(res))
 

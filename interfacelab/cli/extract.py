@@ -292,7 +292,7 @@ def extract(
                 gap_plot=gap_plot,
             )
             if kind == "images"
-            else {}
+            else {"axis": axis.value}  # traced points: ROIs and XY files run along x or y
         ),
     )
     if kind == "images":
