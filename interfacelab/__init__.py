@@ -16,6 +16,7 @@ function                    command
 :func:`fit_bridge`          ``fit bridge``
 :func:`fit_xi`              ``fit xi``
 :func:`fit_sharpening`      ``fit sharpening``
+:func:`export`              ``export``
 ==========================  ==============================================
 
 Example
@@ -46,6 +47,7 @@ _API = (
     "fit_bridge",
     "fit_xi",
     "fit_sharpening",
+    "export",
 )
 
 __all__ = ["__version__", "InputError", "InterfacelabError", "extract", *_API]

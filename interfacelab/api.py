@@ -54,6 +54,7 @@ from interfacelab.workflows.extract import (
     extract_files,
     input_kind,
 )
+from interfacelab.workflows.files import export_file
 from interfacelab.workflows.fit import (
     fit_bridge_file,
     fit_cwt_file,
@@ -68,6 +69,7 @@ from interfacelab.workflows.simulate import (
 from interfacelab.workflows.spectrum import spectrum_file
 
 __all__ = [
+    "export",
     "extract",
     "fit_bridge",
     "fit_cwt",
@@ -840,3 +842,40 @@ def fit_sharpening(
             force=force,
         )
         return SharpeningFit(path=None, summary=scratch.summary(res))
+
+
+# --------------------------------------------------------------------------- export
+
+
+def export(
+    input,
+    output: str | os.PathLike,
+    *,
+    px_per_unit: float | None = None,
+    force: bool = False,
+) -> Result:
+    """Write a result or file for other tools (``interfacelab export``).
+
+    Parameters
+    ----------
+    input : path or Interfaces, Spectrum, Simulation
+        What to export: interfaces (to ``.csv`` rows frame,interface,time,y,x, or to an
+        ImageJ ROI set ``.zip`` / ``.roi``), a spectrum (``.csv`` rows q,hk2,hk2_err) or a
+        simulation (``.gsd``, for OVITO, freud and HOOMD tools; docs/gsd.md).
+    output : path
+        The file to write; its suffix chooses the format.
+    px_per_unit : float, optional
+        ROI outputs: pixels per unit of the interfaces, when the file does not record it
+        (docs/fiji.md).
+    force : bool
+        Overwrite ``output``.
+
+    Returns
+    -------
+    Result
+        ``path`` the file written; ``to_dict()`` as ``export --json``.
+    """
+    with _Scratch() as scratch:
+        src = scratch.input(input, "input", (Interfaces, Spectrum, Simulation))
+        res = export_file(src, output, px_per_unit=px_per_unit, force=force)
+        return Result(path=Path(output), summary=scratch.summary(res))

@@ -172,3 +172,30 @@ def test_vertex_run_equals_the_command(cli, tmp_path):
     assert_same(r.to_dict(), sim, gone)
     assert np.array_equal(r.positions, read_snapshots(tmp_path / "v.h5").positions)
     assert_same(il.extract(r).to_dict(), ex, gone)
+
+
+def test_export_equals_the_command(cli, tmp_path):
+    """interfacelab.export writes the same CSV and ImageJ ROI set as ``export``, from a file
+    or from an in-memory result, and its to_dict() is the command's --json."""
+    import roifile
+
+    src = SAMPLES / "points.csv"
+    ifc = tmp_path / "i.h5"
+    cli("extract", src, "--period", "48", "-o", ifc)
+    for name, extra in (("rows.csv", ()), ("rois.zip", ("--px-per-unit", "2"))):
+        want = cli.json("export", ifc, "-o", tmp_path / f"cli-{name}", *extra)
+        kw = {"px_per_unit": 2.0} if extra else {}
+        got = il.export(ifc, tmp_path / f"api-{name}", **kw)
+        assert_same(got.to_dict(), want, {str(tmp_path / f"cli-{name}"): str(got.path)})
+        memory = il.export(il.extract(str(src), period=48), tmp_path / f"mem-{name}", **kw)
+        assert_same(memory.to_dict(), want, {str(tmp_path / f"cli-{name}"): str(memory.path)})
+        if name.endswith(".csv"):
+            ref = (tmp_path / f"cli-{name}").read_bytes()
+            assert got.path.read_bytes() == ref and memory.path.read_bytes() == ref
+        else:
+            ref = [r.coordinates() for r in roifile.roiread(tmp_path / f"cli-{name}")]
+            for p in (got.path, memory.path):
+                back = [r.coordinates() for r in roifile.roiread(p)]
+                assert len(back) == len(ref) == 48
+                for x, y in zip(back, ref, strict=True):
+                    np.testing.assert_array_equal(x, y)
