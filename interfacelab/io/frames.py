@@ -46,6 +46,7 @@ __all__ = [
     "VIDEO_SUFFIXES",
     "FrameSource",
     "is_frame_input",
+    "is_label_array",
     "open_frames",
 ]
 
@@ -125,6 +126,32 @@ def is_frame_input(path: str | os.PathLike) -> bool:
     return any(
         fnmatch.fnmatchcase("a" + s, tail) or fnmatch.fnmatchcase("a" + s.upper(), tail)
         for s in FRAME_SUFFIXES
+    )
+
+
+#: Label arrays saved with NumPy: (Y, X) or (T, Y, X) integers (Cellpose ``masks``, ...).
+LABEL_ARRAY_SUFFIXES = (".npy",)
+#: Fewest rows and columns of a label array (traced-point arrays have 4 or 5 columns).
+MIN_LABEL_ARRAY_SIDE = 16
+
+
+def is_label_array(path: str | os.PathLike) -> bool:
+    """True if ``path`` is a ``.npy`` file holding an integer image or stack of images
+    (a label image saved by Cellpose, StarDist or NumPy), not a table of traced points.
+
+    Only the file's header is read (the array is memory-mapped, not loaded).
+    """
+    p = Path(os.fspath(path))
+    if p.suffix.lower() not in LABEL_ARRAY_SUFFIXES or not p.is_file():
+        return False
+    try:
+        arr = np.load(p, mmap_mode="r", allow_pickle=False)
+    except (OSError, ValueError):
+        return False
+    return (
+        arr.dtype.kind in "iu"
+        and arr.ndim in (2, 3)
+        and min(arr.shape[-2:]) >= MIN_LABEL_ARRAY_SIDE
     )
 
 
@@ -310,7 +337,7 @@ def _expand_inputs(inputs) -> list[Path]:
             raise InputError(f"{p}: no such file")
         if p.is_dir():
             raise InputError(f"{p}: is a folder, not an image or video file")
-        if p.suffix.lower() not in FRAME_SUFFIXES:
+        if p.suffix.lower() not in FRAME_SUFFIXES and not is_label_array(p):
             what = repr(p.suffix) if p.suffix else "(no suffix)"
             raise InputError(f"{p}: unsupported file type {what} (supported: {_supported()})")
     return out
@@ -336,6 +363,8 @@ def _open_reader(p: Path, warns: list[str]):
         return _VideoReader(p, warns)
     if suffix in TIFF_SUFFIXES:
         return _TiffReader(p, warns)
+    if suffix in LABEL_ARRAY_SUFFIXES:
+        return _LabelArrayReader(p, warns)
     return _ImageReader(p, warns)
 
 
@@ -452,7 +481,7 @@ def _open_single(p: Path, frames, channels, warns: list[str]) -> FrameSource:
         chans = _check_channels(channels, reader.n_channels, str(p))
         if isinstance(reader, _VideoReader):
             kind = "video"
-        elif isinstance(reader, _TiffReader) and reader.n_frames > 1:
+        elif isinstance(reader, _TiffReader | _LabelArrayReader) and reader.n_frames > 1:
             kind = "stack"
         else:
             kind = "images"
@@ -1313,3 +1342,39 @@ class _ImageReader:
 
     def close(self) -> None:
         self._cached = None
+
+
+class _LabelArrayReader:
+    """A ``.npy`` label image (Y, X) or stack (T, Y, X) of integers, memory-mapped."""
+
+    n_channels = 1
+    pixel_size = None
+    frame_interval = None
+    channel_names = ("0",)
+
+    def __init__(self, path: Path, warns: list[str]):
+        self.path = path
+        try:
+            arr = np.load(path, mmap_mode="r", allow_pickle=False)
+        except (OSError, ValueError) as e:
+            raise _unreadable(path, _reason(e)) from None
+        if arr.dtype.kind not in "iu" or arr.ndim not in (2, 3):
+            raise _unreadable(
+                path, f"a label array is (Y, X) or (T, Y, X) integers; got {arr.dtype} {arr.shape}"
+            )
+        self._arr = arr if arr.ndim == 3 else arr[None]
+        self.n_frames, self.height, self.width = self._arr.shape
+        self.dtype = self._arr.dtype
+
+    def prime(self, t: int = 0) -> None:
+        """Nothing to decode: the array is memory-mapped."""
+
+    def frames(self, indices, channels, labels) -> Iterator[np.ndarray | None]:
+        for t in indices:
+            yield _pick(np.asarray(self._arr[t])[:, :, None], channels)
+
+    def release(self) -> None:
+        """Nothing is cached."""
+
+    def close(self) -> None:
+        self._arr = None

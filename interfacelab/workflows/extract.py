@@ -33,7 +33,7 @@ from interfacelab.extract.segment import SegmentationParams
 from interfacelab.extract.snapshots import extract_vertex_frames, extract_voronoi_frames
 from interfacelab.io.atomic import check_output, remove_stale_temporaries
 from interfacelab.io.cell_types import TABLE_THRESHOLD, with_cell_types
-from interfacelab.io.frames import is_frame_input, open_frames
+from interfacelab.io.frames import is_frame_input, is_label_array, open_frames
 from interfacelab.io.hdf5 import make_provenance, write_interfaces
 from interfacelab.io.overlay import OVERLAY_SUFFIXES, OverlayWriter
 from interfacelab.io.points import POINT_SUFFIXES, read_traced_points
@@ -61,7 +61,7 @@ def input_kind(inputs) -> str:
     Microscopy frames (videos, TIFF, images, globs; :func:`interfacelab.io.frames.is_frame_input`)
     cannot be mixed with other inputs; a simulation file comes alone.
     """
-    images = [is_frame_input(p) for p in inputs]
+    images = [is_frame_input(p) or is_label_array(p) for p in inputs]
     if any(images):
         if not all(images):
             bad = inputs[images.index(False)]

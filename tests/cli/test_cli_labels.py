@@ -156,3 +156,24 @@ def test_bad_inputs(cli, sample, tmp_path):
         match="--threshold is for a types image",
     )
     assert not out.exists()
+
+
+def test_a_numpy_label_array_reads_as_the_tiff_does(cli, sample, tmp_path):
+    """Label arrays saved with NumPy (Cellpose's masks, a stack or one frame) are label
+    images, recognised in auto mode; a traced-points .npy (a few columns) stays points."""
+    stack = tifffile.imread(sample / "cell_labels.tif")
+    np.save(tmp_path / "stack.npy", stack.astype(np.uint32))
+    types = sample / "cell_types.csv"
+    tif = cli.json("extract", sample / "cell_labels.tif", "--types", types, "-o", tmp_path / "a.h5")
+    npy = cli.json("extract", tmp_path / "stack.npy", "--types", types, "-o", tmp_path / "b.h5")
+    assert npy["mode"] == "labels" and npy["cells"] == tif["cells"]
+    a, _ = read_interfaces(tmp_path / "a.h5")
+    b, _ = read_interfaces(tmp_path / "b.h5")
+    np.testing.assert_array_equal(a.points, b.points)
+    np.save(tmp_path / "one.npy", stack[1].astype(np.int64))
+    one = cli.json("extract", tmp_path / "one.npy", "--types", types, "-o", tmp_path / "c.h5")
+    assert one["frames"] == 1 and one["mode"] == "labels"
+    rows = np.array([[0, 0, y, 5.0 + 0.1 * y] for y in range(20)], dtype=np.float64)
+    np.save(tmp_path / "points.npy", rows)
+    pts = cli.json("extract", tmp_path / "points.npy", "-o", tmp_path / "p.h5")
+    assert pts["points"] == 20 and "mode" not in pts
