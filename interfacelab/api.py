@@ -219,11 +219,12 @@ def _simulation_result(path: Path, temporary: bool, summary: dict) -> Simulation
 
 
 def _types(value):
-    """``types`` as the use case takes it: a pair of particle types, or a path."""
+    """``types`` as the use case takes it: a pair of particle types (typeids or names), or
+    a path."""
     if value is None:
         return None
     if isinstance(value, tuple | list):
-        return tuple(int(v) for v in value)
+        return tuple(value)  # typeids or names
     return Path(value)
 
 
@@ -529,7 +530,8 @@ def extract(
         ``roi`` (x0, y0, x1, y1) in pixels, ``interfaces`` ``"auto"`` or a count.
     types : path or (int, int), optional
         Label images (``mode="labels"``): each cell's population, a second image or a CSV
-        ``label,type``; GSD trajectories: the two particle types (default (0, 1)).
+        ``label,type``; GSD trajectories: the two particle types, typeids or names
+        (default (0, 1)).
     progress, force : bool
         A progress bar on stderr; overwrite the outputs.
 

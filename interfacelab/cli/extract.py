@@ -39,6 +39,12 @@ def _numbers(spec: str | None, option: str, kind=float) -> list | None:
         ) from None
 
 
+def _particle_types(spec: str) -> tuple:
+    """``--types A,B`` of a GSD file: typeids (integers) or type names."""
+    names = tuple(v.strip() for v in spec.split(","))
+    return tuple(int(v) if v.lstrip("-").isdigit() else v for v in names)
+
+
 def _interfaces(spec: str | None) -> int | str | None:
     """``--interfaces``: ``auto`` or a positive integer (None: the mode's default)."""
     from interfacelab.errors import InputError
@@ -232,7 +238,7 @@ def extract(
             metavar="TYPES",
             help="Label images (--mode labels): each cell's population, from a second image "
             "(its mean intensity per cell, thresholded) or a CSV label,type. GSD trajectories: "
-            "the two particle types A,B (default 0,1).",
+            "the two particle types A,B, by typeid or name (default 0,1).",
         ),
     ] = None,
     progress: Annotated[
@@ -257,7 +263,7 @@ def extract(
     if types is None:
         typed = None
     elif kind == "gsd":
-        typed = tuple(_numbers(types, "types", int))
+        typed = _particle_types(types)
     else:
         typed = Path(types)
     res = extract_files(

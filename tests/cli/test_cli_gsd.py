@@ -48,6 +48,11 @@ def test_sample_gsd_worked_example(cli, tmp_path):
     r = np.concatenate(resid)
     rms = float(np.sqrt(np.mean(r**2)))
     assert 0.3 < rms < 0.5 and np.abs(r).max() < 1.0  # measured 0.39 cell, max 0.87
+    # the same types by name (the file's particles/types are A and B)
+    named = tmp_path / "named.h5"
+    cli("extract", traj, "--types", "A,B", "-o", named)
+    again, _ = read_interfaces(named)
+    np.testing.assert_array_equal(again.points, data.points)
 
 
 def test_export_then_extract_equals_extract(cli, tmp_path):

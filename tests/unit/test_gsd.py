@@ -337,3 +337,29 @@ def test_bad_cellgpu_files_end_in_one_line(runs, tmp_path):
     with pytest.raises(InputError, match="text.nc: not a netCDF-3 file"):
         extract_cellgpu_file(tmp_path / "text.nc", tmp_path / "out.h5")
     assert not (tmp_path / "out.h5").exists()
+
+
+def test_the_api_takes_the_types_by_name_or_typeid(tmp_path):
+    """interfacelab.extract(types=...) as --types: typeids or the file's type names."""
+    import gsd.hoomd
+
+    import interfacelab as il
+
+    rng = np.random.default_rng(7)
+    side = 6.0
+    pos = np.zeros((36, 3), np.float32)
+    pos[:, :2] = rng.uniform(-side / 2, side / 2, (36, 2))
+    path = tmp_path / "t.gsd"
+    with gsd.hoomd.open(path, "w") as f:
+        fr = gsd.hoomd.Frame()
+        fr.configuration.box = [side, side, 0, 0, 0, 0]
+        fr.configuration.dimensions = 2
+        fr.particles.N = 36
+        fr.particles.position = pos
+        fr.particles.types = ["left", "right"]
+        fr.particles.typeid = (pos[:, 0] > 0).astype(np.uint32)
+        f.append(fr)
+    by_id = il.extract(path, types=(0, 1))
+    by_name = il.extract(path, types=("left", "right"))
+    np.testing.assert_array_equal(by_id.data.points, by_name.data.points)
+    assert by_name.to_dict()["types"] == ["left", "right"]
