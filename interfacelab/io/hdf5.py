@@ -86,7 +86,8 @@ def _to_attr(value: Any) -> Any:
     raise TypeError(f"cannot store attribute of type {type(value).__name__}")
 
 
-def _from_attr(value: Any) -> Any:
+def from_attr(value: Any) -> Any:
+    """An HDF5 attribute value as a Python value (str, bool, int, float, list)."""
     if isinstance(value, bytes):
         return value.decode("utf-8")
     if isinstance(value, np.bool_):
@@ -98,11 +99,6 @@ def _from_attr(value: Any) -> Any:
     if isinstance(value, np.ndarray):
         return value.tolist()
     return value
-
-
-def from_attr(value: Any) -> Any:
-    """An HDF5 attribute value as a Python value (str, bool, int, float, list)."""
-    return _from_attr(value)
 
 
 def _is_text_list(value: Any) -> bool:
@@ -158,11 +154,11 @@ def read_attrs(obj) -> dict:
     version 1 file)."""
     import h5py
 
-    out = {k: _from_attr(v) for k, v in obj.attrs.items()}
+    out = {k: from_attr(v) for k, v in obj.attrs.items()}
     if not isinstance(obj, h5py.Group):
         return out
     out.pop("coordinates", None)  # written by set_coordinates
-    version = _from_attr(obj.file.attrs.get("format_version"))
+    version = from_attr(obj.file.attrs.get("format_version"))
     if isinstance(version, int) and version < 2 and obj.name != "/provenance":
         # version 1 stored lists of strings as JSON text (`inputs` of /provenance is
         # JSON text in every version)
@@ -176,11 +172,6 @@ def read_attrs(obj) -> dict:
         ):
             out[key] = [v.decode("utf-8") if isinstance(v, bytes) else str(v) for v in ds[...]]
     return out
-
-
-# The names used before version 2 (kept for callers outside this package).
-_write_attrs = write_attrs
-_read_attrs = read_attrs
 
 
 # --------------------------------------------------------------------------- dimensions
@@ -342,12 +333,12 @@ def open_checked(path: str | os.PathLike):
     if not p.is_file():
         raise InputError(f"{p}: not a file")
     f = _open_read(h5py, p)
-    fmt = _from_attr(f.attrs.get("format"))
+    fmt = from_attr(f.attrs.get("format"))
     if fmt != schema.FORMAT_NAME:
         f.close()
         what = "has no root attribute `format`" if fmt is None else f"has format {fmt!r}"
         raise InputError(f"{p}: not an interfacelab file ({what})")
-    version = _from_attr(f.attrs.get("format_version"))
+    version = from_attr(f.attrs.get("format_version"))
     if not isinstance(version, int):
         f.close()
         raise InputError(f"{p}: root attribute `format_version` is missing or not an integer")
@@ -423,7 +414,7 @@ class FileMeta:
 def _meta(f, path: Path) -> FileMeta:
     return FileMeta(
         path=path,
-        format_version=int(_from_attr(f.attrs["format_version"])),
+        format_version=int(from_attr(f.attrs["format_version"])),
         groups=tuple(sorted(k for k in f.keys())),
         root=read_attrs(f),
         provenance=read_attrs(f["provenance"]) if "provenance" in f else {},
@@ -447,9 +438,6 @@ def write_root(f, provenance: dict | None, parameters: dict | None) -> None:
     f.attrs["software_version"] = f"interfacelab {__version__}"
     write_attrs(f.create_group("provenance"), provenance or make_provenance())
     write_attrs(f.create_group("parameters"), parameters or {})
-
-
-_write_root = write_root
 
 
 # --------------------------------------------------------------------------- interfaces
@@ -514,7 +502,7 @@ def write_interfaces(
 
     validate_interface_arrays(data, where="interfaces to write")
     with atomic_path(path, force=force) as tmp, _in_memory(h5py, tmp) as f:
-        _write_root(f, provenance, parameters)
+        write_root(f, provenance, parameters)
         _write_interfaces_group(f, data)
     return Path(path)
 
@@ -643,7 +631,7 @@ def write_spectrum(
     import h5py
 
     with atomic_path(path, force=force) as tmp, _in_memory(h5py, tmp) as f:
-        _write_root(f, provenance, parameters)
+        write_root(f, provenance, parameters)
         g = f.create_group("spectrum")
         for name in schema.SPECTRUM_DATASETS:
             arr = np.asarray(getattr(spec, name))

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from interfacelab.choices import AXES
-from interfacelab.data import join_frames
+from interfacelab.data import InterfaceData, join_frames
 from interfacelab.errors import InputError
 from interfacelab.extract.boundary import TraceParams
 from interfacelab.extract.image_input import (
@@ -560,34 +560,14 @@ def extract_snapshot_file(
     if model not in ("voronoi", "vertex"):
         raise InputError(f"{name}: snapshots of model {model!r}; expected voronoi or vertex")
 
-    with Progress(snaps.positions.shape[0], "extract", "frames", enabled=progress) as bar:
-        if model == "vertex":
-            data, diag = extract_vertex_frames(
-                snaps.positions,
-                snaps.arrays["cell_vertices"],
-                snaps.arrays["cell_counts"],
-                snaps.types,
-                snaps.box,
-                snaps.series["time"],
-                frame_label=snaps.index,
-                progress=bar,
-                where=name,
-            )
-        else:
-            data, diag = extract_voronoi_frames(
-                snaps.positions,
-                snaps.types,
-                snaps.box,
-                snaps.series["time"],
-                frame_label=snaps.index,
-                progress=bar,
-            )
-    per_frame = {
-        k: np.asarray(v)
-        for k, v in diag.items()
-        if np.ndim(v) >= 1 and np.shape(v)[0] == data.n_frames
-    }
-    data = replace(data, frame_data=per_frame, time_units="tau")
+    network = None
+    if model == "vertex":
+        network = {k: snaps.arrays[k] for k in ("cell_vertices", "cell_counts")}
+        network["vertices"] = snaps.positions
+    data, diag = _trace_cells(
+        snaps.positions, snaps.types, snaps.box, snaps.series["time"], snaps.index, "tau",
+        network, progress, name,
+    )  # fmt: skip
     params = dict(snaps.parameters)
     params["source"] = "snapshot"
     write_interfaces(
@@ -597,17 +577,10 @@ def extract_snapshot_file(
         parameters=params,
         force=force,
     )
-    sef = np.asarray(diag.get("short_edge_fraction", np.nan))
     return {
         "output": str(output),
-        "frames": data.n_frames,
-        "interfaces": data.n_polylines,
-        "points": data.n_points,
-        "units": data.units,
-        "periodic": True,
-        "period": float(snaps.box),
-        "short_edge_fraction_mean": float(np.nanmean(sef)) if sef.size else None,
-        "missing_frames": [int(x) for x in np.atleast_1d(diag.get("failed_frames", []))],
+        **_cell_counts(data, snaps.box),
+        **_cell_diagnostics(diag),
         "warnings": list(snaps.warnings),
     }
 
@@ -682,36 +655,9 @@ def _extract_cell_frames(g, input, output, source, kt, gamma0, force, command_li
     """The interfaces of cell frames read from another simulator's file (``g``:
     :class:`interfacelab.io.gsd_files.GsdFrames`), written to ``output``; the ``--json``."""
     name = str(input)
-    with Progress(g.positions.shape[0], "extract", "frames", enabled=progress) as bar:
-        if g.network is not None:
-            data, diag = extract_vertex_frames(
-                g.network["vertices"],
-                g.network["cell_vertices"],
-                g.network["cell_counts"],
-                g.types,
-                g.box,
-                g.time,
-                frame_label=g.index,
-                time_units=g.time_units,
-                progress=bar,
-                where=name,
-            )
-        else:
-            data, diag = extract_voronoi_frames(
-                g.positions,
-                g.types,
-                g.box,
-                g.time,
-                frame_label=g.index,
-                time_units=g.time_units,
-                progress=bar,
-            )
-    per_frame = {
-        k: np.asarray(v)
-        for k, v in diag.items()
-        if np.ndim(v) >= 1 and np.shape(v)[0] == data.n_frames
-    }
-    data = replace(data, frame_data=per_frame, time_units=g.time_units)
+    data, diag = _trace_cells(
+        g.positions, g.types, g.box, g.time, g.index, g.time_units, g.network, progress, name
+    )
     params = dict(g.parameters)
     if source == "gsd":
         params.update(gsd_types=list(g.type_names), gsd_length_per_cell=float(g.scale))
@@ -729,22 +675,67 @@ def _extract_cell_frames(g, input, output, source, kt, gamma0, force, command_li
         parameters=params,
         force=force,
     )
-    sef = np.asarray(diag.get("short_edge_fraction", np.nan))
     return {
         "output": str(output),
         "format": source,
-        "frames": data.n_frames,
-        "interfaces": data.n_polylines,
-        "points": data.n_points,
-        "units": data.units,
-        "periodic": True,
-        "period": float(g.box),
+        **_cell_counts(data, g.box),
         "types": list(g.type_names),
         "type_ids": [int(t) for t in g.type_ids],
         "length_per_cell": float(g.scale),
         "time_units": g.time_units,
         "network": g.network is not None,
+        **_cell_diagnostics(diag),
+        "warnings": list(g.warnings),
+    }
+
+
+def _trace_cells(positions, types, box, time, index, time_units, network, progress, where):
+    """The interfaces of cell frames (Voronoi centres, or a vertex ``network`` of
+    ``vertices``, ``cell_vertices``, ``cell_counts``) with their per-frame diagnostics as
+    ``frame_data``; returns ``(data, diagnostics)``."""
+    with Progress(positions.shape[0], "extract", "frames", enabled=progress) as bar:
+        if network is not None:
+            data, diag = extract_vertex_frames(
+                network["vertices"],
+                network["cell_vertices"],
+                network["cell_counts"],
+                types,
+                box,
+                time,
+                frame_label=index,
+                time_units=time_units,
+                progress=bar,
+                where=where,
+            )
+        else:
+            data, diag = extract_voronoi_frames(
+                positions, types, box, time, frame_label=index, time_units=time_units,
+                progress=bar,
+            )  # fmt: skip
+    per_frame = {
+        k: np.asarray(v)
+        for k, v in diag.items()
+        if np.ndim(v) >= 1 and np.shape(v)[0] == data.n_frames
+    }
+    return replace(data, frame_data=per_frame, time_units=time_units), diag
+
+
+def _cell_counts(data: InterfaceData, box: float) -> dict:
+    """The ``--json`` counts of periodic interfaces traced from cell frames."""
+    return {
+        "frames": data.n_frames,
+        "interfaces": data.n_polylines,
+        "points": data.n_points,
+        "units": data.units,
+        "periodic": True,
+        "period": float(box),
+    }
+
+
+def _cell_diagnostics(diag: dict) -> dict:
+    """The ``--json`` short-edge fraction and failed frames of cell frames."""
+    sef = np.asarray(diag.get("short_edge_fraction", np.nan))
+    return {
         "short_edge_fraction_mean": float(np.nanmean(sef)) if sef.size else None,
         "missing_frames": [int(x) for x in np.atleast_1d(diag.get("failed_frames", []))],
-        "warnings": list(g.warnings),
     }
