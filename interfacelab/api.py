@@ -683,6 +683,7 @@ def fit_cwt(
     t_min: float | None = None,
     plot: str | os.PathLike | None = None,
     force: bool = False,
+    bracket=None,
 ) -> CWTFit:
     """The capillary-wave fit ``L <|h_k|^2> = (kT/gamma_eff) / q^2`` (``interfacelab fit cwt``).
 
@@ -709,6 +710,10 @@ def fit_cwt(
         Write the fit (or the collapse of a joint fit) as PNG.
     force : bool
         Overwrite ``plot``.
+    bracket : Spectrum, Interfaces or path, optional
+        Another run of the same system, started from the other side of equilibrium
+        (``initial_roughness``): fitted over the same window and compared
+        (``fit cwt --bracket``); the result's ``bracket`` holds the verdict.
 
     Returns
     -------
@@ -719,6 +724,9 @@ def fit_cwt(
     """
     with _Scratch() as scratch:
         srcs = _fit_inputs(scratch, input, "spectrum", (Spectrum, Interfaces))
+        other = None
+        if bracket is not None:
+            other = scratch.input(bracket, "bracket", (Spectrum, Interfaces))
         res = fit_cwt_file(
             srcs if len(srcs) > 1 else srcs[0],
             q2_max=q2_max,
@@ -730,6 +738,7 @@ def fit_cwt(
             t_min=t_min,
             plot=plot,
             force=force,
+            bracket=other,
         )
         return CWTFit(path=None, summary=scratch.summary(res))
 

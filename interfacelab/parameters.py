@@ -378,6 +378,13 @@ def _finish_cells(v: dict) -> dict:
         )
     if v["dynamics"] != "md":
         v["thermostat"] = "none"
+    a0 = v.get("initial_roughness", 0.0)
+    if a0 > 0 and not (v["gamma0"] > 0 and v["kt"] > 0):
+        raise InputError(
+            f"--initial-roughness {a0:g} needs --gamma0 > 0 and --kt > 0: bare capillary-wave "
+            f"theory has no amplitude kT/gamma0 at gamma0 = {v['gamma0']:g}, kT = {v['kt']:g}",
+            option="initial_roughness",
+        )
     out = {}
     for key, value in v.items():
         out[key] = value
@@ -428,6 +435,12 @@ def _cell_parameters(gamma0_help: str, own: tuple[Parameter, ...]) -> tuple[Para
         Parameter(
             "relax_steps", int, 0, "Zero-temperature relaxation steps before the run.",
             Count(0, MAX_STEPS), physical=False,
+        ),
+        Parameter(
+            "initial_roughness", float, 0.0,
+            "Start the two interfaces with capillary waves at A0 times bare CWT at gamma0, "
+            "kT (0: flat strips).", Positive(strict=False), physical=False,
+            fixed_on_resume=True,
         ),
     )  # fmt: skip
 

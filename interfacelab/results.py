@@ -245,6 +245,11 @@ class CWTFit(Result):
         """The fitted window (q_min, q_max), in 1/``units``."""
         return _pair(self.summary.get("q_range"))
 
+    @property
+    def bracket(self) -> dict | None:
+        """The bracket verdict against ``bracket=`` (``fit cwt --bracket``), else None."""
+        return self.summary.get("bracket")
+
     def model(self, q) -> np.ndarray:
         """The fitted ``<|h_k|^2> = (kT/gamma_eff) / (L q^2)`` at ``q`` (1/``units``).
 

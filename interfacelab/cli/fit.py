@@ -64,6 +64,14 @@ def cwt(
     ] = None,
     t_min: Annotated[float | None, typer.Option(help="Use only frames with time >= T.")] = None,
     plot: Annotated[Path | None, typer.Option(help="Write the spectrum and fit as PNG.")] = None,
+    bracket: Annotated[
+        Path | None,
+        typer.Option(
+            metavar="OTHER.h5",
+            help="Also fit OTHER (the same system started from the other side, "
+            "simulate --initial-roughness) over this window and say whether the two agree.",
+        ),
+    ] = None,
     force: Annotated[bool, typer.Option(help=FORCE_HELP)] = False,
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
 ) -> None:
@@ -86,6 +94,7 @@ def cwt(
         t_min=t_min,
         plot=plot,
         force=force,
+        bracket=bracket,
     )
     how = "weighted" if res["weighted"] else "unweighted"
     lines = []
@@ -121,10 +130,14 @@ def cwt(
         f"q = {fmt(d['q'], 3)} ({100 * d['share']:.0f}%)" for d in res["dominant_modes"]
     )
     lines.append(f"modes dominating the fit: {dom}")
+    if "bracket" in res:
+        lines.append(f"bracket: {res['bracket']['verdict']}")
     if plot is not None:
         lines.append(f"wrote {plot}")
     emit(res, as_json, lines)
     _warn_all(res, as_json)
+    if "bracket" in res:
+        warn(res["bracket"]["warnings"], as_json, prefix="bracket: ")
 
 
 def _warn_all(res: dict, as_json: bool) -> None:

@@ -150,6 +150,7 @@ def fit_cwt_file(
     t_min: float | None = None,
     plot=None,
     force: bool = False,
+    bracket=None,
 ) -> dict:
     """Capillary-wave fit of one or several spectra (``interfacelab fit cwt``), paper eq. 4.
 
@@ -162,6 +163,11 @@ def fit_cwt_file(
     (:func:`~interfacelab.analysis.fit_cwt.default_fit_range`: ``q^2 < 5`` in cell units,
     for images wavelengths from the resolution limit up to the span); the result reports it
     (``q2_max``, ``q_range``, ``wavelength_range``, ``range_rule``).
+
+    ``bracket`` (one other spectrum or interfaces file, e.g. the same system started from
+    the other side of equilibrium with ``--initial-roughness``) is fitted over the
+    input's window and compared with it: the result's ``bracket`` key
+    (:func:`~interfacelab.analysis.bracket.bracket_verdict`).
     """
 
     inputs = list(input) if isinstance(input, (list, tuple)) else [input]
@@ -173,6 +179,11 @@ def fit_cwt_file(
     gamma0 = require_positive("gamma0", gamma0) if gamma0 is not None else None
     names, loaded = _expand_fit_inputs(inputs, t_min)
     fits, results = [], []
+    if bracket is not None and len(loaded) != 1:
+        raise InputError(
+            f"--bracket compares one input with one other; got {len(loaded)} inputs",
+            option="bracket",
+        )
     for p, fi in zip(names, loaded, strict=True):
         k_i = kt if kt is not None else fi.params.get("kt")
         g_i = gamma0 if gamma0 is not None else fi.params.get("gamma0")
@@ -190,6 +201,10 @@ def fit_cwt_file(
         results.append(out)
     if len(loaded) == 1:
         fi, res = loaded[0], results[0]
+        if bracket is not None:
+            res["bracket"] = _bracket(
+                fi, fits[0], res, bracket, t_min, weighted, naive_errors, kt, gamma0
+            )
         if plot is not None:
             plot_mean_spectrum(
                 plot,
@@ -205,6 +220,59 @@ def fit_cwt_file(
         res["plot"] = None if plot is None else str(plot)
         return res
     return _joint_cwt(names, loaded, results, q2_max, qr, weighted, naive_errors, plot)
+
+
+def _bracket_side(fi: FitInput, fit, label: str, naive: bool, kt, gamma0):
+    """The :class:`~interfacelab.analysis.bracket.BracketSide` of one fitted input."""
+    from interfacelab.analysis.bracket import BracketSide
+
+    in_fit = np.isin(fi.q, fit.mode_q)
+    q = fi.q[in_fit]
+    err = (fi.err_naive if naive else fi.err)[in_fit]
+    factor = fi.length * q * q
+    a0 = fi.params.get("initial_roughness")
+    return BracketSide(
+        label=label,
+        b=fit.kt_over_gamma_eff,
+        b_err=fit.kt_over_gamma_eff_err,
+        b_ci=fit.kt_over_gamma_eff_ci,
+        scale=None if kt is None or gamma0 is None else float(gamma0) / float(kt),
+        q=q,
+        mode_b=factor * fi.mean[in_fit],
+        mode_err=factor * err,
+        initial_roughness=None if a0 is None else float(a0),
+    )
+
+
+def _bracket(fi, fit, res, other, t_min, weighted, naive, kt, gamma0) -> dict:
+    """``fit cwt --bracket OTHER``: OTHER fitted over the input's window and compared with
+    it (:func:`~interfacelab.analysis.bracket.bracket_verdict`)."""
+    from interfacelab.analysis.bracket import bracket_verdict
+
+    names, loaded = _expand_fit_inputs([other], t_min)
+    if len(loaded) != 1:
+        raise InputError(
+            f"--bracket {other}: a sweep folder of {len(loaded)} grid points; give one run",
+            option="bracket",
+        )
+    fo = loaded[0]
+    k_o = kt if kt is not None else fo.params.get("kt")
+    g_o = gamma0 if gamma0 is not None else fo.params.get("gamma0")
+    window = FitRange(
+        float(res["q_min"]),
+        float(res["q2_max"]),
+        f"the window of {res['input']} ({res['range_rule']})",
+    )
+    fit_o, out_o = _fit_one(
+        fo, names[0], q2_max=None, q_range=None, weighted=weighted, naive=naive,
+        kt=k_o, gamma0=g_o, fit_range=window,
+    )  # fmt: skip
+    out = bracket_verdict(
+        _bracket_side(fi, fit, res["input"], naive, res["kt"], res["gamma0"]),
+        _bracket_side(fo, fit_o, names[0], naive, k_o, g_o),
+    )
+    out["warnings"] = [f"{names[0]}: {w}" for w in out_o["warnings"]] + out["warnings"]
+    return out
 
 
 def json_key(value) -> str:

@@ -19,6 +19,7 @@ from interfacelab.io.hdf5 import make_provenance, write_interfaces
 from interfacelab.io.trajectory import TrajectoryWriter, padded_loops
 from interfacelab.limits import check_memory
 from interfacelab.models.bridge import check_bridge_size, simulate_bridge
+from interfacelab.models.initial_interfaces import capillary_interfaces, rough_strip_types
 from interfacelab.models.vertex_dynamics import VertexSimulation
 from interfacelab.models.vertex_network import VertexNetwork, vertex_network_from_points
 from interfacelab.models.voronoi_dynamics import (
@@ -113,6 +114,17 @@ def check_cell_run(model, parameters: dict) -> dict:
     return params
 
 
+def start_types(positions: np.ndarray, box: float, params: dict) -> np.ndarray:
+    """The cell types of a new run: flat strips (``strip_types``), or with
+    ``initial_roughness`` A0 > 0 strips bounded by capillary waves at A0 times bare CWT
+    (:mod:`interfacelab.models.initial_interfaces`, drawn from ``seed``'s own stream)."""
+    a0 = params.get("initial_roughness", 0.0)
+    if not a0:
+        return strip_types(positions, box)
+    waves = capillary_interfaces(box, a0, params["kt"], params["gamma0"], params["seed"])
+    return rough_strip_types(positions, box, waves)
+
+
 @takes_parameters(VORONOI)
 def simulate_voronoi_file(
     output,
@@ -170,7 +182,7 @@ def simulate_voronoi_file(
         else:
             check_output(output, force=force)
             positions = random_positions(params["n_cells"], box, params["seed"])
-            types = strip_types(positions, box)
+            types = start_types(positions, box, params)
             sim = VoronoiSimulation(positions, types, box, **sim_kw)
             if relax_steps:
                 sim.relax(relax_steps)
@@ -292,7 +304,7 @@ def simulate_vertex_file(
         else:
             check_output(output, force=force)
             positions = random_positions(params["n_cells"], box, params["seed"])
-            types = strip_types(positions, box)
+            types = start_types(positions, box, params)
             sim = VertexSimulation(vertex_network_from_points(positions, box), types, **sim_kw)
             if relax_steps:
                 sim.relax(relax_steps)

@@ -100,9 +100,10 @@ def test_sweep_runs_get_the_declared_defaults_of_the_terms_they_use():
 def test_resume_keys_are_the_physical_parameters_and_the_seed_and_frame_spacing():
     for declared in (VORONOI, VERTEX):
         physical = {p.name for p in declared if p.physical}
-        assert set(declared.resume_keys()) == {"model", "n_cells", "seed", "save_every"} | physical
+        fixed = {"model", "n_cells", "seed", "save_every", "initial_roughness"}
+        assert set(declared.resume_keys()) == fixed | physical
         run_options = {p.name for p in declared if not p.physical}
-        assert run_options == {"steps", "save_every", "seed", "relax_steps"}
+        assert run_options == {"steps", "save_every", "seed", "relax_steps", "initial_roughness"}
     assert "t1_length" in VERTEX.resume_keys() and "tension_convention" in VORONOI.resume_keys()
 
 
