@@ -166,3 +166,18 @@ def test_the_initial_frame_of_a_long_run_fits_a_near_a0():
     assert fit.n_modes == 36
     assert fit.A_ci[0] < a0 < fit.A_ci[1]
     assert fit.A == pytest.approx(a0, rel=0.25)
+
+
+def test_a_sweep_grid_takes_initial_roughness_and_checks_it_before_starting():
+    from interfacelab.sweep.runner import check_runs
+    from interfacelab.sweep.spec import parse_spec
+
+    grid = {
+        "length": 6.0, "kt": 0.02, "gamma0": 0.02, "steps": 0, "save_every": 10,
+        "initial_roughness": [0.0, 3.0],
+    }  # fmt: skip
+    spec = parse_spec({"model": "voronoi", "grid": grid})
+    check_runs(spec)
+    bad = parse_spec({"model": "vertex", "grid": {**grid, "gamma0": 0.0}})
+    with pytest.raises(InputError, match="--initial-roughness 3 needs --gamma0 > 0"):
+        check_runs(bad)
