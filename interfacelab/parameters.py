@@ -67,8 +67,9 @@ MODELS = ("voronoi", "vertex", "bridge")
 POTENTIALS = ("harmonic", "cusp", "combined")
 #: Bridge samplers: iid equilibrium slopes, or the Landau relaxation (eq. 9).
 METHODS = ("exact", "langevin")
-#: Dynamics of the cell models: overdamped Brownian, or velocity-Verlet MD.
-DYNAMICS = ("brownian", "md")
+#: Dynamics of the cell models: overdamped Brownian, velocity-Verlet MD, or generalised
+#: hybrid Monte Carlo (exact equilibrium sampling, interfacelab.models.hmc).
+DYNAMICS = ("brownian", "md", "hmc")
 #: Thermostats of MD runs.
 THERMOSTATS = ("nose-hoover", "none")
 #: How the Voronoi forces count gamma0: once (-grad E), or twice as cellGPU does.
@@ -378,6 +379,19 @@ def _finish_cells(v: dict) -> dict:
         )
     if v["dynamics"] != "md":
         v["thermostat"] = "none"
+    if v["dynamics"] == "hmc":
+        if not v["kt"] > 0:
+            raise InputError(
+                "--dynamics hmc samples at a temperature: --kt must be > 0", option="kt"
+            )
+        k = v["hmc_length"]
+        for name in ("steps", "save_every"):
+            if v[name] % k:
+                raise InputError(
+                    f"--{flag(name)} must be a multiple of --hmc-length ({k}): hmc saves and "
+                    f"stops between whole trajectories; got {v[name]}",
+                    option=name,
+                )
     a0 = v.get("initial_roughness", 0.0)
     if a0 > 0 and not (v["gamma0"] > 0 and v["kt"] > 0):
         raise InputError(
@@ -396,6 +410,7 @@ def _finish_cells(v: dict) -> dict:
 def _cell_parameters(gamma0_help: str, own: tuple[Parameter, ...]) -> tuple[Parameter, ...]:
     """The parameters the Voronoi and vertex models share, with ``own`` after ``a0``."""
     md = ("dynamics", ("md",))
+    hmc = ("dynamics", ("hmc",))
     return (
         Parameter(
             "length", float, 20.0, "Box side L; N = round(L^2) cells.",
@@ -417,7 +432,9 @@ def _cell_parameters(gamma0_help: str, own: tuple[Parameter, ...]) -> tuple[Para
             physical=False, fixed_on_resume=True, in_grid=False,
         ),
         Parameter(
-            "dynamics", str, "brownian", "brownian (overdamped) or md (velocity Verlet).",
+            "dynamics", str, "brownian",
+            "brownian (overdamped), md (velocity Verlet) or hmc (exact: Metropolis-tested "
+            "Verlet trajectories).",
             Choice(DYNAMICS),
         ),
         Parameter("p0", float, 4.0, "Preferred perimeter p0.", Positive(strict=False), "cell"),
@@ -433,7 +450,26 @@ def _cell_parameters(gamma0_help: str, own: tuple[Parameter, ...]) -> tuple[Para
             used_with=md,
         ),
         Parameter(
-            "relax_steps", int, 0, "Zero-temperature relaxation steps before the run.",
+            "hmc_length", int, 10,
+            "hmc: velocity-Verlet steps per trajectory (--steps and --save-every are "
+            "multiples of it).",
+            Count(1, 1_000_000), used_with=hmc, recorded="used",
+        ),
+        Parameter(
+            "hmc_friction", float, 0.1,
+            "hmc: momentum refresh rate gamma (a Langevin friction applied between "
+            "trajectories).",
+            Positive(), "1/tau", used_with=hmc, recorded="used",
+        ),
+        Parameter(
+            "hmc_acceptance", float, 0.9,
+            "hmc: target acceptance of the step tuning during --relax-steps.",
+            Positive(below=1.0), physical=False, used_with=hmc, recorded="used",
+        ),
+        Parameter(
+            "relax_steps", int, 0,
+            "Zero-temperature relaxation steps before the run (hmc: then as many steps "
+            "tuning --dt).",
             Count(0, MAX_STEPS), physical=False,
         ),
         Parameter(

@@ -84,7 +84,7 @@ def plain(values: dict) -> dict:
 @declared_options(BRIDGE)
 def bridge(
     output: Annotated[Path, typer.Option("-o", "--output", help="Output interfaces file (.h5).")],
-    threads: Annotated[int | None, typer.Option(help="Numba threads (default: all cores).")] = None,
+    threads: Annotated[int | None, typer.Option(help="Numba threads (default: idle cores)")] = None,
     progress: Annotated[
         bool | None, typer.Option("--progress/--no-progress", help="Progress bar on stderr.")
     ] = None,
@@ -124,7 +124,7 @@ _RESUME_HELP = "Continue an interrupted run in OUT up to --steps."
 def voronoi(
     output: Annotated[Path, typer.Option("-o", "--output", help="Output simulation file (.h5).")],
     resume: Annotated[bool, typer.Option(help=_RESUME_HELP)] = False,
-    threads: Annotated[int | None, typer.Option(help="Numba threads (default: all cores).")] = None,
+    threads: Annotated[int | None, typer.Option(help="Numba threads (default: idle cores)")] = None,
     progress: Annotated[
         bool | None, typer.Option("--progress/--no-progress", help="Progress bar on stderr.")
     ] = None,
@@ -158,8 +158,27 @@ def voronoi(
             f"step {res['steps']} ({res['dynamics']}, tension {res['tension_convention']})",
             f"{fmt(res['cell_steps_per_second'], 3)} cell-steps/s, {res['flips']} flips, "
             f"{res['rebuilds']} rebuilds, {fmt(res['wall_seconds'], 3)} s",
+            *_hmc_lines(res),
         ],
     )
+
+
+def _hmc_lines(res: dict) -> list[str]:
+    """The step and acceptance of an HMC run (and its tuning), one line each."""
+    if res.get("dynamics") != "hmc":
+        return []
+    acc = res["acceptance"]
+    lines = [
+        f"hmc: dt {fmt(res['hmc_dt'], 4)}, {res['trajectories']} trajectories, acceptance "
+        + (f"{acc:.3f}" if acc is not None else "-")
+    ]
+    tune = res.get("hmc_tuning")
+    if tune and tune["trajectories"]:
+        lines.append(
+            f"hmc tuning: dt {fmt(tune['dt_start'], 4)} -> {fmt(tune['dt'], 4)} over "
+            f"{tune['trajectories']} trajectories (acceptance {tune['acceptance']:.3f})"
+        )
+    return lines
 
 
 @app.command("vertex")
@@ -167,7 +186,7 @@ def voronoi(
 def vertex(
     output: Annotated[Path, typer.Option("-o", "--output", help="Output simulation file (.h5).")],
     resume: Annotated[bool, typer.Option(help=_RESUME_HELP)] = False,
-    threads: Annotated[int | None, typer.Option(help="Numba threads (default: all cores).")] = None,
+    threads: Annotated[int | None, typer.Option(help="Numba threads (default: idle cores)")] = None,
     progress: Annotated[
         bool | None, typer.Option("--progress/--no-progress", help="Progress bar on stderr.")
     ] = None,
@@ -202,5 +221,6 @@ def vertex(
             f"{res['n_vertices']} vertices, step {res['steps']} ({res['dynamics']})",
             f"{fmt(res['cell_steps_per_second'], 3)} cell-steps/s, {res['t1']} T1 transitions, "
             f"{fmt(res['wall_seconds'], 3)} s",
+            *_hmc_lines(res),
         ],
     )

@@ -57,6 +57,30 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from interfacelab.errors import InterfacelabError
+
+
+class SimulationError(InterfacelabError):
+    """The integration blew up: cells moved too far, or the energy ran away or is not finite.
+
+    Parameters
+    ----------
+    message : str
+        One line, naming the step and ``--dt``.
+    step : int, optional
+        The step whose state is bad.
+    last_good_step : int, optional
+        The last step whose state passed every check: ``step - 1`` for a check that
+        trips at once, the step before the streak of wild steps otherwise (see
+        :mod:`interfacelab.models.stability`); frames saved after it may show the blow-up.
+    """
+
+    def __init__(self, message: str, *, step: int | None = None, last_good_step=None):
+        super().__init__(message)
+        self.step = step
+        self.last_good_step = last_good_step
+
+
 #: A step is wild when the rms displacement of the degrees of freedom exceeds this (cell sizes).
 STEP_RMS_LIMIT = 0.5
 #: ... or when one of them moves more than this (cell sizes).

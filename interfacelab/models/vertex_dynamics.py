@@ -6,7 +6,9 @@ preallocated forces (:class:`~interfacelab.models.vertex.VertexForces`).  Each s
 the vertices (the integrators of :mod:`interfacelab.models._integrators`, shared with the
 Voronoi model: the same counter-based noise, stream ``(seed, step * V + v)`` for vertex v),
 then applies T1 transitions to edges shorter than ``t1_length``
-(:func:`~interfacelab.models.t1.apply_t1`), then recomputes the forces.  It does no I/O.
+(:func:`~interfacelab.models.t1.apply_t1`), then recomputes the forces.  Under
+``dynamics="hmc"`` (:mod:`interfacelab.models.hmc`) the topology is held fixed during each
+trajectory and the T1s are applied between trajectories.  It does no I/O.
 """
 
 from __future__ import annotations
@@ -38,11 +40,13 @@ class VertexSimulation(ParticleDynamics):
         Time step, temperature and energy parameters (gamma0 once per heterotypic edge).
     t1_length : float
         Edges shorter than this undergo a T1 transition between steps.
-    dynamics : {"brownian", "md"}
+    dynamics : {"brownian", "md", "hmc"}
     thermostat : {"nose-hoover", "none"}
     thermostat_tau : float
+    hmc_length, hmc_friction, hmc_acceptance : int, float, float
+        HMC only (:mod:`interfacelab.models.hmc`).
     seed : int
-    velocities, step, time, xi, eta, n_t1
+    velocities, step, time, xi, eta, n_t1, hmc_state
         State to continue from.
     """
 
@@ -61,6 +65,9 @@ class VertexSimulation(ParticleDynamics):
         dynamics: str = "brownian",
         thermostat: str = "nose-hoover",
         thermostat_tau: float = 1.0,
+        hmc_length: int = VERTEX["hmc_length"].default,
+        hmc_friction: float = VERTEX["hmc_friction"].default,
+        hmc_acceptance: float = VERTEX["hmc_acceptance"].default,
         seed: int = 0,
         velocities=None,
         step: int = 0,
@@ -68,6 +75,7 @@ class VertexSimulation(ParticleDynamics):
         xi: float = 0.0,
         eta: float = 0.0,
         n_t1: int = 0,
+        hmc_state=None,
     ):
         from dataclasses import replace
 
@@ -87,8 +95,10 @@ class VertexSimulation(ParticleDynamics):
         self.n_vertices = self.network.n_vertices
         self.t1_length = float(t1_length)
         self._init_state(
-            dt, kt, gamma0, dynamics, thermostat, thermostat_tau, seed, step, time, xi, eta
-        )
+            dt, kt, gamma0, dynamics, thermostat, thermostat_tau, seed, step, time, xi, eta,
+            (hmc_length, hmc_friction, hmc_acceptance, hmc_state),
+        )  # fmt: skip
+        self._hold_topology = dynamics == "hmc"
         self.n_t1 = int(n_t1)
         self._t1_scratch = np.empty(3 * self.n_vertices, dtype=np.float64)
         self.model = VertexForces(
@@ -137,7 +147,35 @@ class VertexSimulation(ParticleDynamics):
         return self.network.vertices
 
     def _after_move(self) -> None:
-        """T1 transitions of the edges that became shorter than ``t1_length``."""
+        """T1 transitions of the edges that became shorter than ``t1_length``.
+
+        None inside an HMC trajectory (they come after it, :meth:`_between_trajectories`).
+        """
+        if not self._hold_topology:
+            self._apply_t1()
+
+    def _apply_t1(self) -> int:
         from interfacelab.models.t1 import apply_t1
 
-        self.n_t1 += apply_t1(self.network, self.t1_length, scratch=self._t1_scratch)
+        done = apply_t1(self.network, self.t1_length, scratch=self._t1_scratch)
+        self.n_t1 += done
+        return done
+
+    def _save_topology(self) -> None:
+        """Nothing: the topology does not change inside a trajectory."""
+
+    def _restore_topology(self) -> None:
+        """Nothing: the topology does not change inside a trajectory."""
+
+    def _between_trajectories(self) -> None:
+        """The T1s of the edges shorter than ``t1_length`` after a trajectory."""
+        if self._apply_t1():
+            self._compute_forces()
+
+    def relax(self, n_steps: int, dt: float | None = None) -> None:
+        """Zero-temperature steepest descent with T1s (as for every dynamics)."""
+        held, self._hold_topology = self._hold_topology, False
+        try:
+            super().relax(n_steps, dt)
+        finally:
+            self._hold_topology = held

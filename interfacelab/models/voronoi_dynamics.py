@@ -15,6 +15,10 @@ Dynamics (docs/voronoi.md):
   applied as a symmetric Trotter splitting around the Verlet step (Martyna, Tuckerman
   & Klein, Mol. Phys. 87, 1117 (1996)), which conserves
   H' = U + K + Q xi^2 / 2 + g kT eta.
+* ``hmc`` -- generalised hybrid Monte Carlo (:mod:`interfacelab.models.hmc`): trajectories
+  of ``hmc_length`` velocity-Verlet steps between partial momentum refreshes, each
+  accepted or rejected by a Metropolis test on U + K, which makes the sampled
+  distribution exactly exp(-U / kT) at any dt.
 
 Each step is O(N): move, repair the triangulation by flips, recompute forces.
 """
@@ -25,29 +29,25 @@ import math
 
 import numpy as np
 
-from interfacelab.errors import InterfacelabError
+from interfacelab.errors import InputError
 from interfacelab.models import stability
+from interfacelab.models.hmc import HybridMonteCarlo
+from interfacelab.models.stability import SimulationError
+from interfacelab.parameters import VORONOI
+
+__all__ = [
+    "ParticleDynamics",
+    "SimulationError",
+    "VoronoiSimulation",
+    "random_positions",
+    "strip_types",
+]
 
 
-class SimulationError(InterfacelabError):
-    """The integration blew up: cells moved too far, or the energy ran away or is not finite.
-
-    Parameters
-    ----------
-    message : str
-        One line, naming the step and ``--dt``.
-    step : int, optional
-        The step whose state is bad.
-    last_good_step : int, optional
-        The last step whose state passed every check: ``step - 1`` for a check that
-        trips at once, the step before the streak of wild steps otherwise (see
-        :mod:`interfacelab.models.stability`); frames saved after it may show the blow-up.
-    """
-
-    def __init__(self, message: str, *, step: int | None = None, last_good_step=None):
-        super().__init__(message)
-        self.step = step
-        self.last_good_step = last_good_step
+#: Defaults of the HMC parameters (declared in :data:`interfacelab.parameters.VORONOI`).
+HMC_LENGTH = VORONOI["hmc_length"].default
+HMC_FRICTION = VORONOI["hmc_friction"].default
+HMC_ACCEPTANCE = VORONOI["hmc_acceptance"].default
 
 
 def strip_types(positions: np.ndarray, box: float) -> np.ndarray:
@@ -67,7 +67,7 @@ def random_positions(n_cells: int, box: float, seed: int) -> np.ndarray:
     return pos[np.lexsort((pos[:, 0], rows))]
 
 
-class ParticleDynamics:
+class ParticleDynamics(HybridMonteCarlo):
     """The integrators shared by the cell-centre (Voronoi) and vertex models.
 
     Subclasses hold ``coordinates`` (the (n, 2) degrees of freedom, wrapped into the box),
@@ -78,9 +78,14 @@ class ParticleDynamics:
     """
 
     def _init_state(
-        self, dt, kt, gamma0, dynamics, thermostat, thermostat_tau, seed, step, time, xi, eta
-    ) -> None:
-        """Run parameters and the integrator's state (step, time, Nose-Hoover xi, eta)."""
+        self, dt, kt, gamma0, dynamics, thermostat, thermostat_tau, seed, step, time, xi, eta,
+        hmc=(HMC_LENGTH, HMC_FRICTION, HMC_ACCEPTANCE, None),
+    ) -> None:  # fmt: skip
+        """Run parameters and the integrator's state (step, time, Nose-Hoover xi, eta).
+
+        ``hmc`` = (hmc_length, hmc_friction, hmc_acceptance, hmc_state): the trajectory
+        parameters of ``dynamics="hmc"`` and the state to resume from (or None).
+        """
         self.dt = float(dt)
         self.kt = float(kt)
         self.gamma0 = float(gamma0)
@@ -92,6 +97,9 @@ class ParticleDynamics:
         self.time = float(time)
         self.xi = float(xi)
         self.eta = float(eta)
+        if dynamics == "hmc" and not self.kt > 0:
+            raise InputError("--dynamics hmc needs --kt > 0", option="kt")
+        self._init_hmc(*hmc)
 
     def _init_checks(self, n: int, n_cells: int, ka: float, a0: float, p0: float, what: str):
         """Blow-up checks (:mod:`interfacelab.models.stability`) for ``n`` degrees of
@@ -158,7 +166,7 @@ class ParticleDynamics:
         self._zig = ZIG_NORMAL
         self._states = np.zeros((n, 4), dtype=np.uint64)
         self.velocities = np.zeros((n, 2), dtype=np.float64)
-        if self.dynamics == "md":
+        if self.dynamics in ("md", "hmc"):
             if velocities is not None:
                 self.velocities[...] = velocities
             elif self.kt > 0:
@@ -196,7 +204,11 @@ class ParticleDynamics:
 
         from interfacelab.models.voronoi import PARALLEL_MIN_CELLS
 
-        step_fn = self._brownian_step if self.dynamics == "brownian" else self._md_step
+        steps_fn = {"brownian": self._brownian_step, "md": self._md_step, "hmc": self._hmc_step}
+        step_fn = steps_fn[self.dynamics]
+        stride = self.hmc_length if self.dynamics == "hmc" else 1
+        if int(n_steps) % stride:
+            raise ValueError(f"hmc runs whole trajectories of {stride} steps; got {n_steps}")
         # Below PARALLEL_MIN_CELLS every parallel kernel (integrator, flip scan, T1 scan)
         # runs on one thread: the threads' barriers cost more than they save there, and
         # stall 20-100x when the other cores are busy (measured at 144 cells, 2 cores).
@@ -207,10 +219,10 @@ class ParticleDynamics:
             numba.set_num_threads(1)
         self._in_step = 1
         try:
-            for _ in range(int(n_steps)):
+            for _ in range(int(n_steps) // stride):
                 step_fn()
-                self.step += 1
-                self.time += self.dt
+                self.step += stride
+                self.time += stride * self.dt
         except self._topology_errors as exc:
             raise self._topology_failed(exc) from None
         finally:
@@ -325,14 +337,18 @@ class VoronoiSimulation(ParticleDynamics):
         Energy parameters (paper eq. 1).
     tension_convention : {"single", "cellgpu"}
         Forces from gamma0 L_het (single) or 2 gamma0 L_het (cellGPU's Voronoi forces).
-    dynamics : {"brownian", "md"}
+    dynamics : {"brownian", "md", "hmc"}
     thermostat : {"nose-hoover", "none"}
         MD only.
     thermostat_tau : float
         Nose-Hoover time constant (MD only).
+    hmc_length, hmc_friction, hmc_acceptance : int, float, float
+        HMC only: velocity-Verlet steps per trajectory, momentum refresh rate (1 / tau),
+        target acceptance of the step tuning (:mod:`interfacelab.models.hmc`).
     seed : int
-        Seed of the noise (Brownian) and initial velocities (MD).
-    velocities, step, time, xi, eta, triangles, tri_nbr, n_flips, n_rebuilds
+        Seed of the noise (Brownian), initial velocities (MD, HMC) and HMC's refreshes
+        and Metropolis tests.
+    velocities, step, time, xi, eta, triangles, tri_nbr, n_flips, n_rebuilds, hmc_state
         State to continue from (``--resume``); None/0 for a fresh start.
     """
 
@@ -352,12 +368,16 @@ class VoronoiSimulation(ParticleDynamics):
         dynamics: str = "brownian",
         thermostat: str = "nose-hoover",
         thermostat_tau: float = 1.0,
+        hmc_length: int = HMC_LENGTH,
+        hmc_friction: float = HMC_FRICTION,
+        hmc_acceptance: float = HMC_ACCEPTANCE,
         seed: int = 0,
         velocities=None,
         step: int = 0,
         time: float = 0.0,
         xi: float = 0.0,
         eta: float = 0.0,
+        hmc_state=None,
         triangles=None,
         tri_nbr=None,
         n_flips: int = 0,
@@ -373,8 +393,9 @@ class VoronoiSimulation(ParticleDynamics):
         self.n_cells = self.positions.shape[0]
         self.tension_convention = tension_convention
         self._init_state(
-            dt, kt, gamma0, dynamics, thermostat, thermostat_tau, seed, step, time, xi, eta
-        )
+            dt, kt, gamma0, dynamics, thermostat, thermostat_tau, seed, step, time, xi, eta,
+            (hmc_length, hmc_friction, hmc_acceptance, hmc_state),
+        )  # fmt: skip
         self.delaunay = DelaunayState(self.positions, self.box, triangles, tri_nbr)
         self.delaunay.n_flips = int(n_flips)
         self.delaunay.n_rebuilds = int(n_rebuilds)
@@ -438,6 +459,23 @@ class VoronoiSimulation(ParticleDynamics):
 
     def _after_move(self) -> None:
         self.delaunay.repair(self.positions)
+
+    def _delaunay_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        d = self.delaunay
+        return d.triangles, d.tri_nbr, d._previous
+
+    def _save_topology(self) -> None:
+        """Keep the triangulation (and the positions it was repaired for) of the start."""
+        now = self._delaunay_arrays()
+        if getattr(self, "_saved_tri", None) is None:
+            self._saved_tri = tuple(a.copy() for a in now)
+        else:
+            for keep, a in zip(self._saved_tri, now, strict=True):
+                np.copyto(keep, a)
+
+    def _restore_topology(self) -> None:
+        for keep, a in zip(self._saved_tri, self._delaunay_arrays(), strict=True):
+            np.copyto(a, keep)
 
     def _topology_failed(self, exc: Exception) -> SimulationError:
         return self._blew_up(

@@ -125,6 +125,45 @@ def start_types(positions: np.ndarray, box: float, params: dict) -> np.ndarray:
     return rough_strip_types(positions, box, waves)
 
 
+def relax_and_tune(sim, relax_steps: int) -> dict | None:
+    """The zero-temperature relaxation, then (``dynamics="hmc"``) the step tuning.
+
+    Returns the tuning's record (:meth:`interfacelab.models.hmc.HybridMonteCarlo.tune`)
+    or None.
+    """
+    if relax_steps:
+        sim.relax(relax_steps)
+    if sim.dynamics == "hmc" and relax_steps:
+        return sim.tune(relax_steps)
+    return None
+
+
+def hmc_checkpoint_arrays(dynamics: str) -> dict:
+    """The checkpoint array of an HMC run: (tuned dt, accepted, attempted trajectories)."""
+    return {"hmc": ((3,), np.float64)} if dynamics == "hmc" else {}
+
+
+def hmc_attrs(sim) -> dict:
+    """The /snapshots attribute of an HMC run: the leapfrog step it runs with (tuned)."""
+    return {"hmc_dt": float(sim.dt)} if sim.dynamics == "hmc" else {}
+
+
+def hmc_checkpoint(sim) -> dict:
+    return {"hmc": sim.hmc_state} if sim.dynamics == "hmc" else {}
+
+
+def hmc_summary(sim, tuning: dict | None) -> dict:
+    """The ``--json`` keys of an HMC run: its step, acceptance and tuning."""
+    if sim.dynamics != "hmc":
+        return {}
+    return {
+        "hmc_dt": sim.dt,
+        "acceptance": sim.acceptance,
+        "trajectories": sim.n_trajectories,
+        "hmc_tuning": tuning,
+    }
+
+
 @takes_parameters(VORONOI)
 def simulate_voronoi_file(
     output,
@@ -154,6 +193,7 @@ def simulate_voronoi_file(
     box = params["box"]
     sim_kw = keywords_for(VoronoiSimulation, params)
     resumed_from = None
+    tuning = None
     with setup_interrupted(output, resume):
         if resume:
             writer, ck = open_for_resume(output, params)
@@ -168,6 +208,7 @@ def simulate_voronoi_file(
                     time=ck.time,
                     xi=ck.xi,
                     eta=ck.eta,
+                    hmc_state=ck.arrays.get("hmc"),
                     triangles=ck.arrays["triangles"],
                     tri_nbr=ck.arrays["tri_nbr"],
                     n_flips=ck.n_flips,
@@ -184,14 +225,14 @@ def simulate_voronoi_file(
             positions = random_positions(params["n_cells"], box, params["seed"])
             types = start_types(positions, box, params)
             sim = VoronoiSimulation(positions, types, box, **sim_kw)
-            if relax_steps:
-                sim.relax(relax_steps)
+            tuning = relax_and_tune(sim, relax_steps)
             attrs = {
                 "model": "voronoi",
                 "units": "cell",
                 "time_units": "tau",
                 "dynamics": dynamics,
                 "tension_convention": tension_convention,
+                **hmc_attrs(sim),
             }
             n, t = sim.n_cells, sim.delaunay.triangles.shape[0]
             writer = TrajectoryWriter.create(
@@ -204,6 +245,7 @@ def simulate_voronoi_file(
                     "velocities": ((n, 2), np.float64),
                     "triangles": ((t, 3), np.int64),
                     "tri_nbr": ((t, 3), np.int64),
+                    **hmc_checkpoint_arrays(dynamics),
                 },
                 attrs=attrs,
                 parameters=params,
@@ -227,6 +269,7 @@ def simulate_voronoi_file(
             "velocities": sim.velocities,
             "triangles": sim.delaunay.triangles,
             "tri_nbr": sim.delaunay.tri_nbr,
+            **hmc_checkpoint(sim),
         },
         series=lambda: {
             "energy_double": sim.energy_double,
@@ -241,6 +284,7 @@ def simulate_voronoi_file(
         rebuilds=sim.n_rebuilds,
         tension_convention=tension_convention,
         dynamics=dynamics,
+        **hmc_summary(sim, tuning),
     )
     return res
 
@@ -272,6 +316,7 @@ def simulate_vertex_file(
     sim_kw = keywords_for(VertexSimulation, params)
     width = schema.VERTEX_LOOP_WIDTH
     resumed_from = None
+    tuning = None
     with setup_interrupted(output, resume):
         if resume:
             writer, ck = open_for_resume(output, params)
@@ -294,6 +339,7 @@ def simulate_vertex_file(
                     xi=ck.xi,
                     eta=ck.eta,
                     n_t1=ck.n_t1,
+                    hmc_state=a.get("hmc"),
                     **sim_kw,
                 )
                 writer.f["parameters"].attrs["steps"] = int(steps)
@@ -306,8 +352,7 @@ def simulate_vertex_file(
             positions = random_positions(params["n_cells"], box, params["seed"])
             types = start_types(positions, box, params)
             sim = VertexSimulation(vertex_network_from_points(positions, box), types, **sim_kw)
-            if relax_steps:
-                sim.relax(relax_steps)
+            tuning = relax_and_tune(sim, relax_steps)
             n, v = sim.n_cells, sim.n_vertices
             writer = TrajectoryWriter.create(
                 output,
@@ -325,6 +370,7 @@ def simulate_vertex_file(
                     "vertex_cells": ((v, 3), np.int64),
                     "cell_vertices": ((n, width), np.int64),
                     "cell_counts": ((n,), np.int64),
+                    **hmc_checkpoint_arrays(dynamics),
                 },
                 attrs={
                     "model": "vertex",
@@ -332,6 +378,7 @@ def simulate_vertex_file(
                     "time_units": "tau",
                     "dynamics": dynamics,
                     "tension_convention": "single",
+                    **hmc_attrs(sim),
                 },
                 parameters=params,
                 provenance=make_provenance(command_line, seed=params["seed"]),
@@ -366,10 +413,16 @@ def simulate_vertex_file(
             "vertex_cells": sim.network.vertex_cells,
             "cell_vertices": loops(),
             "cell_counts": sim.network.cell_counts,
+            **hmc_checkpoint(sim),
         },
         series=lambda: {"energy_double": sim.energy, "n_t1": sim.n_t1},
     )
     res.update(
-        n_cells=sim.n_cells, n_vertices=sim.n_vertices, box=box, t1=sim.n_t1, dynamics=dynamics
+        n_cells=sim.n_cells,
+        n_vertices=sim.n_vertices,
+        box=box,
+        t1=sim.n_t1,
+        dynamics=dynamics,
+        **hmc_summary(sim, tuning),
     )
     return res

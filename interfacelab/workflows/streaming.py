@@ -76,7 +76,12 @@ def open_for_resume(output, params: dict):
 
 
 def dt_warnings(model: str, params: dict, tension_convention: str) -> list[str]:
-    """A warning when ``--dt`` is large for the stiffness of the model (models.stability)."""
+    """A warning when ``--dt`` is large for the stiffness of the model (models.stability).
+
+    None for HMC: a trajectory that blows up is rejected, and the tuning shortens the step.
+    """
+    if params["dynamics"] == "hmc":
+        return []
 
     w = dt_warning(
         model,

@@ -103,7 +103,9 @@ def test_resume_keys_are_the_physical_parameters_and_the_seed_and_frame_spacing(
         fixed = {"model", "n_cells", "seed", "save_every", "initial_roughness"}
         assert set(declared.resume_keys()) == fixed | physical
         run_options = {p.name for p in declared if not p.physical}
-        assert run_options == {"steps", "save_every", "seed", "relax_steps", "initial_roughness"}
+        assert run_options == {
+            "steps", "save_every", "seed", "relax_steps", "initial_roughness", "hmc_acceptance",
+        }  # fmt: skip
     assert "t1_length" in VERTEX.resume_keys() and "tension_convention" in VORONOI.resume_keys()
 
 
