@@ -11,7 +11,12 @@ and N = 10^4.  Prints, for each N:
 * peak resident memory of a run writing 10^3 frames at N = 10^4 (frames stream to disk);
 * the start-up of a second `simulate voronoi` (numba cache): time to its first step.
 
-    python benchmarks/bench_voronoi.py [--quick]
+With ``--busy`` every timing runs while a busy loop holds one core (as in
+benchmarks/bench_vertex.py); ``--threads-only`` times interfacelab alone at N = 10^4, on 1
+thread and on all, for the table over threading layers in docs/performance.md (the layer
+as Numba picks it: ``NUMBA_THREADING_LAYER``, ``OMP_WAIT_POLICY`` from the environment).
+
+    python benchmarks/bench_voronoi.py [--quick] [--busy] [--threads-only]
 """
 
 from __future__ import annotations
@@ -59,6 +64,13 @@ def time_interfacelab(n: int, threads: int, seconds: float) -> float:
         sim.run(20)
         steps += 20
     return steps / (time.perf_counter() - t0)
+
+
+def busy_core(active: bool):
+    """A busy loop on one core while active (benchmarks/bench_vertex.py)."""
+    from benchmarks.bench_vertex import busy_core as busy
+
+    return busy(active)
 
 
 def time_naive(n: int, seconds: float) -> float:
@@ -138,27 +150,37 @@ def main() -> None:
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="shorter timings, no memory run")
+    ap.add_argument("--busy", action="store_true", help="time while another process spins")
+    ap.add_argument("--threads-only", action="store_true", help="interfacelab at N = 10^4 only")
     args = ap.parse_args()
     secs = 1.5 if args.quick else 4.0
     threads = numba.config.NUMBA_NUM_THREADS
-    print(f"numba {numba.__version__}, {os.cpu_count()} CPUs, settings {SETTINGS}")
+    print(
+        f"numba {numba.__version__}, {os.cpu_count()} CPUs, settings {SETTINGS}, "
+        f"load average {os.getloadavg()[0]:.2f} at start"
+        + (", one core held by a busy loop" if args.busy else "")
+    )
     print(f"{'N':>6s} {'threads':>7s} {'steps/s':>10s} {'cell-steps/s':>13s}  note")
-    for n in (1600, 10_000):
-        one = time_interfacelab(n, 1, secs)
-        print(f"{n:6d} {1:7d} {one:10.1f} {one * n:13.3e}  interfacelab")
-        if threads > 1:
-            many = time_interfacelab(n, threads, secs)
-            print(
-                f"{n:6d} {threads:7d} {many:10.1f} {many * n:13.3e}  interfacelab "
-                f"({many / one:.2f}x one thread)"
-            )
-        naive = time_naive(n, secs)
-        print(
-            f"{n:6d} {1:7d} {naive:10.1f} {naive * n:13.3e}  naive: scipy Delaunay every step "
-            f"+ NumPy forces; interfacelab 1 thread is {one / naive:.1f}x"
-        )
+    for n in (10_000,) if args.threads_only else (1600, 10_000):
+        with busy_core(args.busy):
+            one = time_interfacelab(n, 1, secs)
+            print(f"{n:6d} {1:7d} {one:10.1f} {one * n:13.3e}  interfacelab")
+            if threads > 1:
+                many = time_interfacelab(n, threads, secs)
+                print(
+                    f"{n:6d} {threads:7d} {many:10.1f} {many * n:13.3e}  interfacelab "
+                    f"({many / one:.2f}x one thread)"
+                )
+            if not args.threads_only:
+                naive = time_naive(n, secs)
+                print(
+                    f"{n:6d} {1:7d} {naive:10.1f} {naive * n:13.3e}  naive: scipy Delaunay "
+                    f"every step + NumPy forces; interfacelab 1 thread is {one / naive:.1f}x"
+                )
     numba.set_num_threads(threads)
-    if not args.quick:
+    wait = os.environ.get("OMP_WAIT_POLICY", "unset")
+    print(f"numba threading layer: {numba.threading_layer()} (OMP_WAIT_POLICY {wait})")
+    if not args.quick and not args.threads_only:
         for n_frames in (100, 1000):
             r = peak_rss_run(n_frames, 100.0)
             print(

@@ -50,6 +50,7 @@ from interfacelab.results import (
     Spectrum,
     XiFit,
 )
+from interfacelab.threads import using_default_threads
 from interfacelab.workflows.extract import (
     extract_files,
     input_kind,
@@ -362,7 +363,7 @@ def simulate_bridge(
         and ``steps_per_second`` are wall-clock figures).
     """
     args = _declared(BRIDGE, parameters, "simulate_bridge")
-    with _Scratch() as scratch:
+    with _Scratch() as scratch, using_default_threads():
         out, temporary = scratch.output(output, "bridges")
         res = simulate_bridge_file(
             out,
@@ -379,7 +380,7 @@ def _simulate_cells(run, declared, output, parameters, resume, progress, force) 
     args = _declared(declared, parameters, name)
     if resume and output is None:
         raise InputError("resume needs output= (the file of the run to continue)", option="resume")
-    with _Scratch() as scratch:
+    with _Scratch() as scratch, using_default_threads():
         out, temporary = scratch.output(output, declared.model)
         res = run(
             out,

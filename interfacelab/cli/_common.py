@@ -119,19 +119,14 @@ def fmt_ci(ci) -> str:
 
 
 def set_threads(threads: int | None) -> None:
-    """Use ``threads`` Numba threads (None: all cores)."""
-    if threads is None:
-        return
+    """Use ``threads`` Numba threads (None: the default of :mod:`interfacelab.threads`)."""
     import numba
 
-    from interfacelab.errors import InputError
+    from interfacelab.threads import configure_threading, resolve_threads
 
-    if threads < 1 or threads > numba.config.NUMBA_NUM_THREADS:
-        raise InputError(
-            f"--threads must lie in 1..{numba.config.NUMBA_NUM_THREADS}; got {threads}",
-            option="threads",
-        )
-    numba.set_num_threads(threads)
+    n = resolve_threads(threads)
+    configure_threading()
+    numba.set_num_threads(n)
 
 
 JSON_HELP = "Print one JSON object on stdout (logs and progress go to stderr)."

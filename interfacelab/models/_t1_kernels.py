@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 #: Kernel status: every short edge was treated (done or refused).
 STATUS_DONE = 0
@@ -39,57 +39,78 @@ def _min_image(d, box):
     return d - box * math.floor(d / box + 0.5)
 
 
-@njit(cache=True, parallel=True)
-def _short_edge_lengths(vertices, vertex_vertices, box, t1_length, lengths):
-    """``lengths[3 a + j]`` = length of edge (a, vertex_vertices[a, j]) if it is shorter
-    than ``t1_length`` and a < b, else -1.  Parallel over vertices; each writes its own
-    three entries, so the result does not depend on the number of threads."""
-    inv_box = 1.0 / box
+@njit(cache=True)
+def _short_edges_serial(vertices, vertex_vertices, box, t1_length):
+    """Edges (a < b) shorter than ``t1_length`` in (a, slot) order, and their lengths.
+
+    One pass over the vertices that keeps only the (rare) short edges, in arrays that grow
+    by doubling; the minimum image by one conditional shift per coordinate (edges are far
+    shorter than half the box), and y only when x alone is short enough.  The lengths are
+    ``sqrt(dx^2 + dy^2)`` of the minimum-image difference, in the (a, slot) order of
+    the loops, so the result does not depend on the number of threads.
+    """
+    half = 0.5 * box
     limit2 = t1_length * t1_length
-    for a in prange(vertices.shape[0]):
+    cap = 16
+    ea = np.empty(cap, dtype=np.int64)
+    eb = np.empty(cap, dtype=np.int64)
+    ell = np.empty(cap, dtype=np.float64)
+    m = 0
+    for a in range(vertices.shape[0]):
+        xa = vertices[a, 0]
+        ya = vertices[a, 1]
         for j in range(3):
             b = vertex_vertices[a, j]
-            ell = -1.0
-            if b > a:
-                dx = vertices[b, 0] - vertices[a, 0]
-                dy = vertices[b, 1] - vertices[a, 1]
-                dx -= box * math.floor(dx * inv_box + 0.5)
-                dy -= box * math.floor(dy * inv_box + 0.5)
-                d2 = dx * dx + dy * dy
-                if d2 < limit2:
-                    ell = math.sqrt(d2)
-            lengths[3 * a + j] = ell
+            if b <= a:
+                continue
+            dx = vertices[b, 0] - xa
+            if dx > half:
+                dx -= box
+            elif dx < -half:
+                dx += box
+            if dx * dx >= limit2:
+                continue
+            dy = vertices[b, 1] - ya
+            if dy > half:
+                dy -= box
+            elif dy < -half:
+                dy += box
+            d2 = dx * dx + dy * dy
+            if d2 >= limit2:
+                continue
+            if m == cap:
+                cap *= 2
+                ea2 = np.empty(cap, dtype=np.int64)
+                eb2 = np.empty(cap, dtype=np.int64)
+                ell2 = np.empty(cap, dtype=np.float64)
+                ea2[:m] = ea[:m]
+                eb2[:m] = eb[:m]
+                ell2[:m] = ell[:m]
+                ea = ea2
+                eb = eb2
+                ell = ell2
+            ea[m] = a
+            eb[m] = b
+            ell[m] = math.sqrt(d2)
+            m += 1
+    return ea[:m], eb[:m], ell[:m]
 
 
 @njit(cache=True)
 def _find_short_edges(vertices, vertex_vertices, box, t1_length, lengths):
     """Edges (a < b) shorter than ``t1_length``, shortest first (stable in (a, slot)).
 
-    ``lengths`` is a (3 V,) float64 scratch array (allocated once by the caller: a fresh
-    array of that size per step costs more in page faults than the scan itself).
+    ``lengths`` (3 V,) float64 is unused: kept for the callers of the former parallel
+    scan.  The scan is serial (:func:`_short_edges_serial`): at a few ns per vertex it
+    costs less than a parallel region's start and barrier, which stall whenever another
+    process holds a core.
 
     Returns
     -------
     ea, eb : (M,) int64 ndarray
         The edges' end vertices in processing order.
     """
-    n_vertices = vertices.shape[0]
-    _short_edge_lengths(vertices, vertex_vertices, box, t1_length, lengths)
-    m = 0
-    for e in range(3 * n_vertices):
-        if lengths[e] >= 0.0:
-            m += 1
-    ea = np.empty(m, dtype=np.int64)
-    eb = np.empty(m, dtype=np.int64)
-    ell = np.empty(m, dtype=np.float64)
-    k = 0
-    for e in range(3 * n_vertices):
-        if lengths[e] >= 0.0:
-            a = e // 3
-            ea[k] = a
-            eb[k] = vertex_vertices[a, e - 3 * a]
-            ell[k] = lengths[e]
-            k += 1
+    ea, eb, ell = _short_edges_serial(vertices, vertex_vertices, box, t1_length)
     order = np.argsort(ell, kind="mergesort")
     return ea[order], eb[order]
 

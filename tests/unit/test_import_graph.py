@@ -113,6 +113,7 @@ LAYERS = (
             "interfacelab.data",
             "interfacelab.progress",
             "interfacelab.signals",
+            "interfacelab.threads",
         ),
     ),
     ("library", ("interfacelab.models", "interfacelab.analysis", "interfacelab.extract")),
