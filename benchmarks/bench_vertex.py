@@ -19,13 +19,16 @@ start relaxed by 50 steepest-descent steps.  Prints, for each N (best of 3 timin
   (target >= 6x) is of the best timings of each;
 * with ``--busy``, every timing runs while a busy loop holds one core (a second process
   spinning, bounded in time): how the threading layer copes with a shared machine.  The
-  threading layer is chosen as Numba chooses it (``NUMBA_THREADING_LAYER``, and
-  ``OMP_WAIT_POLICY`` for OpenMP, from the environment); ``--threads-only`` times
-  interfacelab alone at N = 10^4 (for a table over layers, docs/performance.md).
+  threading layer is chosen as Numba chooses it (``NUMBA_THREADING_LAYER``), and idle
+  OpenMP threads sleep as in the commands (``interfacelab.threads.configure_threading``:
+  ``OMP_WAIT_POLICY=PASSIVE`` unless set; ``--raw-threading`` leaves the environment's
+  policy, or libgomp's default, alone); ``--threads-only`` times interfacelab alone at
+  N = 10^4 (for the table over layers in docs/performance.md).
 
 Timings are wall clock, best of TRIALS.
 
     python benchmarks/bench_vertex.py [--quick] [--cellgpu PATH] [--busy] [--threads-only]
+                                      [--raw-threading]
 """
 
 from __future__ import annotations
@@ -157,8 +160,17 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="shorter timings")
     ap.add_argument("--cellgpu", metavar="PATH", help="cellGPU's benchCPU.out, timed beside")
     ap.add_argument("--busy", action="store_true", help="time while another process spins")
+    ap.add_argument(
+        "--raw-threading",
+        action="store_true",
+        help="leave OMP_WAIT_POLICY as the environment has it (no interfacelab default)",
+    )
     ap.add_argument("--threads-only", action="store_true", help="interfacelab at N = 10^4 only")
     args = ap.parse_args()
+    if not args.raw_threading:  # as the commands do: idle OpenMP threads sleep
+        from interfacelab.threads import configure_threading
+
+        configure_threading()
     secs = 0.7 if args.quick else 2.0
     threads = numba.config.NUMBA_NUM_THREADS
     sizes = (10_000,) if args.threads_only else (1600, 10_000)

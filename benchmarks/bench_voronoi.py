@@ -14,9 +14,10 @@ and N = 10^4.  Prints, for each N:
 With ``--busy`` every timing runs while a busy loop holds one core (as in
 benchmarks/bench_vertex.py); ``--threads-only`` times interfacelab alone at N = 10^4, on 1
 thread and on all, for the table over threading layers in docs/performance.md (the layer
-as Numba picks it: ``NUMBA_THREADING_LAYER``, ``OMP_WAIT_POLICY`` from the environment).
+as Numba picks it, ``NUMBA_THREADING_LAYER``; idle OpenMP threads sleep as in the
+commands unless ``--raw-threading``).
 
-    python benchmarks/bench_voronoi.py [--quick] [--busy] [--threads-only]
+    python benchmarks/bench_voronoi.py [--quick] [--busy] [--threads-only] [--raw-threading]
 """
 
 from __future__ import annotations
@@ -151,8 +152,17 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="shorter timings, no memory run")
     ap.add_argument("--busy", action="store_true", help="time while another process spins")
+    ap.add_argument(
+        "--raw-threading",
+        action="store_true",
+        help="leave OMP_WAIT_POLICY as the environment has it (no interfacelab default)",
+    )
     ap.add_argument("--threads-only", action="store_true", help="interfacelab at N = 10^4 only")
     args = ap.parse_args()
+    if not args.raw_threading:  # as the commands do: idle OpenMP threads sleep
+        from interfacelab.threads import configure_threading
+
+        configure_threading()
     secs = 1.5 if args.quick else 4.0
     threads = numba.config.NUMBA_NUM_THREADS
     print(

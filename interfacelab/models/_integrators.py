@@ -27,7 +27,9 @@ Stream indices, per seed (disjoint regions of the 2**64 indices):
                                from ``2**62 + 2**60``)
 =============================  ==========================================================
 
-A new use of random numbers takes a region of its own in this table.
+A new use of random numbers takes a region of its own in this table.  (The initial
+positions and the pre-roughened interfaces of ``--initial-roughness`` come from NumPy
+generators seeded by the run's seed, outside this index space.)
 """
 
 import math
@@ -123,7 +125,7 @@ def _brownian_block(positions, forces, box, dt, noise, seed, stream, st, lo, hi,
 def _brownian_move(positions, forces, box, dt, noise, seed, step, states, kn, wn, fn, stats):
     """Overdamped step r += F dt + noise * xi, xi unit Gaussian (noise = sqrt(2 kT dt), mu = 1).
 
-    Paper eq. 3 with unit mobility, integrated by Euler-Maruyama.  ``positions`` and
+    Paper eq. 2 as cellGPU integrates it (Euler-Maruyama, unit mobility).  ``positions`` and
     ``forces`` are (N, 2) float64; ``states`` is a uint64 work array with at least
     ``ceil(N / NOISE_BLOCK)`` rows of 4 (one per noise block; an (N, 4) array will do).
     The noise of block b comes from stream ``step * ceil(N / NOISE_BLOCK) + b`` (module
