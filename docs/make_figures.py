@@ -18,6 +18,12 @@ cores; ``--scale smallest`` (the test's) under a minute.  Independent runs go ``
 time (default 2), each with NUMBA_NUM_THREADS=1.  Intermediate files, the list of commands
 (``commands.txt``) and every number (``summary.json``) go to ``--work`` (default
 out/paper_figures).  ``--dry-run`` prints the commands and runs nothing.
+
+    python docs/make_figures.py --from-data DIR [--out DIR]
+
+``--from-data DIR`` runs no simulation: it draws Figs. 3 and 5 at the paper's scale
+(fig3_paper_scale.png, fig5_paper_scale.png in ``--out``) from DIR/summary.json and the
+spectra that benchmarks/paper_scale.py stored in DIR (docs/data/paper_scale).
 """
 
 from __future__ import annotations
@@ -893,6 +899,535 @@ def draw_fig5(path: Path, summary: dict) -> None:
     plt.close(fig)
 
 
+# ------------------------------------------------------------ from committed data (paper scale)
+
+#: The figures of ``--from-data`` (docs/img), by figure number.
+FROM_DATA_FILES = {3: "fig3_paper_scale.png", 5: "fig5_paper_scale.png"}
+#: Panel order and labels of the models of benchmarks/paper_scale.py.
+MODEL_ORDER = ("single", "cellgpu", "vertex")
+MODEL_LABELS = {
+    "single": "Voronoi, single (forces $-\\nabla E$)",
+    "cellgpu": "Voronoi, cellgpu ($2\\gamma_0$ in forces)",
+    "vertex": "vertex model",
+}
+MODEL_COLOURS = {"single": "C0", "cellgpu": "C2", "vertex": "C4"}
+MODEL_CMAPS = {"single": "Blues", "cellgpu": "Greens", "vertex": "Purples"}
+#: fit cwt's default window when summary.json does not record one: q^2 < 5 (docs/spectrum.md).
+DEFAULT_Q2_MAX = 5.0
+
+
+def _num(x) -> float:
+    """A JSON number as float; None (JSON's NaN) as NaN."""
+    return float("nan") if x is None else float(x)
+
+
+def _pair(ci) -> tuple[float, float]:
+    if not ci:
+        return (float("nan"), float("nan"))
+    return (_num(ci[0]), _num(ci[1]))
+
+
+def _ci_text(value, ci) -> str:
+    lo, hi = _pair(ci)
+    return f"{_num(value):.3g} [{lo:.3g}, {hi:.3g}]"
+
+
+def _models(rows) -> list[str]:
+    present = {r["model"] for r in rows}
+    return [m for m in MODEL_ORDER if m in present] + sorted(present - set(MODEL_ORDER))
+
+
+def _yerr(value, ci) -> list[list[float]]:
+    """Asymmetric error bar [[below], [above]] of a 95 % interval (0 where it is not finite)."""
+    v = _num(value)
+    lo, hi = _pair(ci)
+    below = v - lo if math.isfinite(lo) else 0.0
+    above = hi - v if math.isfinite(hi) else 0.0
+    return [[max(below, 0.0)], [max(above, 0.0)]]
+
+
+def read_rescaled(path: Path, row: dict) -> dict:
+    """The rescaled spectrum of one stored run (paper Eq. 2 and Fig. 3's ordinate).
+
+    Parameters
+    ----------
+    path : Path
+        A spectrum file of benchmarks/paper_scale.py (``interfacelab.read`` gives a Spectrum).
+    row : dict
+        Its system in summary.json; its ``kt``, ``gamma0``, ``length`` are used only where the
+        file's ``/parameters`` lack them.
+
+    Returns
+    -------
+    dict
+        ``q`` (K,) [1/cell], ``rescaled`` = gamma0 L <|h_k|^2> / kT (K,) [cell^2] (A/q^2 for
+        the capillary-wave law with gamma_eff = gamma0/A), ``rescaled_err`` (K,) its standard
+        error, and the ``kt``, ``gamma0`` [energy, energy/cell] and ``length`` L [cell] used.
+    """
+    import interfacelab as il
+
+    if not path.is_file():
+        raise SystemExit(f"--from-data: {path} is missing (summary.json names it)")
+    s = il.read(str(path))
+    p = s.parameters or {}
+    kt = float(p.get("kt", row["kt"]))
+    gamma0 = float(p.get("gamma0", row["gamma0"]))
+    length = float(s.length) if s.length else float(row["length"])
+    c = gamma0 * length / kt
+    return {
+        "q": np.asarray(s.q, dtype=np.float64),
+        "rescaled": c * np.asarray(s.hk2, dtype=np.float64),
+        "rescaled_err": c * np.asarray(s.hk2_err, dtype=np.float64),
+        "kt": kt,
+        "gamma0": gamma0,
+        "length": length,
+    }
+
+
+def _starts(row: dict) -> dict:
+    """A of each start of a system: flat (``A_flat``) and rough (the bracket's ``A_other``)."""
+    b = row.get("bracket") or {}
+    return {
+        "flat": (row.get("A_flat"), row.get("A_flat_ci")),
+        "rough": (b.get("A_other"), b.get("A_other_ci")),
+    }
+
+
+def _flags(row: dict) -> tuple[bool, bool]:
+    """(equilibrated, bracketed) of a system, False where summary.json does not say True."""
+    return row.get("equilibrated") is True, (row.get("bracket") or {}).get("agree") is True
+
+
+def _roughness(rows) -> float | None:
+    for r in rows:
+        a0 = (r.get("bracket") or {}).get("initial_roughness")
+        if a0:
+            return _num(a0[1])
+    return None
+
+
+def _record(folder: Path, spectrum_name: str) -> dict:
+    path = folder / (Path(spectrum_name).stem + ".json")
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
+def draw_fig3_from_data(path: Path, data: Path, fig3: dict) -> dict:
+    """Fig. 3 at the paper's scale: rescaled spectra of every L and start, per model, with
+    the collapse fit A/q^2 (paper Eq. 2, A = gamma0/gamma_eff); below, A against L.
+
+    Returns the numbers drawn, by model: ``collapse`` (A, A_ci, n_modes, warnings, or None
+    for a model with one L) and ``systems`` (per L: A, A_ci and those of each start, the
+    bracket verdict and ``equilibrated``), all as in summary.json.
+    """
+    plt = _mpl()
+    rows = fig3.get("systems", [])
+    collapse = fig3.get("collapse", {}) or {}
+    models = _models(rows)
+    a0 = _roughness(rows)
+    n = max(len(models), 1)
+    fig = plt.figure(figsize=(5.4 * n, 8.2), constrained_layout=True)
+    gs = fig.add_gridspec(2, n, height_ratios=[1.6, 1])
+    axes = [fig.add_subplot(gs[0, i]) for i in range(n)]
+    for ax in axes[1:]:
+        ax.sharey(axes[0])
+    axl = fig.add_subplot(gs[1, :])
+    numbers: dict = {}
+    folder = data / "fig3"
+    for ax, model in zip(axes, models, strict=False):
+        sel = sorted((r for r in rows if r["model"] == model), key=lambda r: r["length"])
+        cmap = plt.get_cmap(MODEL_CMAPS.get(model, "Greys"))
+        qmin, qmax = np.inf, 0.0
+        systems = []
+        for i, r in enumerate(sel):
+            col = cmap(0.55 + 0.45 * i / max(len(sel) - 1, 1))
+            eq, br = _flags(r)
+            status = ("bracketed" if br else "NOT bracketed") + ("" if eq else ", not equil.")
+            for j, (start, name) in enumerate(zip(("flat", "rough"), r["spectra"], strict=True)):
+                sp = read_rescaled(folder / name, r)
+                shift = 1.0 if start == "flat" else 1.025  # rough start drawn a little right
+                _errorbar_log(
+                    ax,
+                    sp["q"] * shift,
+                    sp["rescaled"],
+                    1.96 * sp["rescaled_err"],
+                    fmt="o" if start == "flat" else "s",
+                    mfc=col if start == "flat" else "none",
+                    ms=4,
+                    lw=0.8,
+                    color=col,
+                    label=(
+                        f"$L$ = {r['length']:g}: $A$ = {_ci_text(r['A'], r['A_ci'])}, {status}"
+                        if j == 0
+                        else None
+                    ),
+                )
+                qmin, qmax = min(qmin, float(sp["q"].min())), max(qmax, float(sp["q"].max()))
+            starts = _starts(r)
+            systems.append(
+                {
+                    "length": r["length"],
+                    "A": r.get("A"),
+                    "A_ci": r.get("A_ci"),
+                    "A_flat": starts["flat"][0],
+                    "A_flat_ci": starts["flat"][1],
+                    "A_rough": starts["rough"][0],
+                    "A_rough_ci": starts["rough"][1],
+                    "bracket_agree": br,
+                    "bracket_verdict": (r.get("bracket") or {}).get("verdict"),
+                    "equilibrated": eq,
+                    "warnings": r.get("warnings") or [],
+                }
+            )
+        if not np.isfinite(qmin):
+            continue
+        qq = np.geomspace(qmin / 1.1, qmax * 1.1, 100)
+        c = collapse.get(model)
+        if c and c.get("A") is not None:
+            if c.get("q_range"):
+                lo, hi = _pair(c["q_range"])
+                qf, window = qq[(qq >= lo / 1.05) & (qq <= hi * 1.05)], f"{lo:.3g} ≤ $q$ ≤ {hi:.3g}"
+            else:
+                qf, window = qq[qq**2 < DEFAULT_Q2_MAX], f"$q^2$ < {DEFAULT_Q2_MAX:g}"
+            ax.plot(
+                qf,
+                _num(c["A"]) / qf**2,
+                "k-",
+                lw=1.5,
+                label=f"collapse, all $L$ ({window}): $A$ = {_ci_text(c['A'], c.get('A_ci'))}",
+            )
+        ax.plot(qq, 1 / qq**2, ":", color="0.4", lw=1, label="CWT, $A$ = 1")
+        ax.plot(qq, PAPER_A / qq**2, "--", color="C3", lw=1, label=f"paper, $A$ = {PAPER_A}")
+        ax.plot([], [], "o", color="0.35", ms=4, label="flat start ($A_0$ = 0), filled")
+        rough = "rough start" + ("" if a0 is None else f" ($A_0$ = {a0:g})") + ", hollow"
+        ax.plot([], [], "s", color="0.35", mfc="none", ms=4, label=rough)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        _log_ticks(ax.xaxis, [0.2, 0.3, 0.5, 1, 2, 3])
+        ax.set_xlabel("$q$ (1/cell)")
+        not_eq = [f"{s['length']:g}" for s in systems if not s["equilibrated"]]
+        not_br = [f"{s['length']:g}" for s in systems if not s["bracket_agree"]]
+        flags = []
+        if not_eq:
+            flags.append(f"NOT equilibrated at $L$ = {', '.join(not_eq)}")
+        if not_br:
+            flags.append(f"NOT bracketed at $L$ = {', '.join(not_br)}")
+        if c and c.get("warnings"):
+            flags.append(f"collapse fit: {len(c['warnings'])} warning(s)")
+        head = MODEL_LABELS.get(model, model)
+        ax.set_title(
+            head + "\n" + ("\n".join(flags) if flags else "every L equilibrated and bracketed"),
+            fontsize=8.5,
+            color="C3" if flags else "k",
+        )
+        ax.legend(loc="lower left", frameon=False, fontsize=6.5)
+        numbers[model] = {
+            "collapse": (
+                {k: c.get(k) for k in ("A", "A_ci", "n_modes", "warnings")} if c else None
+            ),
+            "systems": systems,
+        }
+    if models:
+        axes[0].set_ylabel(r"$\gamma_0 L \langle|h_k|^2\rangle / k_BT$ (cell$^2$)")
+
+    # A against L per model: both starts and the two together; the collapse as a band
+    offsets = {"flat": -0.25, "joint": 0.0, "rough": 0.25}
+    top = 1.3
+    for k, model in enumerate(numbers):
+        col = MODEL_COLOURS.get(model, f"C{k + 5}")
+        dx = 0.12 * (k - (len(numbers) - 1) / 2)
+        for s in numbers[model]["systems"]:
+            for what, (v, ci, fmt, mfc) in {
+                "flat": (s["A_flat"], s["A_flat_ci"], "o", col),
+                "joint": (s["A"], s["A_ci"], "D", col),
+                "rough": (s["A_rough"], s["A_rough_ci"], "s", "none"),
+            }.items():
+                if v is None:
+                    continue
+                axl.errorbar(
+                    [s["length"] + offsets[what] + dx],
+                    [_num(v)],
+                    yerr=_yerr(v, ci),
+                    fmt=fmt,
+                    mfc=mfc,
+                    color=col,
+                    ms=6 if what == "joint" else 4,
+                    lw=1.2 if what == "joint" else 0.7,
+                    alpha=1.0 if what == "joint" else 0.7,
+                )
+            hi = _pair(s["A_ci"])[1]
+            if math.isfinite(hi):
+                top = max(top, 1.15 * hi)
+        c = numbers[model]["collapse"]
+        label = MODEL_LABELS.get(model, model)
+        if c and c.get("A") is not None:
+            lo, hi = _pair(c.get("A_ci"))
+            axl.axhline(_num(c["A"]), color=col, lw=1)
+            if math.isfinite(lo) and math.isfinite(hi):
+                axl.axhspan(lo, hi, color=col, alpha=0.12, lw=0)
+            label += f": collapse $A$ = {_ci_text(c['A'], c.get('A_ci'))}"
+        axl.plot([], [], "D", color=col, label=label)
+    axl.axhline(1.0, color="0.4", ls=":", lw=1, label="CWT, $A$ = 1")
+    axl.axhline(PAPER_A, color="C3", ls="--", lw=1, label=f"paper, $A$ = {PAPER_A}")
+    axl.plot([], [], "o", color="0.35", ms=4, label="flat start")
+    axl.plot([], [], "s", color="0.35", mfc="none", ms=4, label="rough start")
+    axl.plot([], [], "D", color="0.35", ms=6, label="both starts together (95% CI)")
+    lengths = sorted({s["length"] for m in numbers.values() for s in m["systems"]})
+    if lengths:
+        axl.set_xticks(lengths)
+        axl.set_xlim(lengths[0] - 2, lengths[-1] + 2)
+    axl.set_ylim(0, min(top, 5.0))
+    axl.set_xlabel("$L$ (cells)")
+    axl.set_ylabel(r"$A = \gamma_0/\gamma_{\rm eff}$")
+    axl.set_title(
+        "A against L (bands: the collapse fit's 95% CI; a start's CI may run off the axis)",
+        fontsize=8.5,
+    )
+    axl.legend(loc="upper left", frameon=False, fontsize=7, ncol=3)
+    kt, g0 = (rows[0]["kt"], rows[0]["gamma0"]) if rows else (KT, GAMMA0)
+    fig.suptitle(
+        f"Fig. 3 at the paper's scale (HMC, exact sampling): rescaled spectra, $k_BT$ = {kt:g}, "
+        f"$\\gamma_0$ = {g0:g}; error bars 95%",
+        fontsize=10,
+    )
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return numbers
+
+
+def _fig5_points(data: Path, fig5: dict, model: str, rows: list[dict]) -> tuple[list, str]:
+    """A in the sharpening window of each spectrum (flat and rough) of one model, and where
+    it came from: summary.json's ``files`` of the sharpening fit when it keeps them, else
+    ``fit cwt --q-range`` of each stored spectrum over the window of the fit (the same
+    numbers: fit sharpening fits each spectrum so)."""
+    import interfacelab as il
+
+    sh = (fig5.get("sharpening") or {}).get(model) or {}
+    folder = data / "fig5"
+    window = sh.get("q_range")
+    by_name = {Path(f["input"]).name: f for f in sh.get("files") or [] if "input" in f}
+    points, source = [], "summary.json"
+    for r in rows:
+        for start, name in zip(("flat", "rough"), r["spectra"], strict=True):
+            f = by_name.get(name)
+            if f is None:
+                path = folder / name
+                if not path.is_file():
+                    raise SystemExit(f"--from-data: {path} is missing (summary.json names it)")
+                f = il.fit_cwt(str(path), q_range=tuple(window) if window else None).to_dict()
+                source = "refitted"
+            rec = _record(folder, name)
+            sef = rec.get("short_edge_fraction")
+            if sef is None and start == "flat":
+                sef = r.get("short_edge_fraction")
+            points.append(
+                {
+                    "gamma0_over_kt": r["gamma0_over_kt"],
+                    "start": start,
+                    "A": f.get("A"),
+                    "A_ci": f.get("A_ci"),
+                    "short_edge_fraction": sef,
+                    "equilibrated": r.get("equilibrated") is True,
+                    "bracketed": (r.get("bracket") or {}).get("agree") is True,
+                }
+            )
+    return points, source
+
+
+def draw_fig5_from_data(path: Path, data: Path, fig5: dict) -> dict:
+    """Fig. 5's inset at the paper's scale: A(gamma0/kT) in the sharpening window per model
+    and start, the fit 1/(B1^2 gamma0/kT + B2) with B1, B2 from summary.json, the paper's
+    curve, and the short-edge fraction against gamma0/kT.
+
+    Returns the numbers drawn, by model: ``sharpening`` (B1, B1_ci, B2, B2_ci, q_range,
+    success, or ``error``, as in summary.json), ``points`` (gamma0/kT, start, A, A_ci,
+    short_edge_fraction, equilibrated, bracketed) and ``points_from`` ("summary.json" or
+    "refitted": A fitted here from the spectra over the fit's window).
+    """
+    plt = _mpl()
+    rows = fig5.get("systems", [])
+    sharpening = fig5.get("sharpening", {}) or {}
+    models = _models(rows)
+    fig, (ax, axs) = plt.subplots(
+        1, 2, figsize=(12, 5.0), constrained_layout=True, gridspec_kw={"width_ratios": [1.3, 1]}
+    )
+    numbers: dict = {}
+    xall, top, flags = [], 1.3, []
+    for k, model in enumerate(models):
+        col = MODEL_COLOURS.get(model, f"C{k + 5}")
+        sel = sorted((r for r in rows if r["model"] == model), key=lambda r: r["gamma0_over_kt"])
+        points, source = _fig5_points(data, fig5, model, sel)
+        for p in points:
+            x = p["gamma0_over_kt"] * (0.96 if p["start"] == "flat" else 1.04)
+            fmt, mfc = ("o", col) if p["start"] == "flat" else ("s", "none")
+            if p["A"] is not None:
+                ax.errorbar(
+                    [x],
+                    [_num(p["A"])],
+                    yerr=_yerr(p["A"], p["A_ci"]),
+                    fmt=fmt,
+                    mfc=mfc,
+                    color=col,
+                    ms=5,
+                    lw=0.8,
+                )
+                hi = _pair(p["A_ci"])[1]
+                top = max(top, 1.1 * _num(p["A"]) if not math.isfinite(hi) else 1.1 * hi)
+            if p["short_edge_fraction"] is not None:
+                axs.plot([x], [100 * _num(p["short_edge_fraction"])], fmt, mfc=mfc, color=col)
+            xall.append(p["gamma0_over_kt"])
+        sh = sharpening.get(model)
+        name = MODEL_LABELS.get(model, model)
+        if sh and "error" not in sh and sh.get("B1") is not None and xall:
+            xx = np.geomspace(min(xall) / 2, max(xall) * 2, 200)
+            b1, b2 = _num(sh["B1"]), _num(sh["B2"])
+            ok = "" if sh.get("success", True) else " (fit did not converge)"
+            ax.plot(
+                xx,
+                1 / (b1**2 * xx + b2),
+                "-",
+                color=col,
+                lw=1.3,
+                label=f"{name}: $B_1$ = {_ci_text(sh['B1'], sh.get('B1_ci'))}, "
+                f"$B_2$ = {_ci_text(sh['B2'], sh.get('B2_ci'))}{ok}",
+            )
+        else:
+            why = (sh or {}).get("error", "fewer than 3 values of gamma0/kT")
+            ax.plot([], [], "-", color=col, label=f"{name}: no fit ({why})")
+        axs.plot([], [], "o", color=col, label=name)
+        bad_eq = [f"{r['gamma0_over_kt']:g}" for r in sel if r.get("equilibrated") is not True]
+        bad_br = [
+            f"{r['gamma0_over_kt']:g}"
+            for r in sel
+            if (r.get("bracket") or {}).get("agree") is not True
+        ]
+        if bad_eq:
+            flags.append(f"{model} NOT equilibrated at $\\gamma_0/k_BT$ = {', '.join(bad_eq)}")
+        if bad_br:
+            flags.append(f"{model} NOT bracketed at {', '.join(bad_br)}")
+        numbers[model] = {
+            "sharpening": dict(sh) if sh else None,
+            "points": points,
+            "points_from": source,
+        }
+    if xall:
+        xx = np.geomspace(min(xall) / 2, max(xall) * 2, 200)
+        ax.plot(
+            xx,
+            1 / (PAPER_B1**2 * xx + PAPER_B2),
+            "--",
+            color="0.5",
+            lw=1,
+            label=f"paper: $B_1$ = {PAPER_B1}, $B_2$ = {PAPER_B2}",
+        )
+    windows = {tuple(s["q_range"]) for s in sharpening.values() if s and s.get("q_range")}
+    wtext = ", ".join(f"{lo:g} ≤ $q$ ≤ {hi:g}" for lo, hi in sorted(windows)) or "default"
+    ax.plot([], [], "o", color="0.35", ms=5, label="flat start (95% CI)")
+    ax.plot([], [], "s", color="0.35", mfc="none", ms=5, label="rough start")
+    for a in (ax, axs):
+        a.set_xscale("log")
+        a.set_xlabel(r"$\gamma_0 / k_BT$ (1/cell)")
+        if xall:
+            a.set_xlim(min(xall) / 1.6, max(xall) * 1.6)
+            _log_ticks(a.xaxis, sorted(set(xall)))
+    ax.set_ylabel(r"$A = \gamma_0/\gamma_{\rm eff}$ (95% CI)")
+    ax.set_ylim(0, min(top, 4.0))
+    ax.legend(loc="best", frameon=False, fontsize=7)
+    ax.set_title(
+        f"A in the window {wtext} (1/cell), fit $1/(B_1^2\\gamma_0/k_BT+B_2)$\n"
+        + ("\n".join(flags) if flags else "every system equilibrated and bracketed"),
+        fontsize=8.5,
+        color="C3" if flags else "k",
+    )
+    axs.plot([], [], "o", color="0.35", label="flat start")
+    axs.plot([], [], "s", color="0.35", mfc="none", label="rough start")
+    axs.set_ylabel("interface edges shorter than 0.05 cell (%)")
+    axs.set_ylim(bottom=0)
+    axs.set_title("short-edge fraction (records of the runs)", fontsize=9)
+    axs.legend(loc="upper left", frameon=False, fontsize=7)
+    lengths = sorted({r["length"] for r in rows})
+    fig.suptitle(
+        "Fig. 5 at the paper's scale (HMC, exact sampling), $L$ = "
+        + ", ".join(f"{v:g}" for v in lengths),
+        fontsize=10,
+    )
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return numbers
+
+
+def from_data(data: Path, out: Path) -> dict:
+    """``--from-data DIR``: Figs. 3 and 5 from benchmarks/paper_scale.py's stored spectra and
+    DIR/summary.json; runs no simulation.  Prints the numbers drawn and returns them with
+    the paths of the PNGs (``figures``) and the figures summary.json lacks (``missing``)."""
+    if not (data / "summary.json").is_file():
+        raise SystemExit(
+            f"--from-data: no summary.json in {data} (make it with python "
+            f"benchmarks/paper_scale.py summary --data {data})"
+        )
+    summary = json.loads((data / "summary.json").read_text())
+    out.mkdir(parents=True, exist_ok=True)
+    res: dict = {"data": str(data), "figures": {}, "missing": []}
+    for fig, draw in ((3, draw_fig3_from_data), (5, draw_fig5_from_data)):
+        key = f"fig{fig}"
+        if not (summary.get(key) or {}).get("systems"):
+            res["missing"].append(key)
+            print(f"Fig. {fig}: {data / 'summary.json'} holds no {key} systems; not drawn")
+            continue
+        png = out / FROM_DATA_FILES[fig]
+        res[key] = draw(png, data, summary[key])
+        res["figures"][str(fig)] = str(png)
+    print_from_data(res)
+    return res
+
+
+def print_from_data(res: dict) -> None:
+    for model, d in res.get("fig3", {}).items():
+        c = d["collapse"]
+        head = f"Fig. 3 {model}: "
+        if c:
+            head += f"collapse A = {_ci_text(c['A'], c['A_ci'])} ({c['n_modes']} modes)"
+            head += f"; {len(c['warnings'] or [])} warning(s)"
+        else:
+            head += "no collapse fit (one L)"
+        print(head)
+        for s in d["systems"]:
+            print(
+                f"   L = {s['length']:g}: A = {_ci_text(s['A'], s['A_ci'])} (flat "
+                f"{_ci_text(s['A_flat'], s['A_flat_ci'])}, rough "
+                f"{_ci_text(s['A_rough'], s['A_rough_ci'])}); bracketed {s['bracket_agree']}, "
+                f"equilibrated {s['equilibrated']}"
+            )
+            for w in s["warnings"]:
+                print(f"      warning: {w}")
+    for model, d in res.get("fig5", {}).items():
+        sh = d["sharpening"] or {}
+        if "error" in sh:
+            print(f"Fig. 5 {model}: no sharpening fit: {sh['error']}")
+        elif sh.get("B1") is not None:
+            print(
+                f"Fig. 5 {model}: B1 = {_ci_text(sh['B1'], sh.get('B1_ci'))}, B2 = "
+                f"{_ci_text(sh['B2'], sh.get('B2_ci'))} over q in {sh.get('q_range')} "
+                f"(paper {PAPER_B1}, {PAPER_B2})"
+            )
+        else:
+            print(f"Fig. 5 {model}: no sharpening fit (fewer than 3 values of gamma0/kT)")
+        if d["points_from"] != "summary.json":
+            print(
+                "   A per spectrum fitted here over the fit's window (summary.json keeps "
+                "B1, B2 only)"
+            )
+        for p in d["points"]:
+            sef = p["short_edge_fraction"]
+            print(
+                f"   gamma0/kT = {p['gamma0_over_kt']:g} {p['start']}: A = "
+                f"{_ci_text(p['A'], p['A_ci'])}, short edges "
+                f"{'n/a' if sef is None else f'{100 * sef:.1f} %'}, equilibrated "
+                f"{p['equilibrated']}, bracketed {p['bracketed']}"
+            )
+    for fig, png in res["figures"].items():
+        print(f"Fig. {fig}: {png}")
+
+
 # ------------------------------------------------------------------------------------- main
 
 
@@ -939,9 +1474,20 @@ def parse_args(argv=None) -> argparse.Namespace:
         action="store_true",
         help="redraw the figures from WORK/summary.json, run nothing",
     )
+    p.add_argument(
+        "--from-data",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="draw Figs. 3 and 5 at the paper's scale (OUT/fig3_paper_scale.png, "
+        "fig5_paper_scale.png) from DIR/summary.json and the spectra of "
+        "benchmarks/paper_scale.py, e.g. docs/data/paper_scale; run nothing",
+    )
     args = p.parse_args(argv)
     if args.jobs < 1:
         p.error("--jobs must be >= 1")
+    if args.from_data is not None and (args.dry_run or args.replot):
+        p.error("--from-data runs nothing already; drop --dry-run/--replot")
     if args.work is None:
         args.work = DEFAULT_WORK if args.out == DEFAULT_OUT else args.out / "work"
     return args
@@ -949,6 +1495,8 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 def main(argv=None) -> dict:
     args = parse_args(argv)
+    if args.from_data is not None:
+        return from_data(args.from_data, args.out)
     plan = build_plan(args.scale, args.work, args.figures)
     if args.dry_run:
         for line in plan.command_lines():
