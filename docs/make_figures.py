@@ -1025,7 +1025,7 @@ def draw_fig3_from_data(path: Path, data: Path, fig3: dict) -> dict:
     models = _models(rows)
     a0 = _roughness(rows)
     n = max(len(models), 1)
-    fig = plt.figure(figsize=(5.4 * n, 8.2), constrained_layout=True)
+    fig = plt.figure(figsize=(max(5.4 * n, 10.0), 8.4), constrained_layout=True)
     gs = fig.add_gridspec(2, n, height_ratios=[1.6, 1])
     axes = [fig.add_subplot(gs[0, i]) for i in range(n)]
     for ax in axes[1:]:
@@ -1082,18 +1082,20 @@ def draw_fig3_from_data(path: Path, data: Path, fig3: dict) -> dict:
             continue
         qq = np.geomspace(qmin / 1.1, qmax * 1.1, 100)
         c = collapse.get(model)
-        if c and c.get("A") is not None:
-            if c.get("q_range"):
-                lo, hi = _pair(c["q_range"])
+        # the collapse of every L; with one L, that system's fit (both starts together)
+        fit, what = (c, "collapse, all $L$") if c else (sel[0] if len(sel) == 1 else None, "fit")
+        if fit and fit.get("A") is not None:
+            if fit.get("q_range"):
+                lo, hi = _pair(fit["q_range"])
                 qf, window = qq[(qq >= lo / 1.05) & (qq <= hi * 1.05)], f"{lo:.3g} ≤ $q$ ≤ {hi:.3g}"
             else:
                 qf, window = qq[qq**2 < DEFAULT_Q2_MAX], f"$q^2$ < {DEFAULT_Q2_MAX:g}"
             ax.plot(
                 qf,
-                _num(c["A"]) / qf**2,
+                _num(fit["A"]) / qf**2,
                 "k-",
                 lw=1.5,
-                label=f"collapse, all $L$ ({window}): $A$ = {_ci_text(c['A'], c.get('A_ci'))}",
+                label=f"{what} ({window}): $A$ = {_ci_text(fit['A'], fit.get('A_ci'))}",
             )
         ax.plot(qq, 1 / qq**2, ":", color="0.4", lw=1, label="CWT, $A$ = 1")
         ax.plot(qq, PAPER_A / qq**2, "--", color="C3", lw=1, label=f"paper, $A$ = {PAPER_A}")
@@ -1182,11 +1184,11 @@ def draw_fig3_from_data(path: Path, data: Path, fig3: dict) -> dict:
         "A against L (bands: the collapse fit's 95% CI; a start's CI may run off the axis)",
         fontsize=8.5,
     )
-    axl.legend(loc="upper left", frameon=False, fontsize=7, ncol=3)
+    axl.legend(loc="upper left", frameon=False, fontsize=7, ncol=3 if n > 1 else 2)
     kt, g0 = (rows[0]["kt"], rows[0]["gamma0"]) if rows else (KT, GAMMA0)
     fig.suptitle(
-        f"Fig. 3 at the paper's scale (HMC, exact sampling): rescaled spectra, $k_BT$ = {kt:g}, "
-        f"$\\gamma_0$ = {g0:g}; error bars 95%",
+        f"Fig. 3 at the paper's scale (HMC, exact sampling): rescaled spectra, $k_BT$ = {kt:g},"
+        f" $\\gamma_0$ = {g0:g}; error bars 95%",
         fontsize=10,
     )
     fig.savefig(path, dpi=130)

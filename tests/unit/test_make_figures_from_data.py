@@ -158,3 +158,23 @@ def test_from_data_refuses_dry_run(mf, capsys):
         mf.parse_args(["--from-data", str(SAMPLE), "--dry-run"])
     assert e.value.code == 2
     assert "--from-data runs nothing already" in capsys.readouterr().err
+
+
+def test_one_length_and_no_fig5(mf, tmp_path, capsys):
+    """As the first real data: one model at one L, no Fig. 5 yet; no collapse fit exists."""
+    data = tmp_path / "data"
+    s = json.loads((SAMPLE / "summary.json").read_text())
+    row = next(r for r in s["fig3"]["systems"] if r["model"] == "single" and r["length"] == 10)
+    (data / "fig3").mkdir(parents=True)
+    for name in row["spectra"]:
+        shutil.copyfile(SAMPLE / "fig3" / name, data / "fig3" / name)
+    (data / "summary.json").write_text(json.dumps({"fig3": {"systems": [row], "collapse": {}}}))
+    res = mf.main(["--from-data", str(data), "--out", str(tmp_path / "img")])
+    printed = capsys.readouterr().out
+    assert res["missing"] == ["fig5"] and list(res["figures"]) == ["3"]
+    assert "holds no fig5 systems; not drawn" in printed
+    assert "Fig. 3 single: no collapse fit (one L)" in printed
+    d = res["fig3"]["single"]
+    assert d["collapse"] is None and len(d["systems"]) == 1
+    assert (d["systems"][0]["A"], d["systems"][0]["A_ci"]) == (row["A"], row["A_ci"])
+    assert (tmp_path / "img" / mf.FROM_DATA_FILES[3]).read_bytes()[:8] == PNG_MAGIC
