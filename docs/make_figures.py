@@ -1259,7 +1259,9 @@ def draw_fig5_from_data(path: Path, data: Path, fig5: dict) -> dict:
         sel = sorted((r for r in rows if r["model"] == model), key=lambda r: r["gamma0_over_kt"])
         points, source = _fig5_points(data, fig5, model, sel)
         for p in points:
-            x = p["gamma0_over_kt"] * (0.96 if p["start"] == "flat" else 1.04)
+            # starts and models side by side at each gamma0/kT
+            shift = (0.97 if p["start"] == "flat" else 1.03) * 1.15 ** (k - (len(models) - 1) / 2)
+            x = p["gamma0_over_kt"] * shift
             fmt, mfc = ("o", col) if p["start"] == "flat" else ("s", "none")
             if p["A"] is not None:
                 ax.errorbar(
