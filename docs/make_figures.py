@@ -947,7 +947,7 @@ def _yerr(value, ci) -> list[list[float]]:
 
 
 def read_rescaled(path: Path, row: dict) -> dict:
-    """The rescaled spectrum of one stored run (paper Eq. 2 and Fig. 3's ordinate).
+    """The rescaled spectrum of one stored run (paper eq. 4; Fig. 3's ordinate).
 
     Parameters
     ----------
@@ -1013,11 +1013,24 @@ def _record(folder: Path, spectrum_name: str) -> dict:
 
 def draw_fig3_from_data(path: Path, data: Path, fig3: dict) -> dict:
     """Fig. 3 at the paper's scale: rescaled spectra of every L and start, per model, with
-    the collapse fit A/q^2 (paper Eq. 2, A = gamma0/gamma_eff); below, A against L.
+    the collapse fit A/q^2 (paper eq. 4, A = gamma0/gamma_eff); below, A against L.
 
-    Returns the numbers drawn, by model: ``collapse`` (A, A_ci, n_modes, warnings, or None
-    for a model with one L) and ``systems`` (per L: A, A_ci and those of each start, the
-    bracket verdict and ``equilibrated``), all as in summary.json.
+    Parameters
+    ----------
+    path : Path
+        The PNG to write.
+    data : Path
+        The folder of benchmarks/paper_scale.py (spectra under ``data/fig3``).
+    fig3 : dict
+        summary.json's ``fig3``: ``systems`` (one per model and L, both starts) and
+        ``collapse`` (per model, the joint fit of every L).
+
+    Returns
+    -------
+    dict
+        The numbers drawn, by model: ``collapse`` (A, A_ci, n_modes, warnings; None for a
+        model with one L) and ``systems`` (per L [cell]: A, A_ci and those of each start, the
+        bracket verdict and ``equilibrated``), all as in summary.json.
     """
     plt = _mpl()
     rows = fig3.get("systems", [])
@@ -1237,13 +1250,27 @@ def _fig5_points(data: Path, fig5: dict, model: str, rows: list[dict]) -> tuple[
 
 def draw_fig5_from_data(path: Path, data: Path, fig5: dict) -> dict:
     """Fig. 5's inset at the paper's scale: A(gamma0/kT) in the sharpening window per model
-    and start, the fit 1/(B1^2 gamma0/kT + B2) with B1, B2 from summary.json, the paper's
-    curve, and the short-edge fraction against gamma0/kT.
+    and start, the fit 1/(B1^2 gamma0/kT + B2) (paper eq. 17) with B1, B2 from summary.json,
+    the paper's curve, and the short-edge fraction against gamma0/kT.
 
-    Returns the numbers drawn, by model: ``sharpening`` (B1, B1_ci, B2, B2_ci, q_range,
-    success, or ``error``, as in summary.json), ``points`` (gamma0/kT, start, A, A_ci,
-    short_edge_fraction, equilibrated, bracketed) and ``points_from`` ("summary.json" or
-    "refitted": A fitted here from the spectra over the fit's window).
+    Parameters
+    ----------
+    path : Path
+        The PNG to write.
+    data : Path
+        The folder of benchmarks/paper_scale.py (spectra and records under ``data/fig5``).
+    fig5 : dict
+        summary.json's ``fig5``: ``systems`` (one per model and gamma0/kT, both starts) and
+        ``sharpening`` (per model, the fit of B1 and B2).
+
+    Returns
+    -------
+    dict
+        The numbers drawn, by model: ``sharpening`` (B1, B1_ci, B2, B2_ci, q_range [1/cell],
+        success, or ``error``, as in summary.json), ``points`` (gamma0/kT [1/cell], start,
+        A, A_ci, short_edge_fraction, equilibrated, bracketed) and ``points_from``
+        ("summary.json", or "refitted": A fitted here from the spectra over the fit's
+        window, as fit sharpening does).
     """
     plt = _mpl()
     rows = fig5.get("systems", [])
@@ -1361,8 +1388,22 @@ def draw_fig5_from_data(path: Path, data: Path, fig5: dict) -> dict:
 
 def from_data(data: Path, out: Path) -> dict:
     """``--from-data DIR``: Figs. 3 and 5 from benchmarks/paper_scale.py's stored spectra and
-    DIR/summary.json; runs no simulation.  Prints the numbers drawn and returns them with
-    the paths of the PNGs (``figures``) and the figures summary.json lacks (``missing``)."""
+    DIR/summary.json; runs no simulation.
+
+    Parameters
+    ----------
+    data : Path
+        DIR, holding ``summary.json`` and the spectra and records under ``fig3/``, ``fig5/``.
+    out : Path
+        Where the PNGs go (:data:`FROM_DATA_FILES`).
+
+    Returns
+    -------
+    dict
+        ``fig3``, ``fig5``: the numbers drawn (:func:`draw_fig3_from_data`,
+        :func:`draw_fig5_from_data`), also printed; ``figures``: the PNGs by figure number;
+        ``missing``: the figures summary.json lacks (not drawn, and said so on stdout).
+    """
     if not (data / "summary.json").is_file():
         raise SystemExit(
             f"--from-data: no summary.json in {data} (make it with python "
