@@ -4,7 +4,8 @@ A :class:`VertexSimulation` owns the vertex network
 (:class:`~interfacelab.models.vertex_network.VertexNetwork`), the cell types and
 preallocated forces (:class:`~interfacelab.models.vertex.VertexForces`).  Each step moves
 the vertices (the integrators of :mod:`interfacelab.models._integrators`, shared with the
-Voronoi model: the same counter-based noise, stream ``(seed, step * V + v)`` for vertex v),
+Voronoi model: the same counter-based noise, drawn in blocks of vertices per step, see
+:mod:`~interfacelab.models._integrators`),
 then applies T1 transitions to edges shorter than ``t1_length``
 (:func:`~interfacelab.models.t1.apply_t1`), then recomputes the forces.  Under
 ``dynamics="hmc"`` (:mod:`interfacelab.models.hmc`) the topology is held fixed during each

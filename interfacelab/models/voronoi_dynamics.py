@@ -170,11 +170,11 @@ class ParticleDynamics(HybridMonteCarlo):
             if velocities is not None:
                 self.velocities[...] = velocities
             elif self.kt > 0:
-                from interfacelab.models._integrators import _maxwell_velocities
+                from interfacelab.models._integrators import MAXWELL_STREAM, _maxwell_velocities
 
-                # Stream 2**62 is never reached by the Brownian noise streams (step * n + i).
+                # MAXWELL_STREAM lies above every Brownian noise stream (_integrators).
                 _maxwell_velocities(
-                    self.velocities, self.kt, self.seed, 2**62, self._states, *self._zig
+                    self.velocities, self.kt, self.seed, MAXWELL_STREAM, self._states, *self._zig
                 )
 
     @property
@@ -209,7 +209,7 @@ class ParticleDynamics(HybridMonteCarlo):
         stride = self.hmc_length if self.dynamics == "hmc" else 1
         if int(n_steps) % stride:
             raise ValueError(f"hmc runs whole trajectories of {stride} steps; got {n_steps}")
-        # Below PARALLEL_MIN_CELLS every parallel kernel (integrator, flip scan, T1 scan)
+        # Below PARALLEL_MIN_CELLS every parallel kernel (integrator, flip scan)
         # runs on one thread: the threads' barriers cost more than they save there, and
         # stall 20-100x when the other cores are busy (measured at 144 cells, 2 cores).
         # Results do not depend on the thread count.

@@ -489,7 +489,10 @@ def test_extract_under_a_file_size_limit_is_one_line_and_leaves_nothing(
     code, _, err = run_cli(*args, limit=12_000)
     assert code == 2, (code, err)
     assert err.count("\n") == 1 and "file-size limit" in err and "Traceback" not in err, err
-    assert [p.name for p in (tmp_path / "o").iterdir()] == []  # no output, no temporary file
+    # no output, no temporary file (the folder itself is not made when the limit is seen
+    # before any work)
+    folder = tmp_path / "o"
+    assert not folder.exists() or [p.name for p in folder.iterdir()] == []
     code, _, err = run_cli(*args)  # the limit lifted
     assert code == 0, err
     assert out.exists()

@@ -1,0 +1,295 @@
+"""The paper's Fig. 3 (A across L) and Fig. 5 (A against gamma0/kT) with exact sampling.
+
+Every run is hybrid Monte Carlo (``--dynamics hmc``: exact equilibrium at any step, the
+step tuned during ``--relax-steps``), started twice: from flat strips
+(``--initial-roughness 0``, equilibrium approached from below) and from strips already
+rougher than the expected equilibrium (``--initial-roughness ROUGH``, from above).  Each run
+goes through the chain of ``interfacelab pipeline`` (simulate -> extract -> spectrum, the
+frames before ``--burn`` left out); only the spectrum file is kept, under ``--data``, with
+a JSON record of the run (core-seconds, tuned step, acceptance).  Then, per system:
+
+* ``fit cwt FLAT --bracket ROUGH``: the bracket verdict (do the two starts agree?);
+* ``fit cwt FLAT ROUGH``: A = gamma0 / gamma_eff with its 95% interval and mode verdicts;
+
+and per model the joint fit of every L (the collapse of Fig. 3).  ``summary.json`` in
+``--data`` holds every number; ``docs/make_figures.py --from-data`` draws the figures from it
+and from the spectra, without running anything.
+
+    python benchmarks/paper_scale.py fig3 --lengths 20 28 40 --models single cellgpu vertex \
+        --time 20000 --burn 2000 --workers 2
+    python benchmarks/paper_scale.py fig5 --length 28 --models single cellgpu --time 5000
+    python benchmarks/paper_scale.py summary        # the fits only, from the stored spectra
+
+Not part of CI.  The cost of every run (core-seconds) is in its record; docs/results.md
+gives the measured totals.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import shutil
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+KT, GAMMA0 = 0.005, 0.02
+#: Initial roughness of the runs started from above (in units of bare CWT at gamma0).
+ROUGH = 2.0
+#: Fig. 5's (kT, gamma0) pairs: gamma0/kT = 4 ... 2560 (the paper's range).
+FIG5_PAIRS = (
+    (0.005, 0.02),
+    (0.005, 0.08),
+    (0.005, 0.32),
+    (0.005, 1.28),
+    (0.001, 0.64),
+    (0.001, 2.56),
+)
+MODELS = {
+    "single": ("voronoi", {"tension_convention": "single"}),
+    "cellgpu": ("voronoi", {"tension_convention": "cellgpu"}),
+    "vertex": ("vertex", {}),
+}
+
+
+def job_name(figure, model, length, kt, gamma0, start) -> str:
+    return f"{figure}_{model}_L{length:g}_kt{kt:g}_g{gamma0:g}_{start}"
+
+
+def run_job(job: dict) -> dict:
+    """One run: simulate (HMC) -> extract -> spectrum; keep the spectrum and a record."""
+    os.environ["NUMBA_NUM_THREADS"] = "1"
+    from interfacelab.workflows.chain import run_chain
+
+    work, data = Path(job["work"]), Path(job["data"])
+    name = job["name"]
+    record_path = data / f"{name}.json"
+    if record_path.exists():
+        return json.loads(record_path.read_text())
+    files = {
+        "simulation": work / f"{name}.h5",
+        "interfaces": work / f"{name}_interfaces.h5",
+        "spectrum": work / f"{name}_spectrum.h5",
+    }
+    model, extra = MODELS[job["model"]]
+    simulate = dict(
+        length=job["length"],
+        kt=job["kt"],
+        gamma0=job["gamma0"],
+        dt=job["dt"],
+        dynamics="hmc",
+        hmc_length=job["hmc_length"],
+        steps=job["steps"],
+        save_every=job["save_every"],
+        relax_steps=job["relax_steps"],
+        initial_roughness=job["initial_roughness"],
+        seed=job["seed"],
+        **extra,
+    )
+    c0, w0 = time.process_time(), time.perf_counter()
+    res = run_chain(
+        model,
+        files,
+        simulate=simulate,
+        extract=True,
+        spectrum={"t_min": job["burn"]},
+        force=False,
+        keep_done=True,
+        progress=False,
+    )
+    cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+    data.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(files["spectrum"], data / f"{name}.h5")
+    s = res["simulate"]
+    record = dict(
+        job,
+        core_seconds=cpu,
+        wall_seconds=wall,
+        core_hours=cpu / 3600.0,
+        hmc_dt=s.get("hmc_dt"),
+        acceptance=s.get("acceptance"),
+        hmc_tuning=s.get("hmc_tuning"),
+        t=s["steps"] * s.get("hmc_dt", job["dt"]),
+        frames=s["frames"],
+        short_edge_fraction=res.get("extract", {}).get("short_edge_fraction_mean"),
+    )
+    record_path.write_text(json.dumps(record, indent=1, default=str))
+    for f in files.values():
+        f.unlink(missing_ok=True)
+    return record
+
+
+def plan(args) -> list[dict]:
+    jobs = []
+    pairs = [(KT, GAMMA0)] if args.figure == "fig3" else list(FIG5_PAIRS)
+    lengths = args.lengths if args.figure == "fig3" else [args.length]
+    seed = 1000 if args.figure == "fig3" else 2000
+    for model in args.models:
+        for length in lengths:
+            for kt, gamma0 in pairs:
+                for start, a0 in (("flat", 0.0), ("rough", ROUGH)):
+                    seed += 1
+                    k = args.hmc_length
+                    steps_guess = args.time / args.dt_guess
+                    save_every = max(k, int(round(args.frame_time / args.dt_guess / k)) * k)
+                    steps = int(math.ceil(steps_guess / save_every)) * save_every
+                    jobs.append(
+                        dict(
+                            figure=args.figure,
+                            model=model,
+                            length=float(length),
+                            kt=kt,
+                            gamma0=gamma0,
+                            start=start,
+                            initial_roughness=a0,
+                            seed=seed,
+                            dt=args.dt,
+                            hmc_length=k,
+                            steps=steps,
+                            save_every=save_every,
+                            relax_steps=args.relax_steps,
+                            burn=args.burn,
+                            name=job_name(args.figure, model, length, kt, gamma0, start),
+                            work=str(args.work),
+                            data=str(args.data / args.figure),
+                        )
+                    )
+    return jobs
+
+
+#: The large-scale window (wavelengths of 5 cells and more) reported beside the paper's q^2 < 5.
+LARGE_SCALE_Q = (0.01, 1.3)
+
+
+def _fit(files, bracket=None, q_range=None) -> dict:
+    import interfacelab as il
+
+    r = il.fit_cwt(
+        [str(f) for f in files], bracket=str(bracket) if bracket else None, q_range=q_range
+    )
+    return r.to_dict()
+
+
+def summarise(data: Path, q_range=None) -> dict:
+    """Fits of every stored system: bracket verdict, A, each model's collapse (Fig. 3) and
+    sharpening fit (Fig. 5, over ``q_range``, default the fit's 2 <= q <= 3.1)."""
+    out: dict = {}
+    for fig in ("fig3", "fig5"):
+        folder = data / fig
+        if not folder.is_dir():
+            continue
+        records = [json.loads(p.read_text()) for p in sorted(folder.glob("*.json"))]
+        systems: dict = {}
+        for r in records:
+            key = (r["model"], r["length"], r["kt"], r["gamma0"])
+            systems.setdefault(key, {})[r["start"]] = r
+        rows = []
+        for (model, length, kt, gamma0), starts in sorted(systems.items()):
+            if set(starts) != {"flat", "rough"}:
+                continue
+            flat = folder / f"{starts['flat']['name']}.h5"
+            rough = folder / f"{starts['rough']['name']}.h5"
+            bracket = _fit([flat], bracket=rough)
+            joint = _fit([flat, rough])
+            large = _fit([flat, rough], q_range=LARGE_SCALE_Q)
+            rows.append(
+                dict(
+                    model=model,
+                    length=length,
+                    kt=kt,
+                    gamma0=gamma0,
+                    gamma0_over_kt=gamma0 / kt,
+                    A=joint.get("A"),
+                    A_ci=joint.get("A_ci"),
+                    chi2_reduced=joint.get("chi2_reduced"),
+                    A_large_scale=large.get("A"),
+                    A_large_scale_ci=large.get("A_ci"),
+                    n_modes_large_scale=large.get("n_modes"),
+                    chi2_reduced_large_scale=large.get("chi2_reduced"),
+                    A_flat=bracket.get("A"),
+                    A_flat_ci=bracket.get("A_ci"),
+                    bracket=bracket.get("bracket"),
+                    n_modes=joint.get("n_modes"),
+                    mode_verdicts=joint.get("mode_verdicts") or joint.get("verdicts"),
+                    equilibrated=joint.get("equilibrated"),
+                    warnings=joint.get("warnings"),
+                    core_hours=sum(s["core_hours"] for s in starts.values()),
+                    hmc_dt=[starts[s]["hmc_dt"] for s in ("flat", "rough")],
+                    acceptance=[starts[s]["acceptance"] for s in ("flat", "rough")],
+                    t=[starts[s]["t"] for s in ("flat", "rough")],
+                    short_edge_fraction=starts["flat"].get("short_edge_fraction"),
+                    spectra=[flat.name, rough.name],
+                )
+            )
+        out[fig] = {"systems": rows}
+        if fig == "fig3":
+            collapse = {}
+            for model in sorted({r["model"] for r in rows}):
+                files = [
+                    folder / name for r in rows if r["model"] == model for name in r["spectra"]
+                ]
+                if len({r["length"] for r in rows if r["model"] == model}) > 1:
+                    j = _fit(files)
+                    collapse[model] = {k: j.get(k) for k in ("A", "A_ci", "n_modes", "warnings")}
+            out[fig]["collapse"] = collapse
+        if fig == "fig5":
+            import interfacelab as il
+
+            sharpening = {}
+            for model in sorted({r["model"] for r in rows}):
+                files = [str(folder / n) for r in rows if r["model"] == model for n in r["spectra"]]
+                if len({r["gamma0_over_kt"] for r in rows if r["model"] == model}) >= 3:
+                    try:
+                        f = il.fit_sharpening(files, q_range=q_range).to_dict()
+                    except il.InterfacelabError as e:
+                        sharpening[model] = {"error": str(e)}
+                        continue
+                    keep = ("B1", "B1_ci", "B2", "B2_ci", "chi2_reduced", "q_range", "success")
+                    sharpening[model] = {k: f.get(k) for k in keep}
+            out[fig]["sharpening"] = sharpening
+    (data / "summary.json").write_text(json.dumps(out, indent=1, default=str))
+    return out
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("figure", choices=("fig3", "fig5", "summary"))
+    ap.add_argument("--models", nargs="+", default=["single", "cellgpu", "vertex"])
+    ap.add_argument("--lengths", nargs="+", type=float, default=[20, 28, 40])
+    ap.add_argument("--length", type=float, default=28.0, help="fig5: the one L")
+    ap.add_argument("--time", type=float, default=20000.0, help="tau per run (frames after --burn)")
+    ap.add_argument("--burn", type=float, default=2000.0, help="tau left out at the start")
+    ap.add_argument("--frame-time", type=float, default=20.0, help="tau between frames")
+    ap.add_argument("--dt", type=float, default=0.02, help="initial HMC step (tuned)")
+    ap.add_argument("--dt-guess", type=float, default=0.035, help="expected tuned step")
+    ap.add_argument("--hmc-length", type=int, default=10)
+    ap.add_argument("--relax-steps", type=int, default=2000)
+    ap.add_argument("--fig5-q-range", nargs=2, type=float, help="fit sharpening window")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--work", type=Path, default=Path("out/paper_scale"))
+    ap.add_argument("--data", type=Path, default=ROOT / "docs" / "data" / "paper_scale")
+    args = ap.parse_args(argv)
+    if args.figure != "summary":
+        args.work.mkdir(parents=True, exist_ok=True)
+        jobs = plan(args)
+        jobs.sort(key=lambda j: -j["steps"] * j["length"] ** 2)
+        print(f"{len(jobs)} runs", flush=True)
+        with ProcessPoolExecutor(max_workers=args.workers) as pool:
+            for rec in pool.map(run_job, jobs):
+                print(
+                    f"{rec['name']}: t = {rec['t']:.0f}, dt {rec['hmc_dt']:.4g}, acceptance "
+                    f"{rec['acceptance']:.3f}, {rec['core_hours']:.3f} core-hours",
+                    flush=True,
+                )
+    q_range = tuple(args.fig5_q_range) if args.fig5_q_range else None
+    print(json.dumps(summarise(args.data, q_range), indent=1, default=str))
+
+
+if __name__ == "__main__":
+    main()
