@@ -139,7 +139,6 @@ class HybridMonteCarlo:
         if getattr(self, "_hmc_x", None) is None or self._hmc_x.shape != self.coordinates.shape:
             self._hmc_x = np.empty_like(self.coordinates)
             self._hmc_v = np.empty_like(self.velocities)
-            self._hmc_f = np.empty_like(self.forces)
 
     def _trajectory(self, refresh_stream: int, accept_stream: int) -> bool:
         """One GHMC trajectory (refresh, K Verlet steps, Metropolis); True if accepted."""
@@ -153,10 +152,9 @@ class HybridMonteCarlo:
             self.velocities, keep, noise, self.seed, refresh_stream, self._states, *self._zig
         )
         u = _k._uniform_draw(self.seed, accept_stream, self._states[0])
-        x, v, f = self._hmc_x, self._hmc_v, self._hmc_f
+        x, v = self._hmc_x, self._hmc_v
         np.copyto(x, self.coordinates)
         np.copyto(v, self.velocities)
-        np.copyto(f, self.forces)
         e_quad, l_het = self.e_quad, self.l_het
         self._save_topology()
         h0 = self.potential_energy + _k._kinetic(self.velocities)
@@ -173,9 +171,18 @@ class HybridMonteCarlo:
         if not accepted:
             np.copyto(self.coordinates, x)
             np.multiply(v, -1.0, out=self.velocities)
-            np.copyto(self.forces, f)
-            self.e_quad, self.l_het = e_quad, l_het
             self._restore_topology()
+            # the forces, energies and every per-cell array of the model (areas,
+            # perimeters) of the start, recomputed: one force evaluation per rejection
+            self._compute_forces()
+            if not (
+                math.isclose(self.e_quad, e_quad, rel_tol=1e-9, abs_tol=1e-12)
+                and math.isclose(self.l_het, l_het, rel_tol=1e-9, abs_tol=1e-12)
+            ):
+                raise SimulationError(
+                    f"hmc: the start of the rejected trajectory at step {self.step} does not "
+                    "give back its energy (the topology was not restored)"
+                )
         self._between_trajectories()
         return bool(accepted)
 

@@ -22,8 +22,8 @@ pytestmark = pytest.mark.physics
 
 L, N, KT, GAMMA0 = 6.0, 36, 0.02, 0.05
 BD_DTS = (0.005, 0.01, 0.02, 0.03)
-TIME = 4000.0  # tau of sampling per run, after BURN
-BURN = 200.0
+TIME = 6000.0  # tau of sampling per run, after BURN
+BURN = 1500.0  # > 10 relaxation times of the k = 1 mode under Brownian dynamics at L = 6
 
 
 def _batch(x, nb=20):
@@ -56,7 +56,6 @@ def _observables(dynamics, dt, convention, tmp_path, seed):
 
 def _modes(dynamics, dt, convention, tmp_path, seed):
     """<|h_k|^2> of k = 1, 2 with their errors, through simulate -> extract -> spectrum."""
-    steps_per_tau = 1.0 / dt
     kw = dict(
         length=L, kt=KT, gamma0=GAMMA0, dynamics=dynamics, tension_convention=convention,
         seed=seed, relax_steps=500 if dynamics != "hmc" else 4000,
@@ -64,7 +63,7 @@ def _modes(dynamics, dt, convention, tmp_path, seed):
     if dynamics == "hmc":
         kw.update(dt=0.02, steps=int(TIME / 0.05) // 10 * 10, save_every=20)
     else:
-        kw.update(dt=dt, steps=int(TIME * steps_per_tau), save_every=int(steps_per_tau))
+        kw.update(dt=dt, steps=int(round(TIME / dt)), save_every=int(round(1.0 / dt)))
     run = il.simulate_voronoi(output=tmp_path / f"{dynamics}-{dt}-{convention}.h5", **kw)
     ifc = il.extract(run)
     spec = il.spectrum(ifc, t_min=BURN)
@@ -87,17 +86,24 @@ def test_hmc_equals_brownian_extrapolated_to_zero_step(convention, tmp_path):
     bd = [_observables("brownian", dt, convention, tmp_path, 1) for dt in BD_DTS]
     e_h, va_h, dt_h = _observables("hmc", None, convention, tmp_path, 1)
     assert dt_h > 0.045
-    for k, hmc_value in ((0, e_h), (1, va_h)):
+    print(f"\n[{convention}] HMC dt = {dt_h:.4f}")
+    for k, name, hmc_value in ((0, "U/N", e_h), (1, "var A", va_h)):
         zero = _extrapolate(BD_DTS, [b[k] for b in bd])
         z = (hmc_value[0] - zero[0]) / math.hypot(hmc_value[1], zero[1])
+        print(f"{name}: BD {[b[k] for b in bd]} -> dt=0 {zero}; HMC {hmc_value}; z = {z:.2f}")
         assert abs(z) < 3.0, (k, hmc_value, zero)
     # Brownian dynamics at HMC's step is biased by > 3 sigma
-    e_big, _, _ = _observables("brownian", dt_h, convention, tmp_path, 1)
-    assert (e_big[0] - e_h[0]) / math.hypot(e_big[1], e_h[1]) > 3.0
+    e_big, va_big, _ = _observables("brownian", dt_h, convention, tmp_path, 1)
+    z_bias = (e_big[0] - e_h[0]) / math.hypot(e_big[1], e_h[1])
+    print(f"BD at dt = {dt_h:.4f}: U/N {e_big}, var A {va_big}; bias {z_bias:.1f} sigma")
+    assert z_bias > 3.0
     # the interface modes
     bd_modes = [_modes("brownian", dt, convention, tmp_path, 2) for dt in BD_DTS]
     hmc_modes = _modes("hmc", None, convention, tmp_path, 2)
     for k in (0, 1):
         zero = _extrapolate(BD_DTS, [m[k] for m in bd_modes])
         z = (hmc_modes[k][0] - zero[0]) / math.hypot(hmc_modes[k][1], zero[1])
+        print(
+            f"|h_{k + 1}|^2: BD {[m[k] for m in bd_modes]} -> {zero}; HMC {hmc_modes[k]}; z {z:.2f}"
+        )
         assert abs(z) < 3.0, (k, hmc_modes[k], zero)
