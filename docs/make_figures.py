@@ -1006,6 +1006,24 @@ def _roughness(rows) -> float | None:
     return None
 
 
+def _large_scale_window() -> tuple[float, float] | None:
+    """benchmarks/paper_scale.py's large-scale q window [1/cell] (its ``LARGE_SCALE_Q``), for
+    a summary.json that does not record it; None where the script is not there."""
+    import importlib.util
+
+    path = HERE.parent / "benchmarks" / "paper_scale.py"
+    if not path.is_file():
+        return None
+    spec = importlib.util.spec_from_file_location("_paper_scale", path)
+    mod = importlib.util.module_from_spec(spec)
+    try:
+        spec.loader.exec_module(mod)
+    except Exception:  # a broken script only costs the label
+        return None
+    window = getattr(mod, "LARGE_SCALE_Q", None)
+    return tuple(window) if window else None
+
+
 def _record(folder: Path, spectrum_name: str) -> dict:
     path = folder / (Path(spectrum_name).stem + ".json")
     return json.loads(path.read_text()) if path.is_file() else {}
@@ -1069,7 +1087,14 @@ def draw_fig3_from_data(path: Path, data: Path, fig3: dict) -> dict:
                     lw=0.8,
                     color=col,
                     label=(
-                        f"$L$ = {r['length']:g}: $A$ = {_ci_text(r['A'], r['A_ci'])}, {status}"
+                        f"$L$ = {r['length']:g}: $A$ = {_ci_text(r['A'], r['A_ci'])}"
+                        + (
+                            ""
+                            if r.get("A_large_scale") is None
+                            else "; large scale "
+                            + _ci_text(r["A_large_scale"], r.get("A_large_scale_ci"))
+                        )
+                        + f"; {status}"
                         if j == 0
                         else None
                     ),
@@ -1085,6 +1110,9 @@ def draw_fig3_from_data(path: Path, data: Path, fig3: dict) -> dict:
                     "A_flat_ci": starts["flat"][1],
                     "A_rough": starts["rough"][0],
                     "A_rough_ci": starts["rough"][1],
+                    "A_large_scale": r.get("A_large_scale"),
+                    "A_large_scale_ci": r.get("A_large_scale_ci"),
+                    "q_range_large_scale": r.get("q_range_large_scale"),
                     "bracket_agree": br,
                     "bracket_verdict": (r.get("bracket") or {}).get("verdict"),
                     "equilibrated": eq,
@@ -1144,22 +1172,29 @@ def draw_fig3_from_data(path: Path, data: Path, fig3: dict) -> dict:
     if models:
         axes[0].set_ylabel(r"$\gamma_0 L \langle|h_k|^2\rangle / k_BT$ (cell$^2$)")
 
-    # A against L per model: both starts and the two together; the collapse as a band
-    offsets = {"flat": -0.25, "joint": 0.0, "rough": 0.25}
+    # A against L per model: each start, the two together, the two together in the
+    # large-scale window where summary.json has it; the collapse as a band.  Models side by
+    # side at each L, within a model the four fits; offsets scale with the spacing of L.
+    lengths = sorted({s["length"] for m in numbers.values() for s in m["systems"]})
+    unit = min(np.diff(lengths)) if len(lengths) > 1 else 4.0
+    offsets = {"flat": -0.12, "rough": -0.04, "joint": 0.04, "large": 0.12}
     top = 1.3
+    large_window = None
     for k, model in enumerate(numbers):
         col = MODEL_COLOURS.get(model, f"C{k + 5}")
-        dx = 0.12 * (k - (len(numbers) - 1) / 2)
+        dx = 0.3 * (k - (len(numbers) - 1) / 2)
         for s in numbers[model]["systems"]:
+            large_window = large_window or s.get("q_range_large_scale")
             for what, (v, ci, fmt, mfc) in {
                 "flat": (s["A_flat"], s["A_flat_ci"], "o", col),
-                "joint": (s["A"], s["A_ci"], "D", col),
                 "rough": (s["A_rough"], s["A_rough_ci"], "s", "none"),
+                "joint": (s["A"], s["A_ci"], "D", col),
+                "large": (s.get("A_large_scale"), s.get("A_large_scale_ci"), "^", col),
             }.items():
                 if v is None:
                     continue
                 axl.errorbar(
-                    [s["length"] + offsets[what] + dx],
+                    [s["length"] + unit * (offsets[what] + dx)],
                     [_num(v)],
                     yerr=_yerr(v, ci),
                     fmt=fmt,
@@ -1186,10 +1221,17 @@ def draw_fig3_from_data(path: Path, data: Path, fig3: dict) -> dict:
     axl.plot([], [], "o", color="0.35", ms=4, label="flat start")
     axl.plot([], [], "s", color="0.35", mfc="none", ms=4, label="rough start")
     axl.plot([], [], "D", color="0.35", ms=6, label="both starts together (95% CI)")
-    lengths = sorted({s["length"] for m in numbers.values() for s in m["systems"]})
+    if any(s.get("A_large_scale") is not None for m in numbers.values() for s in m["systems"]):
+        large_window = large_window or _large_scale_window()
+        if large_window:
+            lo, hi = _pair(large_window)
+            wl = f"{lo:g} ≤ $q$ ≤ {hi:g}"
+        else:
+            wl = "the large-scale window of benchmarks/paper_scale.py"
+        axl.plot([], [], "^", color="0.35", ms=5, label=f"both starts, {wl}")
     if lengths:
         axl.set_xticks(lengths)
-        axl.set_xlim(lengths[0] - 2, lengths[-1] + 2)
+        axl.set_xlim(lengths[0] - 0.6 * unit, lengths[-1] + 0.6 * unit)
     axl.set_ylim(0, min(top, 5.0))
     axl.set_xlabel("$L$ (cells)")
     axl.set_ylabel(r"$A = \gamma_0/\gamma_{\rm eff}$")
@@ -1442,6 +1484,11 @@ def print_from_data(res: dict) -> None:
                 f"{_ci_text(s['A_rough'], s['A_rough_ci'])}); bracketed {s['bracket_agree']}, "
                 f"equilibrated {s['equilibrated']}"
             )
+            if s["A_large_scale"] is not None:
+                print(
+                    "      large-scale window: A = "
+                    f"{_ci_text(s['A_large_scale'], s['A_large_scale_ci'])}"
+                )
             for w in s["warnings"]:
                 print(f"      warning: {w}")
     for model, d in res.get("fig5", {}).items():

@@ -168,6 +168,13 @@ def test_one_length_and_no_fig5(mf, tmp_path, capsys):
     (data / "fig3").mkdir(parents=True)
     for name in row["spectra"]:
         shutil.copyfile(SAMPLE / "fig3" / name, data / "fig3" / name)
+    # benchmarks/paper_scale.py's large-scale fit (0.01 <= q <= 1.3: 2 modes at L = 10)
+    import interfacelab as il
+
+    large = il.fit_cwt(
+        [str(data / "fig3" / n) for n in row["spectra"]], q_range=(0.01, 1.3)
+    ).to_dict()
+    row.update(A_large_scale=large["A"], A_large_scale_ci=large["A_ci"])
     (data / "summary.json").write_text(json.dumps({"fig3": {"systems": [row], "collapse": {}}}))
     res = mf.main(["--from-data", str(data), "--out", str(tmp_path / "img")])
     printed = capsys.readouterr().out
@@ -176,5 +183,9 @@ def test_one_length_and_no_fig5(mf, tmp_path, capsys):
     assert "Fig. 3 single: no collapse fit (one L)" in printed
     d = res["fig3"]["single"]
     assert d["collapse"] is None and len(d["systems"]) == 1
-    assert (d["systems"][0]["A"], d["systems"][0]["A_ci"]) == (row["A"], row["A_ci"])
+    s = d["systems"][0]
+    assert (s["A"], s["A_ci"]) == (row["A"], row["A_ci"])
+    assert (s["A_large_scale"], s["A_large_scale_ci"]) == (large["A"], large["A_ci"])
+    assert large["n_modes"] == 4  # 2 modes x 2 starts
+    assert f"large-scale window: A = {mf._ci_text(large['A'], large['A_ci'])}" in printed
     assert (tmp_path / "img" / mf.FROM_DATA_FILES[3]).read_bytes()[:8] == PNG_MAGIC
