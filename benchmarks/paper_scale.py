@@ -179,6 +179,8 @@ def _fit(files, bracket=None, q_range=None) -> dict:
 def summarise(data: Path, q_range=None) -> dict:
     """Fits of every stored system: bracket verdict, A, each model's collapse (Fig. 3) and
     sharpening fit (Fig. 5, over ``q_range``, default the fit's 2 <= q <= 3.1)."""
+    import interfacelab as il
+
     out: dict = {}
     for fig in ("fig3", "fig5"):
         folder = data / fig
@@ -197,7 +199,10 @@ def summarise(data: Path, q_range=None) -> dict:
             rough = folder / f"{starts['rough']['name']}.h5"
             bracket = _fit([flat], bracket=rough)
             joint = _fit([flat, rough])
-            large = _fit([flat, rough], q_range=LARGE_SCALE_Q)
+            try:
+                large = _fit([flat, rough], q_range=LARGE_SCALE_Q)
+            except il.InterfacelabError:  # fewer than 2 modes in the window (L < 10)
+                large = {}
             rows.append(
                 dict(
                     model=model,
@@ -208,6 +213,7 @@ def summarise(data: Path, q_range=None) -> dict:
                     A=joint.get("A"),
                     A_ci=joint.get("A_ci"),
                     chi2_reduced=joint.get("chi2_reduced"),
+                    q_range_large_scale=list(LARGE_SCALE_Q),
                     A_large_scale=large.get("A"),
                     A_large_scale_ci=large.get("A_ci"),
                     n_modes_large_scale=large.get("n_modes"),
@@ -239,8 +245,6 @@ def summarise(data: Path, q_range=None) -> dict:
                     collapse[model] = {k: j.get(k) for k in ("A", "A_ci", "n_modes", "warnings")}
             out[fig]["collapse"] = collapse
         if fig == "fig5":
-            import interfacelab as il
-
             sharpening = {}
             for model in sorted({r["model"] for r in rows}):
                 files = [str(folder / n) for r in rows if r["model"] == model for n in r["spectra"]]
@@ -250,7 +254,10 @@ def summarise(data: Path, q_range=None) -> dict:
                     except il.InterfacelabError as e:
                         sharpening[model] = {"error": str(e)}
                         continue
-                    keep = ("B1", "B1_ci", "B2", "B2_ci", "chi2_reduced", "q_range", "success")
+                    keep = (
+                        "B1", "B1_ci", "B2", "B2_ci", "chi2_reduced", "q_range", "success",
+                        "files",
+                    )  # fmt: skip
                     sharpening[model] = {k: f.get(k) for k in keep}
             out[fig]["sharpening"] = sharpening
     (data / "summary.json").write_text(json.dumps(out, indent=1, default=str))
