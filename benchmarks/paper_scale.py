@@ -133,11 +133,22 @@ def plan(args) -> list[dict]:
     for model in args.models:
         for length in lengths:
             for kt, gamma0 in pairs:
+                # Fig. 5's stiffer interfaces relax faster and need shorter steps: time,
+                # burn-in and frame spacing scale as (GAMMA0 / gamma0)^0.5, the expected
+                # tuned step as (GAMMA0 / gamma0)^0.63 (measured at L = 10, kT = 0.001:
+                # dt = 0.017, 0.0034, 0.0019 at gamma0 = 0.32, 1.28, 2.56), halved for cellgpu
+                slow = min(1.0, (GAMMA0 / gamma0) ** 0.5)
+                dt_guess = args.dt_guess * min(1.0, (GAMMA0 / gamma0) ** 0.63)
+                if model == "cellgpu" and gamma0 > GAMMA0:
+                    dt_guess *= 0.5
                 for start, a0 in (("flat", 0.0), ("rough", ROUGH)):
+                    if start not in args.starts:
+                        continue
                     seed += 1
                     k = args.hmc_length
-                    steps_guess = args.time / args.dt_guess
-                    save_every = max(k, int(round(args.frame_time / args.dt_guess / k)) * k)
+                    steps_guess = args.time * slow / dt_guess
+                    interval = args.frame_time * slow / dt_guess
+                    save_every = max(k, int(round(interval / k)) * k)
                     steps = int(math.ceil(steps_guess / save_every)) * save_every
                     jobs.append(
                         dict(
@@ -154,7 +165,7 @@ def plan(args) -> list[dict]:
                             steps=steps,
                             save_every=save_every,
                             relax_steps=args.relax_steps,
-                            burn=args.burn,
+                            burn=args.burn * slow,
                             name=job_name(args.figure, model, length, kt, gamma0, start),
                             work=str(args.work),
                             data=str(args.data / args.figure),
@@ -193,14 +204,17 @@ def summarise(data: Path, q_range=None) -> dict:
             systems.setdefault(key, {})[r["start"]] = r
         rows = []
         for (model, length, kt, gamma0), starts in sorted(systems.items()):
-            if set(starts) != {"flat", "rough"}:
+            if "flat" not in starts:
                 continue
             flat = folder / f"{starts['flat']['name']}.h5"
-            rough = folder / f"{starts['rough']['name']}.h5"
+            both = "rough" in starts
+            rough = folder / f"{starts['rough']['name']}.h5" if both else None
+            files = [flat, rough] if both else [flat]
+            # without a rough start there is no bracket: the flat run's own fit
             bracket = _fit([flat], bracket=rough)
-            joint = _fit([flat, rough])
+            joint = _fit(files)
             try:
-                large = _fit([flat, rough], q_range=LARGE_SCALE_Q)
+                large = _fit(files, q_range=LARGE_SCALE_Q)
             except il.InterfacelabError:  # fewer than 2 modes in the window (L < 10)
                 large = {}
             rows.append(
@@ -226,11 +240,11 @@ def summarise(data: Path, q_range=None) -> dict:
                     equilibrated=joint.get("equilibrated"),
                     warnings=joint.get("warnings"),
                     core_hours=sum(s["core_hours"] for s in starts.values()),
-                    hmc_dt=[starts[s]["hmc_dt"] for s in ("flat", "rough")],
-                    acceptance=[starts[s]["acceptance"] for s in ("flat", "rough")],
-                    t=[starts[s]["t"] for s in ("flat", "rough")],
+                    hmc_dt=[starts[s]["hmc_dt"] for s in starts],
+                    acceptance=[starts[s]["acceptance"] for s in starts],
+                    t=[starts[s]["t"] for s in starts],
                     short_edge_fraction=starts["flat"].get("short_edge_fraction"),
-                    spectra=[flat.name, rough.name],
+                    spectra=[f.name for f in files],
                 )
             )
         out[fig] = {"systems": rows}
@@ -278,6 +292,13 @@ def main(argv=None) -> None:
     ap.add_argument("--hmc-length", type=int, default=10)
     ap.add_argument("--relax-steps", type=int, default=2000)
     ap.add_argument("--fig5-q-range", nargs=2, type=float, help="fit sharpening window")
+    ap.add_argument(
+        "--starts",
+        nargs="+",
+        default=["flat", "rough"],
+        choices=("flat", "rough"),
+        help="which starts to run (both: the bracket verdict needs them)",
+    )
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--work", type=Path, default=Path("out/paper_scale"))
     ap.add_argument("--data", type=Path, default=ROOT / "docs" / "data" / "paper_scale")
