@@ -257,6 +257,13 @@ def summarise(data: Path, q_range=None) -> dict:
                 if len({r["length"] for r in rows if r["model"] == model}) > 1:
                     j = _fit(files)
                     collapse[model] = {k: j.get(k) for k in ("A", "A_ci", "n_modes", "warnings")}
+                    j = _fit(files, q_range=LARGE_SCALE_Q)
+                    collapse[model].update(
+                        A_large_scale=j.get("A"),
+                        A_large_scale_ci=j.get("A_ci"),
+                        n_modes_large_scale=j.get("n_modes"),
+                        warnings_large_scale=j.get("warnings"),
+                    )
             out[fig]["collapse"] = collapse
         if fig == "fig5":
             sharpening = {}
