@@ -9,13 +9,15 @@ For each dynamics (Brownian, MD with Nose-Hoover, and HMC where the package has
 (:func:`interfacelab.analysis.spectrum.compute_spectrum`) and measures, for the lowest mode
 k = 1 (q = 2 pi / L):
 
-- the **time to equilibrium** from the flat start: a weighted fit of
-  ``m(t) = P - (P - m0) exp(-t / tau_eq)`` to the mean of ``|h_1|^2`` over both interfaces
-  and every seed, with a 95 % CI from a bootstrap over the interfaces (independent
-  replicates); the model-free time at which a 5-frame running mean of that curve first
-  reaches ``(1 - 1/e)`` of the way from ``m0`` to ``P`` is reported beside it;
+- the **time to equilibrium** t_eq from the flat start: the first time at which a 5-frame
+  running mean of ``<|h_1|^2>(t)`` (the mean over both interfaces and every seed) reaches
+  ``(1 - 1/e)`` of the way from its first frame to its plateau (the mean after ``--discard``
+  expected tau_int), with a 95 % CI from a bootstrap over the interfaces (independent
+  replicates); a weighted fit of ``m(t) = P - (P - m0) exp(-t / tau)`` is reported beside it
+  (with one mode and tens of replicates the curve is noisy and that fit is often
+  unconstrained, so the model-free crossing time is the headline number);
 - the **integrated autocorrelation time** ``tau_int`` of ``|h_1|^2`` in equilibrium (frames
-  after ``discard`` = 3 tau_eq, at least ``--discard`` expected tau_int), from the
+  after ``discard`` = 3 t_eq, at least ``--discard`` expected tau_int), from the
   autocorrelation pooled over the replicates with Sokal's automatic window (c = 5), with an
   error from a bootstrap over the replicates (Sokal's formula beside it);
 - both in units of tau and of **core-seconds**: the CPU time of the simulation (the
@@ -552,7 +554,7 @@ def analyse_group(recs, t, x, q, dynamics, length, args, relax=None) -> dict:
     rel["t_fitted"] = float(t_r[-1] - t_r[0])
     discard = args.discard * tau_exp
     if rel["success"]:
-        discard = max(discard, 3.0 * rel["tau_eq"])
+        discard = max(discard, 3.0 * np.nan_to_num(rel["t_cross"]))
     discard = min(discard, 0.5 * (t[-1] - t[0]))
     eq = t - t[0] >= discard
     dt = float(np.median(np.diff(t)))
@@ -583,7 +585,7 @@ def analyse_group(recs, t, x, q, dynamics, length, args, relax=None) -> dict:
     )
     out["tau_int_core_seconds"] = tint["tau_int"] * cost
     if rel["success"]:
-        out["tau_eq_core_seconds"] = rel["tau_eq"] * cost
+        out["t_eq_core_seconds"] = rel["t_cross"] * cost
     return out
 
 
@@ -603,18 +605,18 @@ def exponents(rows: list[dict]) -> dict:
         if len(sel) < 2:
             continue
         L = [r["length"] for r in sel]
-        te = [r["relaxation"].get("tau_eq", math.nan) for r in sel]
+        te = [r["relaxation"].get("t_cross", math.nan) for r in sel]
         tee = [
             _ci_err(
-                r["relaxation"].get("tau_eq", math.nan),
-                r["relaxation"].get("tau_eq_ci", [math.nan] * 2),
+                r["relaxation"].get("t_cross", math.nan),
+                r["relaxation"].get("t_cross_ci", [math.nan] * 2),
             )
             for r in sel
         ]
         ti = [r["tau_int"]["tau_int"] for r in sel]
         tie = [r["tau_int"]["err"] for r in sel]
         out[dyn] = {
-            "tau_eq": power_law_fit(L, te, tee),
+            "t_eq": power_law_fit(L, te, tee),
             "tau_int": power_law_fit(L, ti, tie),
             "paper_z": PAPER_Z.get(dyn),
             "lengths": L,
@@ -634,9 +636,9 @@ def speedups(rows: list[dict], fits: dict, length: float = SPEEDUP_LENGTH) -> di
         dt = next(r["dt"] for r in rows if r["dynamics"] == dyn)
         cost = round(length**2) / dt / float(np.mean(rate))  # core-s per tau
         if row is not None:
-            if key == "tau_eq":
-                v = row["relaxation"].get("tau_eq", math.nan)
-                s = _ci_err(v, row["relaxation"].get("tau_eq_ci", [math.nan] * 2)) / v
+            if key == "t_eq":
+                v = row["relaxation"].get("t_cross", math.nan)
+                s = _ci_err(v, row["relaxation"].get("t_cross_ci", [math.nan] * 2)) / v
             else:
                 v, s = row["tau_int"]["tau_int"], row["tau_int"]["err"] / row["tau_int"]["tau_int"]
             return v, s, row["core_seconds_per_tau"], "measured"
@@ -647,7 +649,7 @@ def speedups(rows: list[dict], fits: dict, length: float = SPEEDUP_LENGTH) -> di
         return v, s, cost, "extrapolated from the L^z fit"
 
     out = {}
-    for key in ("tau_eq", "tau_int"):
+    for key in ("t_eq", "tau_int"):
         bd = at("brownian", key)
         if bd is None:
             continue
@@ -698,18 +700,31 @@ def fig4_xi(jobs: list[dict], dynamics: str, window: float, work: Path) -> dict 
     )  # fmt: skip
     spec = work / f"fig4_{dynamics}_windows.h5"
     spectrum_file(pooled, spec, window=window, force=True)
+    from interfacelab.analysis.fit_xi import fit_xi
     from interfacelab.errors import InputError
+    from interfacelab.io.hdf5 import read_spectrum
 
-    t_end = max(d.time.max() for d in parts)
-    for frac in (1.0, 0.5, 0.25, 0.125):  # fit xi refuses a power law with alpha <= 0:
-        try:  # then keep to the growth phase (the earlier windows)
-            res = fit_xi_file(spec, t_range=(0.0, frac * t_end))
+    # the power law is fitted over the growth phase: the windows before the first one whose
+    # spectrum is CWT-like over the modes (xi unresolved: xi >> L / 2 pi reached)
+    sp = read_spectrum(spec)
+    times = np.asarray(sp.extra["window_time"], dtype=np.float64)
+    scale = GAMMA0 * sp.length / KT
+    t_stop = float(times[-1])
+    for j in range(1, times.size):
+        f = fit_xi(sp.q, scale * sp.extra["window_hk2"][j], scale * sp.extra["window_hk2_err"][j])
+        if f.success and not np.isfinite(f.xi_ci[1]):
+            t_stop = float(0.5 * (times[j - 1] + times[j]))
+            break
+    note, res = None, None
+    for frac in (1.0, 0.5, 0.25):  # fit xi refuses a power law with alpha <= 0
+        try:
+            res = fit_xi_file(spec, t_range=(0.0, frac * t_stop))
             break
         except InputError as err:
             note = str(err)
-    else:
+    if res is None:
         return {"error": note, "seeds": len(parts), "window": window}
-    res["t_range_fitted"] = [0.0, frac * t_end]
+    res["t_range_fitted"] = [0.0, frac * t_stop]
     res["seeds"] = len(parts)
     res["window"] = window
     return res
@@ -754,12 +769,17 @@ def plot_fig4(path: Path, results: dict, length: float) -> Path:
         lo = np.array([x["xi_ci"][0] for x in w])
         hi = np.array([x["xi_ci"][1] for x in w])
         color = f"C{i}"
-        ax.errorbar(
-            t, xi, yerr=[xi - lo, hi - xi], fmt="o", ms=3.5, color=color, capsize=2,
-            label=f"{names.get(dyn, dyn)}, {res['seeds']} seeds",
-        )  # fmt: skip
-        if res.get("alpha") is not None:
-            tt = np.geomspace(t.min(), t.max(), 50)
+        hi_t = (res.get("t_range_fitted") or [0.0, np.inf])[1]
+        inside = t <= hi_t
+        for sel, face, lab in ((inside, color, ""), (~inside, "none", " (not fitted)")):
+            if sel.any():
+                ax.errorbar(
+                    t[sel], xi[sel], yerr=[xi[sel] - lo[sel], hi[sel] - xi[sel]], fmt="o",
+                    ms=3.5, color=color, mfc=face, capsize=2,
+                    label=f"{names.get(dyn, dyn)}, {res['seeds']} seeds{lab}",
+                )  # fmt: skip
+        if res.get("alpha") is not None and inside.sum() >= 2:
+            tt = np.geomspace(t[inside].min(), t[inside].max(), 50)
             a, ci = res["alpha"], res["alpha_ci"]
             ax.plot(
                 tt, res["B"] * tt**a, "--", color=color,
@@ -793,21 +813,24 @@ def _f(v, digits=3) -> str:
 def table(rows: list[dict]) -> str:
     """The equilibration-time table (markdown)."""
     head = (
-        "| dynamics | L | N | seeds | dt | t per seed [τ] | τ_eq [τ] (95% CI) | t(1-1/e) [τ] "
-        "| τ_int [τ] ± err | core-s per τ | τ_eq [core-s] | τ_int [core-s] | A from k=1 |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+        "| dynamics | L | N | seeds (+ flat starts) | t per seed [τ] | t_eq [τ] (95% CI) "
+        "| exp. fit τ [τ] (95% CI) | τ_int [τ] ± err | core-s per τ | t_eq [core-s] "
+        "| τ_int [core-s] | A from k=1 |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
     lines = []
     for r in rows:
         rel, ti = r["relaxation"], r["tau_int"]
         ci = rel.get("tau_eq_ci", [math.nan] * 2)
+        cc = rel.get("t_cross_ci", [math.nan] * 2)
         lines.append(
-            f"| {r['dynamics']} | {r['length']:g} | {r['n_cells']} | {r['seeds']} | {r['dt']:g} "
-            f"| {r['t_per_seed']:.0f} | {_f(rel.get('tau_eq'))} ({_f(ci[0])}–{_f(ci[1])}) "
-            f"| {_f(rel.get('t_cross'))} | {_f(ti['tau_int'])} ± {_f(ti['err'], 2)}"
-            f"{'' if ti['reliable'] else ' (short)'} | {r['core_seconds_per_tau']:.2e} "
-            f"| {_f(r.get('tau_eq_core_seconds'))} | {_f(r['tau_int_core_seconds'])} "
-            f"| {r['A_k1']:.2f} |"
+            f"| {r['dynamics']} | {r['length']:g} | {r['n_cells']} | {r['seeds']} "
+            f"(+{rel.get('extra_seeds', 0)}) | {r['t_per_seed']:.0f} "
+            f"| {_f(rel.get('t_cross'))} ({_f(cc[0])}–{_f(cc[1])}) "
+            f"| {_f(rel.get('tau_eq'))} ({_f(ci[0])}–{_f(ci[1])}) "
+            f"| {_f(ti['tau_int'])} ± {_f(ti['err'], 2)}{'' if ti['reliable'] else ' (short)'} "
+            f"| {r['core_seconds_per_tau']:.2e} | {_f(r.get('t_eq_core_seconds'))} "
+            f"| {_f(r['tau_int_core_seconds'])} | {r['A_k1']:.2f} |"
         )
     return head + "\n".join(lines)
 
@@ -904,7 +927,10 @@ def main(argv=None) -> None:
         "--fig4-time", nargs="*", default=["brownian=4000", "md=1000"], help="DYNAMICS=T"
     )
     ap.add_argument("--fig4-frames", type=int, default=200)
-    ap.add_argument("--fig4-windows", type=int, default=16)
+    ap.add_argument(
+        "--fig4-windows", nargs="*", default=["brownian=16", "md=40", "hmc=40"],
+        help="time windows of Fig. 4's spectra per dynamics: DYNAMICS=N",
+    )  # fmt: skip
     ap.add_argument("--bootstrap", type=int, default=400)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", type=Path, default=Path("out/equilibration"))
@@ -967,7 +993,8 @@ def main(argv=None) -> None:
     fig4 = {}
     for dyn, js in fig4_jobs.items():
         t_run = js[0]["steps"] * js[0]["params"]["dt"]
-        res = fig4_xi(js, dyn, t_run / args.fig4_windows, args.out)
+        n_win = dict((k, int(v)) for k, v in (i.split("=") for i in args.fig4_windows))
+        res = fig4_xi(js, dyn, t_run / n_win.get(dyn, 16), args.out)
         if res is not None:
             fig4[dyn] = res
     if fig4:
@@ -983,7 +1010,7 @@ def main(argv=None) -> None:
     print(table(rows))
     print()
     for dyn, f in fits.items():
-        for key in ("tau_eq", "tau_int"):
+        for key in ("t_eq", "tau_int"):
             p = f[key]
             if p.get("success"):
                 print(
