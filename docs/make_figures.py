@@ -1073,7 +1073,8 @@ def draw_fig3_from_data(path: Path, data: Path, fig3: dict) -> dict:
             col = cmap(0.55 + 0.45 * i / max(len(sel) - 1, 1))
             eq, br = _flags(r)
             status = ("bracketed" if br else "NOT bracketed") + ("" if eq else ", not equil.")
-            for j, (start, name) in enumerate(zip(("flat", "rough"), r["spectra"], strict=True)):
+            for j, name in enumerate(r["spectra"]):
+                start = _start_of(name)
                 sp = read_rescaled(folder / name, r)
                 shift = 1.0 if start == "flat" else 1.025  # rough start drawn a little right
                 _errorbar_log(
@@ -1251,6 +1252,11 @@ def draw_fig3_from_data(path: Path, data: Path, fig3: dict) -> dict:
     return numbers
 
 
+def _start_of(name: str) -> str:
+    """The start ("rough" or "flat") of a spectrum named by benchmarks/paper_scale.py."""
+    return "rough" if Path(name).stem.endswith("_rough") else "flat"
+
+
 def _fig5_points(data: Path, fig5: dict, model: str, rows: list[dict]) -> tuple[list, str]:
     """A in the sharpening window of each spectrum (flat and rough) of one model, and where
     it came from: summary.json's ``files`` of the sharpening fit when it keeps them, else
@@ -1264,7 +1270,8 @@ def _fig5_points(data: Path, fig5: dict, model: str, rows: list[dict]) -> tuple[
     by_name = {Path(f["input"]).name: f for f in sh.get("files") or [] if "input" in f}
     points, source = [], "summary.json"
     for r in rows:
-        for start, name in zip(("flat", "rough"), r["spectra"], strict=True):
+        for name in r["spectra"]:
+            start = _start_of(name)
             f = by_name.get(name)
             if f is None:
                 path = folder / name
