@@ -40,12 +40,3 @@ def _uniform_draw(seed, index, state):
     """One uniform number in [0, 1) from stream ``index``."""
     _seed_stream(seed, np.uint64(index), state)
     return _uniform_co(state)
-
-
-@njit(cache=True)
-def _kinetic(velocities):
-    """Sum of v^2 / 2 (unit masses)."""
-    s = 0.0
-    for i in range(velocities.shape[0]):
-        s += velocities[i, 0] * velocities[i, 0] + velocities[i, 1] * velocities[i, 1]
-    return 0.5 * s

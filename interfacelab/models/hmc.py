@@ -81,9 +81,9 @@ class HybridMonteCarlo:
     """GHMC trajectories for a :class:`~interfacelab.models.voronoi_dynamics.ParticleDynamics`.
 
     The host class provides ``coordinates``, ``velocities``, ``forces``, ``e_quad``,
-    ``l_het``, ``potential_energy``, ``kt``, ``dt``, ``seed``, ``step``, ``_md_step``,
-    ``_states``, ``_zig``, ``_topology_errors`` and the hooks :meth:`_save_topology`,
-    :meth:`_restore_topology` and :meth:`_between_trajectories`.
+    ``l_het``, ``potential_energy``, ``kinetic_energy``, ``kt``, ``dt``, ``seed``, ``step``,
+    ``_md_step``, ``_states``, ``_zig``, ``_topology_errors`` and the hooks
+    :meth:`_save_topology`, :meth:`_restore_topology` and :meth:`_between_trajectories`.
 
     Attributes
     ----------
@@ -104,7 +104,6 @@ class HybridMonteCarlo:
         self.hmc_acceptance = float(acceptance)
         self.n_accepted = 0
         self.n_trajectories = 0
-        self.tuned_from = None
         if state is not None:
             dt, acc, tried = (float(x) for x in np.asarray(state, dtype=np.float64)[:3])
             self.dt = dt
@@ -135,16 +134,10 @@ class HybridMonteCarlo:
 
     # ------------------------------------------------------------------ one trajectory
 
-    def _hmc_buffers(self) -> None:
-        if getattr(self, "_hmc_x", None) is None or self._hmc_x.shape != self.coordinates.shape:
-            self._hmc_x = np.empty_like(self.coordinates)
-            self._hmc_v = np.empty_like(self.velocities)
-
     def _trajectory(self, refresh_stream: int, accept_stream: int) -> bool:
         """One GHMC trajectory (refresh, K Verlet steps, Metropolis); True if accepted."""
         from interfacelab.models.stability import SimulationError
 
-        self._hmc_buffers()
         kt = self.kt
         keep = math.exp(-self.hmc_friction * self.hmc_length * self.dt)
         noise = math.sqrt(max(1.0 - keep * keep, 0.0) * kt)
@@ -152,16 +145,14 @@ class HybridMonteCarlo:
             self.velocities, keep, noise, self.seed, refresh_stream, self._states, *self._zig
         )
         u = _k._uniform_draw(self.seed, accept_stream, self._states[0])
-        x, v = self._hmc_x, self._hmc_v
-        np.copyto(x, self.coordinates)
-        np.copyto(v, self.velocities)
+        x, v = self.coordinates.copy(), self.velocities.copy()
         e_quad, l_het = self.e_quad, self.l_het
         self._save_topology()
-        h0 = self.potential_energy + _k._kinetic(self.velocities)
+        h0 = self.potential_energy + self.kinetic_energy
         try:
             for _ in range(self.hmc_length):
                 self._md_step()
-            h1 = self.potential_energy + _k._kinetic(self.velocities)
+            h1 = self.potential_energy + self.kinetic_energy
         except (SimulationError, *self._topology_errors):
             h1 = math.inf
         self._wild = 0
@@ -213,7 +204,6 @@ class HybridMonteCarlo:
         """
         n_traj = int(n_steps) // self.hmc_length
         dt0 = self.dt
-        self.tuned_from = dt0
         if n_traj == 0:
             return {"dt_start": dt0, "dt": dt0, "trajectories": 0, "acceptance": None}
         n = self.coordinates.shape[0]
