@@ -404,6 +404,10 @@ def plan(dynamics: str, length: float, args, *, t_total=None, purpose="main") ->
             params["hmc_length"] = k
         if args.hmc_friction:
             params["hmc_friction"] = args.hmc_friction
+        if args.hmc_acceptance:
+            params["hmc_acceptance"] = args.hmc_acceptance
+        if args.hmc_persistence is not None:
+            params["hmc_persistence"] = args.hmc_persistence
         save_every = max(k, int(round(save_every / k)) * k)
     steps = int(math.ceil(t_run / dt / save_every)) * save_every
     if purpose == "main":
@@ -917,6 +921,14 @@ def main(argv=None) -> None:
     ap.add_argument(
         "--hmc-friction", type=float, default=None,
         help="hmc: momentum refresh rate 1/tau of the partial refresh (default: the package's)",
+    )  # fmt: skip
+    ap.add_argument(
+        "--hmc-acceptance", type=float, default=None,
+        help="hmc: target acceptance of the step tuning (default: the package's)",
+    )  # fmt: skip
+    ap.add_argument(
+        "--hmc-persistence", type=float, default=None,
+        help="hmc: step of the persistent Metropolis uniform (default: the package's)",
     )  # fmt: skip
     ap.add_argument("--relax-steps", type=int, default=200)
     ap.add_argument(

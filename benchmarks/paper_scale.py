@@ -92,6 +92,8 @@ def run_job(job: dict) -> dict:
         seed=job["seed"],
         **extra,
     )
+    if job.get("hmc_persistence") is not None:  # records made before it existed have none
+        simulate["hmc_persistence"] = job["hmc_persistence"]
     c0, w0 = time.process_time(), time.perf_counter()
     res = run_chain(
         model,
@@ -162,6 +164,7 @@ def plan(args) -> list[dict]:
                             seed=seed,
                             dt=args.dt,
                             hmc_length=k,
+                            hmc_persistence=args.hmc_persistence,
                             steps=steps,
                             save_every=save_every,
                             relax_steps=args.relax_steps,
@@ -297,6 +300,10 @@ def main(argv=None) -> None:
     ap.add_argument("--dt", type=float, default=0.02, help="initial HMC step (tuned)")
     ap.add_argument("--dt-guess", type=float, default=0.035, help="expected tuned step")
     ap.add_argument("--hmc-length", type=int, default=10)
+    ap.add_argument(
+        "--hmc-persistence", type=float, default=0.02,
+        help="step of the persistent Metropolis uniform (0: a fresh uniform per trajectory)",
+    )  # fmt: skip
     ap.add_argument("--relax-steps", type=int, default=2000)
     ap.add_argument("--fig5-q-range", nargs=2, type=float, help="fit sharpening window")
     ap.add_argument(

@@ -467,6 +467,12 @@ def _cell_parameters(gamma0_help: str, own: tuple[Parameter, ...]) -> tuple[Para
             Positive(below=1.0), physical=False, used_with=hmc, recorded="used",
         ),
         Parameter(
+            "hmc_persistence", float, 0.02,
+            "hmc: step of the persistent Metropolis uniform (Neal 2020): rejections come in "
+            "runs and their velocity reversals cancel; 0 draws a fresh uniform per trajectory.",
+            Positive(strict=False, below=1.0), used_with=hmc, recorded="used",
+        ),
+        Parameter(
             "relax_steps", int, 0,
             "Zero-temperature relaxation steps before the run (hmc: then as many steps "
             "tuning --dt).",

@@ -4,7 +4,8 @@ Random numbers are counter based (:mod:`interfacelab.models._rng`): the refresh 
 ``i`` before the trajectory that starts at step ``s`` draws from stream
 ``REFRESH_STREAM + s * n + i``, its Metropolis test from ``ACCEPT_STREAM + s``; the
 trajectories of the step-size tuning use ``TUNE_REFRESH_STREAM + k * n + i`` and
-``TUNE_ACCEPT_STREAM + k`` for tuning trajectory ``k``.  These regions lie above every
+``TUNE_ACCEPT_STREAM + k`` for tuning trajectory ``k``; the persistent uniform starts from
+``PERSIST_STREAM``.  These regions lie above every
 index the Brownian noise reaches (``step * n + i`` < 2**60 for any run that fits in memory)
 and apart from the Maxwell draw of the initial velocities (stream 2**62).
 """
@@ -22,6 +23,8 @@ TUNE_REFRESH_STREAM = 2**60 + 2**59
 ACCEPT_STREAM = 2**62 + 1
 #: Stream of the Metropolis uniform of tuning trajectory k: this + k.
 TUNE_ACCEPT_STREAM = 2**62 + 2**60
+#: Stream of the starting value of the persistent Metropolis uniform.
+PERSIST_STREAM = 2**62 + 2**61
 
 
 @njit(cache=True, parallel=True)

@@ -16,6 +16,19 @@ version (Horowitz, Phys. Lett. B 268, 247 (1991)) is
    min(1, exp(-(H' - H) / kT)); a rejected trajectory puts the start back and reverses
    the velocities.
 
+Rejections are what make GHMC slow on the slow modes: each reverses every velocity, so the
+interface modes move diffusively between rejections.  With ``hmc_persistence`` = delta > 0
+the Metropolis uniform is not drawn afresh for each trajectory but carried along
+non-reversibly (Neal, "Non-reversibly updating a uniform [0,1] value for Metropolis
+accept/reject decisions", Stat. Comput. 34, 2024; arXiv:2001.11950): a value v in [-1, 1)
+moves by delta each trajectory (wrapped), the test accepts when |v| < exp(-dH / kT), and
+an accepted trajectory rescales v <- v exp(dH / kT).  The map is an involution on the
+accepted set that keeps the measure exp(-H / kT) dv (the Jacobian of the rescaling is the
+ratio of the two densities), so exp(-H / kT) x uniform(v) stays invariant and the chain
+is exact; rejections come in runs, and two in a row cancel their reversals.  At L = 20
+(kT = 0.005, gamma0 = 0.02) it shortens the integrated autocorrelation time of the lowest
+interface modes 1.5-2.5x at the same cost (docs/results.md).
+
 Each map is exact for exp(-H / kT): velocity Verlet is time reversible and preserves phase
 space volume for *any* forces that are a function of the positions alone (each half kick
 and each drift is a shear), so the test makes the chain satisfy detailed balance whenever
@@ -48,7 +61,7 @@ Topology inside a trajectory (docs/voronoi.md, docs/vertex.md):
 
 Step size: ``dt`` is the leapfrog step.  With ``relax_steps`` > 0 the zero-temperature
 relaxation is followed by ``relax_steps`` tuning steps (``relax_steps // hmc_length``
-trajectories at kT, time not advanced) that adapt dt by Robbins-Monro on log dt towards
+trajectories at kT, time not advanced) that adapt dt by dual averaging on log dt towards
 the target acceptance ``hmc_acceptance``; dt is then fixed for the whole run (an adaptive
 step during sampling would break detailed balance) and recorded in the checkpoint, so a
 resumed run continues with it.
@@ -93,28 +106,39 @@ class HybridMonteCarlo:
         Momentum refresh rate gamma (1 / tau).
     hmc_acceptance : float
         Target acceptance of the step-size tuning.
+    hmc_persistence : float
+        Step delta of the persistent Metropolis uniform (0: a fresh uniform per trajectory).
     n_accepted, n_trajectories : int
         Accepted and attempted trajectories of the run (tuning not counted).
     """
 
-    def _init_hmc(self, length, friction, acceptance, state) -> None:
-        """Trajectory parameters; ``state`` = (dt, n_accepted, n_trajectories) to resume."""
+    def _init_hmc(self, length, friction, acceptance, persistence, state) -> None:
+        """Trajectory parameters; ``state`` = (dt, n_accepted, n_trajectories, v) to resume."""
         self.hmc_length = int(length)
         self.hmc_friction = float(friction)
         self.hmc_acceptance = float(acceptance)
+        self.hmc_persistence = float(persistence)
         self.n_accepted = 0
         self.n_trajectories = 0
+        # the persistent uniform v in [-1, 1): its own stream at a fresh start
+        rng_state = np.zeros(4, dtype=np.uint64)
+        self.accept_v = 2.0 * _k._uniform_draw(self.seed, _k.PERSIST_STREAM, rng_state) - 1.0
         if state is not None:
-            dt, acc, tried = (float(x) for x in np.asarray(state, dtype=np.float64)[:3])
-            self.dt = dt
-            self.n_accepted = int(acc)
-            self.n_trajectories = int(tried)
+            state = np.asarray(state, dtype=np.float64)
+            self.dt = float(state[0])
+            self.n_accepted = int(state[1])
+            self.n_trajectories = int(state[2])
+            if state.size > 3:
+                self.accept_v = float(state[3])
         self._last_dh = 0.0
 
     @property
     def hmc_state(self) -> np.ndarray:
-        """(3,) float64: the tuned dt, accepted and attempted trajectories (checkpointed)."""
-        return np.array([self.dt, self.n_accepted, self.n_trajectories], dtype=np.float64)
+        """(4,) float64: the tuned dt, accepted and attempted trajectories and the
+        persistent uniform v (checkpointed)."""
+        return np.array(
+            [self.dt, self.n_accepted, self.n_trajectories, self.accept_v], dtype=np.float64
+        )
 
     @property
     def acceptance(self) -> float | None:
@@ -134,8 +158,12 @@ class HybridMonteCarlo:
 
     # ------------------------------------------------------------------ one trajectory
 
-    def _trajectory(self, refresh_stream: int, accept_stream: int) -> bool:
-        """One GHMC trajectory (refresh, K Verlet steps, Metropolis); True if accepted."""
+    def _trajectory(self, refresh_stream: int, accept_stream: int, persistent=False) -> bool:
+        """One GHMC trajectory (refresh, K Verlet steps, Metropolis); True if accepted.
+
+        ``persistent``: decide with the persistent uniform (``hmc_persistence`` > 0)
+        instead of a fresh draw from ``accept_stream``.
+        """
         from interfacelab.models.stability import SimulationError
 
         kt = self.kt
@@ -144,7 +172,13 @@ class HybridMonteCarlo:
         _k._refresh_momenta(
             self.velocities, keep, noise, self.seed, refresh_stream, self._states, *self._zig
         )
-        u = _k._uniform_draw(self.seed, accept_stream, self._states[0])
+        if persistent:
+            self.accept_v += self.hmc_persistence
+            if self.accept_v >= 1.0:
+                self.accept_v -= 2.0
+            u = abs(self.accept_v)
+        else:
+            u = _k._uniform_draw(self.seed, accept_stream, self._states[0])
         x, v = self.coordinates.copy(), self.velocities.copy()
         e_quad, l_het = self.e_quad, self.l_het
         self._save_topology()
@@ -159,6 +193,9 @@ class HybridMonteCarlo:
         dh = h1 - h0
         self._last_dh = dh
         accepted = u < metropolis_probability(dh, kt)
+        if accepted and persistent:
+            # v <- v pi(x) / pi(x'): |v| < exp(-dH / kT) maps onto [0, 1)
+            self.accept_v *= math.exp(dh / kt)
         if not accepted:
             np.copyto(self.coordinates, x)
             np.multiply(v, -1.0, out=self.velocities)
@@ -180,7 +217,11 @@ class HybridMonteCarlo:
     def _hmc_step(self) -> None:
         """The run's trajectory starting at the current step (``run`` advances the step)."""
         n = self.coordinates.shape[0]
-        accepted = self._trajectory(_k.REFRESH_STREAM + self.step * n, _k.ACCEPT_STREAM + self.step)
+        accepted = self._trajectory(
+            _k.REFRESH_STREAM + self.step * n,
+            _k.ACCEPT_STREAM + self.step,
+            persistent=self.hmc_persistence > 0.0,
+        )
         self.n_trajectories += 1
         self.n_accepted += accepted
 

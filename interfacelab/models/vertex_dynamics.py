@@ -44,7 +44,7 @@ class VertexSimulation(ParticleDynamics):
     dynamics : {"brownian", "md", "hmc"}
     thermostat : {"nose-hoover", "none"}
     thermostat_tau : float
-    hmc_length, hmc_friction, hmc_acceptance : int, float, float
+    hmc_length, hmc_friction, hmc_acceptance, hmc_persistence : int, float, float, float
         HMC only (:mod:`interfacelab.models.hmc`).
     seed : int
     velocities, step, time, xi, eta, n_t1, hmc_state
@@ -69,6 +69,7 @@ class VertexSimulation(ParticleDynamics):
         hmc_length: int = VERTEX["hmc_length"].default,
         hmc_friction: float = VERTEX["hmc_friction"].default,
         hmc_acceptance: float = VERTEX["hmc_acceptance"].default,
+        hmc_persistence: float = VERTEX["hmc_persistence"].default,
         seed: int = 0,
         velocities=None,
         step: int = 0,
@@ -97,7 +98,7 @@ class VertexSimulation(ParticleDynamics):
         self.t1_length = float(t1_length)
         self._init_state(
             dt, kt, gamma0, dynamics, thermostat, thermostat_tau, seed, step, time, xi, eta,
-            (hmc_length, hmc_friction, hmc_acceptance, hmc_state),
+            (hmc_length, hmc_friction, hmc_acceptance, hmc_persistence, hmc_state),
         )  # fmt: skip
         self._hold_topology = dynamics == "hmc"
         self.n_t1 = int(n_t1)

@@ -48,6 +48,7 @@ __all__ = [
 HMC_LENGTH = VORONOI["hmc_length"].default
 HMC_FRICTION = VORONOI["hmc_friction"].default
 HMC_ACCEPTANCE = VORONOI["hmc_acceptance"].default
+HMC_PERSISTENCE = VORONOI["hmc_persistence"].default
 
 
 def strip_types(positions: np.ndarray, box: float) -> np.ndarray:
@@ -79,12 +80,13 @@ class ParticleDynamics(HybridMonteCarlo):
 
     def _init_state(
         self, dt, kt, gamma0, dynamics, thermostat, thermostat_tau, seed, step, time, xi, eta,
-        hmc=(HMC_LENGTH, HMC_FRICTION, HMC_ACCEPTANCE, None),
+        hmc=(HMC_LENGTH, HMC_FRICTION, HMC_ACCEPTANCE, HMC_PERSISTENCE, None),
     ) -> None:  # fmt: skip
         """Run parameters and the integrator's state (step, time, Nose-Hoover xi, eta).
 
-        ``hmc`` = (hmc_length, hmc_friction, hmc_acceptance, hmc_state): the trajectory
-        parameters of ``dynamics="hmc"`` and the state to resume from (or None).
+        ``hmc`` = (hmc_length, hmc_friction, hmc_acceptance, hmc_persistence, hmc_state):
+        the trajectory parameters of ``dynamics="hmc"`` and the state to resume from (or
+        None).
         """
         self.dt = float(dt)
         self.kt = float(kt)
@@ -342,9 +344,10 @@ class VoronoiSimulation(ParticleDynamics):
         MD only.
     thermostat_tau : float
         Nose-Hoover time constant (MD only).
-    hmc_length, hmc_friction, hmc_acceptance : int, float, float
+    hmc_length, hmc_friction, hmc_acceptance, hmc_persistence : int, float, float, float
         HMC only: velocity-Verlet steps per trajectory, momentum refresh rate (1 / tau),
-        target acceptance of the step tuning (:mod:`interfacelab.models.hmc`).
+        target acceptance of the step tuning, step of the persistent Metropolis uniform
+        (:mod:`interfacelab.models.hmc`).
     seed : int
         Seed of the noise (Brownian), initial velocities (MD, HMC) and HMC's refreshes
         and Metropolis tests.
@@ -371,6 +374,7 @@ class VoronoiSimulation(ParticleDynamics):
         hmc_length: int = HMC_LENGTH,
         hmc_friction: float = HMC_FRICTION,
         hmc_acceptance: float = HMC_ACCEPTANCE,
+        hmc_persistence: float = HMC_PERSISTENCE,
         seed: int = 0,
         velocities=None,
         step: int = 0,
@@ -394,7 +398,7 @@ class VoronoiSimulation(ParticleDynamics):
         self.tension_convention = tension_convention
         self._init_state(
             dt, kt, gamma0, dynamics, thermostat, thermostat_tau, seed, step, time, xi, eta,
-            (hmc_length, hmc_friction, hmc_acceptance, hmc_state),
+            (hmc_length, hmc_friction, hmc_acceptance, hmc_persistence, hmc_state),
         )  # fmt: skip
         self.delaunay = DelaunayState(self.positions, self.box, triangles, tri_nbr)
         self.delaunay.n_flips = int(n_flips)

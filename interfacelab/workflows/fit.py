@@ -501,8 +501,13 @@ def fit_xi_file(
     notes = []
     if int(use.sum()) >= 3:
         power = fit_power_law(t[use], xi[use], xi_err[use])
-        if power.success:
+        if power.success and power.alpha > 0:
             t_eq, t_eq_ci = equilibration_time(power, s.length)
+        elif power.success:  # xi does not grow over the windows: no time to reach L / 2 pi
+            notes.append(
+                f"xi does not grow (alpha = {power.alpha:.3g} <= 0): no equilibration time; "
+                "the windows may all lie after equilibrium, or the run is too short"
+            )
         else:
             notes.append(f"power law not fitted: {power.message}")
     else:

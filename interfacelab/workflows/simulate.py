@@ -139,8 +139,9 @@ def relax_and_tune(sim, relax_steps: int) -> dict | None:
 
 
 def hmc_checkpoint_arrays(dynamics: str) -> dict:
-    """The checkpoint array of an HMC run: (tuned dt, accepted, attempted trajectories)."""
-    return {"hmc": ((3,), np.float64)} if dynamics == "hmc" else {}
+    """The checkpoint array of an HMC run: (tuned dt, accepted and attempted trajectories,
+    the persistent Metropolis uniform)."""
+    return {"hmc": ((4,), np.float64)} if dynamics == "hmc" else {}
 
 
 def hmc_attrs(sim) -> dict:

@@ -220,3 +220,25 @@ def test_bad_inputs(cli, tmp_path):
         tmp_path / "nw.h5",
         match="kT and gamma0",
     )
+
+
+def test_fit_xi_reports_a_non_growing_xi_instead_of_failing(cli, tmp_path, monkeypatch):
+    """xi(t) = B t^alpha with alpha <= 0 (every window after equilibrium): the fit is
+    reported with a note and no equilibration time, not refused."""
+    import dataclasses
+
+    import interfacelab.workflows.fit as wf
+
+    ifc, *_ = _run(tmp_path, cli, "st", frames=800, dt=2.0, tau1=200.0, interfaces=4)
+    out = tmp_path / "w.h5"
+    cli("spectrum", ifc, "-o", out, "--window", "160")
+    real = wf.fit_power_law
+
+    def shrinking(*args, **kwargs):
+        return dataclasses.replace(real(*args, **kwargs), alpha=-0.05)
+
+    monkeypatch.setattr(wf, "fit_power_law", shrinking)
+    res = wf.fit_xi_file(out)
+    assert res["alpha"] == -0.05
+    assert res["t_equilibrium"] is None and res["t_equilibrium_ci"] is None
+    assert any("does not grow" in n for n in res.get("notes", []) + res.get("warnings", []))

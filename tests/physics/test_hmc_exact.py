@@ -4,7 +4,7 @@ On a small sheet (L = 6, kT = 0.02, gamma0 = 0.05, where the time-step bias of
 Euler-Maruyama is large) the mean energy per cell, the variance of the cell areas and the
 interface modes <|h_k|^2> of HMC at its tuned step (~0.06) agree within errors with
 Brownian dynamics at dt = 0.005 ... 0.03 extrapolated to dt = 0 (weighted quadratic fit),
-while Brownian dynamics at HMC's step is biased by more than 3 sigma.  About 5 minutes
+while Brownian dynamics at HMC's step is biased by more than 3 sigma.  About 15 minutes
 per convention on one core.
 """
 
@@ -60,10 +60,12 @@ def _modes(dynamics, dt, convention, tmp_path, seed):
         length=L, kt=KT, gamma0=GAMMA0, dynamics=dynamics, tension_convention=convention,
         seed=seed, relax_steps=500 if dynamics != "hmc" else 4000,
     )  # fmt: skip
+    # frames every ~5 tau (the k = 1 mode relaxes in ~100 tau here): the extraction, not
+    # the simulation, is most of the cost
     if dynamics == "hmc":
-        kw.update(dt=0.02, steps=int(TIME / 0.05) // 10 * 10, save_every=20)
+        kw.update(dt=0.02, steps=int(TIME / 0.05) // 100 * 100, save_every=100)
     else:
-        kw.update(dt=dt, steps=int(round(TIME / dt)), save_every=int(round(1.0 / dt)))
+        kw.update(dt=dt, steps=int(round(TIME / dt)), save_every=int(round(5.0 / dt)))
     run = il.simulate_voronoi(output=tmp_path / f"{dynamics}-{dt}-{convention}.h5", **kw)
     ifc = il.extract(run)
     spec = il.spectrum(ifc, t_min=BURN)

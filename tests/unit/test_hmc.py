@@ -137,3 +137,58 @@ def test_vertex_topology_is_fixed_inside_a_trajectory():
     assert np.array_equal(sim.network.cell_vertices, loops)
     sim._between_trajectories()
     assert sim.n_t1 > 0
+
+
+def _accept_sequence(sim, n):
+    flags = np.empty(n, dtype=bool)
+    for i in range(n):
+        before = sim.n_accepted
+        sim.run(sim.hmc_length)
+        flags[i] = sim.n_accepted > before
+    return flags
+
+
+def _mean_run(flags, value):
+    """Mean length of the runs of ``value`` in a boolean sequence."""
+    runs, n = [], 0
+    for f in flags:
+        if f == value:
+            n += 1
+        elif n:
+            runs.append(n)
+            n = 0
+    if n:
+        runs.append(n)
+    return float(np.mean(runs))
+
+
+def test_persistent_uniform_samples_the_same_energy_and_groups_rejections():
+    """Neal's persistent uniform (hmc_persistence > 0) leaves <U>/N unchanged and makes the
+    rejections come in runs (two in a row cancel their velocity reversals)."""
+    fresh = voronoi("hmc", dt=0.02, hmc_persistence=0.0)
+    fresh.tune(4000)
+    dt = fresh.dt
+    e0, s0 = mean_energy(fresh, 1000, 20, 2000)
+    kept = voronoi("hmc", dt=dt, hmc_persistence=0.05)
+    e1, s1 = mean_energy(kept, 1000, 20, 2000)
+    print("persistent", e0, s0, e1, s1, dt, fresh.acceptance, kept.acceptance)
+    assert abs(e1 - e0) / math.hypot(s0, s1) < 3.5, (e0, s0, e1, s1)
+    assert -1.0 <= kept.accept_v < 1.0
+    # rejections at a larger step: runs of rejections are longer than independent ones
+    for sim in (fresh, kept):
+        sim.dt = 2.0 * dt
+    a_fresh, a_kept = _accept_sequence(fresh, 1000), _accept_sequence(kept, 1000)
+    runs = _mean_run(a_fresh, False), _mean_run(a_kept, False)
+    print("runs", a_fresh.mean(), a_kept.mean(), runs)
+    assert 0.2 < a_fresh.mean() < 0.9 and abs(a_kept.mean() - a_fresh.mean()) < 0.15
+    # measured: mean runs of 1.2-1.3 (independent) against 1.6-1.7 (delta = 0.005-0.05)
+    assert runs[1] > 1.15 * runs[0]
+
+
+def test_persistent_uniform_is_part_of_the_checkpointed_state():
+    sim = voronoi("hmc", dt=0.03, hmc_persistence=0.05)
+    sim.run(200)
+    state = sim.hmc_state
+    assert state.shape == (4,) and state[3] == sim.accept_v
+    again = voronoi("hmc", dt=0.03, hmc_persistence=0.05, hmc_state=state)
+    assert again.accept_v == sim.accept_v and again.n_trajectories == sim.n_trajectories
