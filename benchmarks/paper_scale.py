@@ -130,11 +130,18 @@ def run_job(job: dict) -> dict:
 def plan(args) -> list[dict]:
     jobs = []
     pairs = [(KT, GAMMA0)] if args.figure == "fig3" else list(FIG5_PAIRS)
+    if args.figure == "fig5" and args.ratios:  # only these gamma0/kT (seeds stay the same)
+        keep = {round(r) for r in args.ratios}
+    else:
+        keep = None
     lengths = args.lengths if args.figure == "fig3" else [args.length]
     seed = 1000 if args.figure == "fig3" else 2000
     for model in args.models:
         for length in lengths:
             for kt, gamma0 in pairs:
+                if keep is not None and round(gamma0 / kt) not in keep:
+                    seed += 2
+                    continue
                 # Fig. 5's stiffer interfaces relax faster and need shorter steps: time,
                 # burn-in and frame spacing scale as (GAMMA0 / gamma0)^0.5, the expected
                 # tuned step as (GAMMA0 / gamma0)^0.63 (measured at L = 10, kT = 0.001:
@@ -306,6 +313,10 @@ def main(argv=None) -> None:
     )  # fmt: skip
     ap.add_argument("--relax-steps", type=int, default=2000)
     ap.add_argument("--fig5-q-range", nargs=2, type=float, help="fit sharpening window")
+    ap.add_argument(
+        "--ratios", nargs="+", type=float,
+        help="fig5: run only these gamma0/kT (e.g. 640 2560, to lengthen them)",
+    )  # fmt: skip
     ap.add_argument(
         "--starts",
         nargs="+",
