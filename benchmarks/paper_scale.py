@@ -290,6 +290,17 @@ def summarise(data: Path, q_range=None) -> dict:
                         "files",
                     )  # fmt: skip
                     sharpening[model] = {k: f.get(k) for k in keep}
+                    # and over the kT = 0.005 systems only (gamma0/kT <= 256): their runs are
+                    # 3-10x longer than kT = 0.001's, whose starts have not met
+                    low = [
+                        str(folder / n) for r in rows
+                        if r["model"] == model and r["kt"] == KT for n in r["spectra"]
+                    ]  # fmt: skip
+                    if len({Path(f).name.split("_g")[1] for f in low}) >= 3:
+                        f = il.fit_sharpening(low, q_range=q_range).to_dict()
+                        sharpening[model]["kt_0.005_only"] = {
+                            k: f.get(k) for k in keep if k != "files"
+                        }
             out[fig]["sharpening"] = sharpening
     (data / "summary.json").write_text(json.dumps(out, indent=1, default=str))
     return out

@@ -120,9 +120,12 @@ class HybridMonteCarlo:
         self.hmc_persistence = float(persistence)
         self.n_accepted = 0
         self.n_trajectories = 0
-        # the persistent uniform v in [-1, 1): its own stream at a fresh start
-        rng_state = np.zeros(4, dtype=np.uint64)
-        self.accept_v = 2.0 * _k._uniform_draw(self.seed, _k.PERSIST_STREAM, rng_state) - 1.0
+        # the persistent uniform v in [-1, 1): its own stream at a fresh start (HMC only:
+        # the other dynamics neither draw it nor compile its kernel)
+        self.accept_v = 0.0
+        if getattr(self, "dynamics", "hmc") == "hmc":
+            rng_state = np.zeros(4, dtype=np.uint64)
+            self.accept_v = 2.0 * _k._uniform_draw(self.seed, _k.PERSIST_STREAM, rng_state) - 1.0
         if state is not None:
             state = np.asarray(state, dtype=np.float64)
             self.dt = float(state[0])
