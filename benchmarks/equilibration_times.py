@@ -720,12 +720,15 @@ def fig4_xi(jobs: list[dict], dynamics: str, window: float, work: Path) -> dict 
             t_stop = float(0.5 * (times[j - 1] + times[j]))
             break
     note, res = None, None
-    for frac in (1.0, 0.5, 0.25):  # fit xi refuses a power law with alpha <= 0
+    for frac in (1.0, 0.5, 0.25):  # shorter ranges when xi does not grow (alpha <= 0)
         try:
             res = fit_xi_file(spec, t_range=(0.0, frac * t_stop))
-            break
         except InputError as err:
-            note = str(err)
+            note, res = str(err), None
+            continue
+        if res.get("alpha") is not None and res["alpha"] > 0:
+            break
+        note, res = f"alpha = {res.get('alpha')} <= 0 over t <= {frac * t_stop:g}", None
     if res is None:
         return {"error": note, "seeds": len(parts), "window": window}
     res["t_range_fitted"] = [0.0, frac * t_stop]

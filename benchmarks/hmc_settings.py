@@ -80,7 +80,8 @@ def parse_run(text: str) -> dict:
     cfg = {"label": label}
     for item in filter(None, rest.split(",")):
         key, _, value = item.partition("=")
-        cfg[key.strip()] = value.strip() if key.strip() == "dynamics" else float(value)
+        key = {"acceptance": "target_acceptance"}.get(key.strip(), key.strip())
+        cfg[key] = value.strip() if key == "dynamics" else float(value)
     return cfg
 
 
@@ -103,7 +104,7 @@ def run_one(job: dict) -> dict:
         kw.update(
             hmc_length=int(job.get("K", VORONOI["hmc_length"].default)),
             hmc_friction=job.get("friction", VORONOI["hmc_friction"].default),
-            hmc_acceptance=job.get("acceptance", VORONOI["hmc_acceptance"].default),
+            hmc_acceptance=job.get("target_acceptance", VORONOI["hmc_acceptance"].default),
             hmc_persistence=job.get("delta", VORONOI["hmc_persistence"].default),
         )
     sim = VoronoiSimulation(pos, strip_types(pos, length), length, **kw)
@@ -150,8 +151,8 @@ def summarise(records: list[dict]) -> list[dict]:
         out.append(
             dict(
                 label=label,
-                settings={k: v for k, v in rs[0].items() if k in ("dynamics", "dt", "K",
-                          "friction", "acceptance", "delta")},  # fmt: skip
+                settings={k: v for k, v in rs[0].items() if k in ("dynamics", "K",
+                          "friction", "target_acceptance", "delta")},  # fmt: skip
                 seeds=len(rs),
                 dt=float(np.mean([r["dt"] for r in rs])),
                 acceptance=None if rs[0]["acceptance"] is None

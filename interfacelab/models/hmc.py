@@ -123,7 +123,7 @@ class HybridMonteCarlo:
         # the persistent uniform v in [-1, 1): its own stream at a fresh start (HMC only:
         # the other dynamics neither draw it nor compile its kernel)
         self.accept_v = 0.0
-        if getattr(self, "dynamics", "hmc") == "hmc":
+        if self.dynamics == "hmc":
             rng_state = np.zeros(4, dtype=np.uint64)
             self.accept_v = 2.0 * _k._uniform_draw(self.seed, _k.PERSIST_STREAM, rng_state) - 1.0
         if state is not None:
@@ -131,8 +131,7 @@ class HybridMonteCarlo:
             self.dt = float(state[0])
             self.n_accepted = int(state[1])
             self.n_trajectories = int(state[2])
-            if state.size > 3:
-                self.accept_v = float(state[3])
+            self.accept_v = float(state[3])
         self._last_dh = 0.0
 
     @property
