@@ -39,18 +39,46 @@ def _min_image(d, box):
     return d - box * math.floor(d / box + 0.5)
 
 
+@njit(cache=True, inline="always")
+def _link2(vertices, b, box, xa, ya):
+    """Squared minimum-image distance from (xa, ya) to vertex b, branch-free.
+
+    For coordinates in [0, box), min(|d|, box - |d|) is bit for bit the magnitude of the
+    conditionally shifted difference of :func:`_short_edges_serial` (d - box and box - d
+    round to the same magnitude), so this squared length equals the one tested there.
+    """
+    dx = abs(vertices[b, 0] - xa)
+    dy = abs(vertices[b, 1] - ya)
+    dx = min(dx, box - dx)
+    dy = min(dy, box - dy)
+    return dx * dx + dy * dy
+
+
+@njit(cache=True, inline="always")
+def _shortest_link2(vertices, vertex_vertices, box, a, xa, ya):
+    """Smallest squared length of vertex a's three edges (:func:`_link2`)."""
+    q0 = _link2(vertices, vertex_vertices[a, 0], box, xa, ya)
+    q1 = _link2(vertices, vertex_vertices[a, 1], box, xa, ya)
+    q2 = _link2(vertices, vertex_vertices[a, 2], box, xa, ya)
+    return min(q0, min(q1, q2))
+
+
 @njit(cache=True)
-def _short_edges_serial(vertices, vertex_vertices, box, t1_length):
+def _short_edges_serial(vertices, vertex_vertices, box, t1_length, l_min, skip_at):
     """Edges (a < b) shorter than ``t1_length`` in (a, slot) order, and their lengths.
 
     One pass over the vertices that keeps only the (rare) short edges, in arrays that grow
-    by doubling; the minimum image by one conditional shift per coordinate (edges are far
-    shorter than half the box), and y only when x alone is short enough.  The lengths are
+    by doubling.  Each vertex is first tested branch-free on its shortest edge
+    (:func:`_shortest_link2`), so the edge loop with its unpredictable ``b <= a`` runs
+    only at vertices that have a short edge (2.8x faster at N = 10^4).  There, the
+    minimum image by one conditional shift per coordinate (edges are far shorter than
+    half the box), and y only when x alone is short enough.  The lengths are
     ``sqrt(dx^2 + dy^2)`` of the minimum-image difference, in the (a, slot) order of
     the loops, so the result does not depend on the number of threads.
     """
     half = 0.5 * box
     limit2 = t1_length * t1_length
+    bounded = skip_at < math.inf
     cap = 16
     ea = np.empty(cap, dtype=np.int64)
     eb = np.empty(cap, dtype=np.int64)
@@ -59,6 +87,10 @@ def _short_edges_serial(vertices, vertex_vertices, box, t1_length):
     for a in range(vertices.shape[0]):
         xa = vertices[a, 0]
         ya = vertices[a, 1]
+        if bounded and l_min[a] >= skip_at:
+            continue  # no edge of a can have become short (see _find_short_edges)
+        if _shortest_link2(vertices, vertex_vertices, box, a, xa, ya) >= limit2:
+            continue  # the common case: one well-predicted branch per vertex
         for j in range(3):
             b = vertex_vertices[a, j]
             if b <= a:
@@ -97,20 +129,24 @@ def _short_edges_serial(vertices, vertex_vertices, box, t1_length):
 
 
 @njit(cache=True)
-def _find_short_edges(vertices, vertex_vertices, box, t1_length, lengths):
+def _find_short_edges(vertices, vertex_vertices, box, t1_length, l_min, skip_at):
     """Edges (a < b) shorter than ``t1_length``, shortest first (stable in (a, slot)).
 
-    ``lengths`` (3 V,) float64 is unused: kept for the callers of the former parallel
-    scan.  The scan is serial (:func:`_short_edges_serial`): at a few ns per vertex it
-    costs less than a parallel region's start and barrier, which stall whenever another
-    process holds a core.
+    ``l_min`` (V,) and ``skip_at`` let the scan pass over the vertices that cannot have a
+    short edge: where every vertex moved by at most ``r`` since ``l_min[v]`` was the
+    length of v's shortest edge, an edge of a is now no shorter than l_min[a] - 2 r, so
+    vertex a is passed over when l_min[a] >= skip_at = t1_length + 2 r (+ a margin for
+    rounding).  ``skip_at = inf`` scans every vertex (``l_min`` is then not read).  The
+    edges found, and their order, are the same either way.  The scan is serial
+    (:func:`_short_edges_serial`): at a few ns per vertex it costs less than a parallel
+    region's start and barrier, which stall whenever another process holds a core.
 
     Returns
     -------
     ea, eb : (M,) int64 ndarray
         The edges' end vertices in processing order.
     """
-    ea, eb, ell = _short_edges_serial(vertices, vertex_vertices, box, t1_length)
+    ea, eb, ell = _short_edges_serial(vertices, vertex_vertices, box, t1_length, l_min, skip_at)
     order = np.argsort(ell, kind="mergesort")
     return ea[order], eb[order]
 
@@ -199,7 +235,8 @@ def _apply_t1s(
     t1_length,
     new_length,
     touched,
-    lengths,
+    l_min,
+    skip_at,
 ):
     """Do the T1 transitions of all edges shorter than ``t1_length``, in place.
 
@@ -219,6 +256,9 @@ def _apply_t1s(
         Box side, threshold, and the length given to each rotated edge.
     touched : (V,) bool ndarray
         Vertices already moved in this call (read and updated).
+    l_min : (V,) float64 ndarray, skip_at : float
+        The vertices passed over by the scan (:func:`_find_short_edges`; ``skip_at =
+        inf``: none).
 
     Returns
     -------
@@ -228,7 +268,7 @@ def _apply_t1s(
         ``STATUS_DONE``, or ``STATUS_WIDEN`` when cell A or B would need more than K
         slots (nothing of that T1 has been changed; widen and call again).
     """
-    ea, eb = _find_short_edges(vertices, vertex_vertices, box, t1_length, lengths)
+    ea, eb = _find_short_edges(vertices, vertex_vertices, box, t1_length, l_min, skip_at)
     width = cell_vertices.shape[1]
     n_done = 0
     for e in range(ea.shape[0]):

@@ -107,10 +107,12 @@ def _cells_range(
 
 @numba.njit(cache=True, error_model="numpy")
 def _vertices_range(
-    lo, hi, vertices, box, vertex_vertices, vertex_cells, types, coef, gamma0, forces, l_vert
-):
-    """Vertices lo..hi-1: the force on each, and l_vert[v], the length of the
-    heterotypic edges (v, w) with w > v (so each edge is counted at one end)."""
+    lo, hi, vertices, box, vertex_vertices, vertex_cells, types, coef, gamma0, forces, l_vert,
+    l_min,
+):  # fmt: skip
+    """Vertices lo..hi-1: the force on each; l_vert[v], the length of the heterotypic
+    edges (v, w) with w > v (so each edge is counted at one end); l_min[v], the length of
+    v's shortest edge (which the next step's T1 scan uses to pass over v)."""
     half = 0.5 * box
     for v in range(lo, hi):
         x = vertices[v, 0]
@@ -154,6 +156,7 @@ def _vertices_range(
             if n2 > v:
                 lh += l2
         l_vert[v] = lh
+        l_min[v] = min(l0, min(l1, l2))
         s0 = w0 / max(l0, MIN_LENGTH)
         s1 = w1 / max(l1, MIN_LENGTH)
         s2 = w2 / max(l2, MIN_LENGTH)
@@ -209,8 +212,9 @@ def _cells_par(
 
 @numba.njit(cache=True, error_model="numpy", parallel=True)
 def _vertices_par(
-    n_chunks, vertices, box, vertex_vertices, vertex_cells, types, coef, gamma0, forces, l_vert
-):
+    n_chunks, vertices, box, vertex_vertices, vertex_cells, types, coef, gamma0, forces, l_vert,
+    l_min,
+):  # fmt: skip
     n = vertices.shape[0]
     for ch in numba.prange(n_chunks):
         _vertices_range(
@@ -225,6 +229,7 @@ def _vertices_par(
             gamma0,
             forces,
             l_vert,
+            l_min,
         )
 
 
@@ -248,10 +253,12 @@ def _vertex_compute(
     coef,
     e_cell,
     l_vert,
+    l_min,
     forces,
     scalars,
 ):
-    """Areas, perimeters, forces and scalars = (E_quad, L_het).
+    """Areas, perimeters, forces, scalars = (E_quad, L_het) and l_min (V,), the length of
+    each vertex's shortest edge.
 
     Work arrays: coef (N, 2), e_cell (N,), l_vert (V,).  ``parallel`` runs the two stages
     over ``n_chunks`` ranges with prange; the results are the same either way.
@@ -284,6 +291,7 @@ def _vertex_compute(
             gamma0,
             forces,
             l_vert,
+            l_min,
         )
     else:
         _cells_range(
@@ -313,5 +321,6 @@ def _vertex_compute(
             gamma0,
             forces,
             l_vert,
+            l_min,
         )
     _totals(e_cell, l_vert, scalars)

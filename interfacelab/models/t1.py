@@ -17,6 +17,8 @@ lose a side and the two cells at its ends gain one.  The kernels live in
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from interfacelab.models._t1_kernels import STATUS_WIDEN, _apply_t1s
@@ -46,7 +48,12 @@ def _check_storage(network: VertexNetwork) -> None:
             raise ValueError(f"`network.{name}` must be C-contiguous and writeable")
 
 
-def apply_t1(network: VertexNetwork, t1_length: float, *, scratch: np.ndarray | None = None) -> int:
+def apply_t1(
+    network: VertexNetwork,
+    t1_length: float,
+    *,
+    touched: np.ndarray | None = None,
+) -> int:
     """Do the T1 transitions of every edge shorter than ``t1_length``, in place.
 
     Parameters
@@ -58,8 +65,10 @@ def apply_t1(network: VertexNetwork, t1_length: float, *, scratch: np.ndarray | 
     t1_length : float
         Threshold edge length (same units as ``network.box``), > 0.  Each rotated edge
         gets the length ``T1_LENGTH_FACTOR * t1_length``.
-    scratch : (3 V,) float64 ndarray, optional
-        Work array reused across calls (a time stepper passes one; allocated if None).
+    touched : (V,) bool ndarray, optional
+        The vertices already moved by a T1 in this step, which take part in no other
+        (read and updated; all False if None).  A compiled driver that stopped in the
+        middle of a step's T1s to widen ``cell_vertices`` passes its own to finish them.
 
     Returns
     -------
@@ -75,9 +84,9 @@ def apply_t1(network: VertexNetwork, t1_length: float, *, scratch: np.ndarray | 
             f"for box {network.box}"
         )
     _check_storage(network)
-    touched = np.zeros(network.n_vertices, dtype=np.bool_)
-    if scratch is None or scratch.shape != (3 * network.n_vertices,):
-        scratch = np.empty(3 * network.n_vertices, dtype=np.float64)
+    if touched is None:
+        touched = np.zeros(network.n_vertices, dtype=np.bool_)
+    no_bound = np.empty(0, dtype=np.float64)  # scan every vertex
     n_total = 0
     while True:
         n_done, status = _apply_t1s(
@@ -90,7 +99,8 @@ def apply_t1(network: VertexNetwork, t1_length: float, *, scratch: np.ndarray | 
             t1_length,
             T1_LENGTH_FACTOR * t1_length,
             touched,
-            scratch,
+            no_bound,
+            math.inf,
         )
         n_total += int(n_done)
         if status != STATUS_WIDEN:

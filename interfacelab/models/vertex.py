@@ -298,6 +298,8 @@ class VertexForces:
         self._coef = np.zeros((n, 2))
         self._e_cell = np.zeros(n)
         self._l_vert = np.zeros(nv)
+        #: (V,) the length of each vertex's shortest edge at the last :meth:`compute`.
+        self.shortest_edges = np.zeros(nv)
         self._scalars = np.zeros(2)
 
     def compute(
@@ -338,6 +340,7 @@ class VertexForces:
             self._coef,
             self._e_cell,
             self._l_vert,
+            self.shortest_edges,
             self.forces,
             s,
         )

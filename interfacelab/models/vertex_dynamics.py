@@ -27,6 +27,11 @@ from interfacelab.parameters import VERTEX
 #: leaving a margin above numerical noise of the vertex positions.
 DEFAULT_T1_LENGTH = VERTEX["t1_length"].default
 
+#: Vertex-steps per compiled call of the Brownian driver (:meth:`VertexSimulation._run_brownian`):
+#: about 10-30 ms of work, so a stop signal is served promptly and the call's dispatch
+#: (~15 us) is lost in it.
+FUSED_VERTEX_STEPS = 1 << 19
+
 
 class VertexSimulation(ParticleDynamics):
     """The periodic vertex model of paper eq. 1 with its time integrator.
@@ -102,7 +107,6 @@ class VertexSimulation(ParticleDynamics):
         )  # fmt: skip
         self._hold_topology = dynamics == "hmc"
         self.n_t1 = int(n_t1)
-        self._t1_scratch = np.empty(3 * self.n_vertices, dtype=np.float64)
         self.model = VertexForces(
             self.n_vertices,
             self.n_cells,
@@ -159,9 +163,97 @@ class VertexSimulation(ParticleDynamics):
     def _apply_t1(self) -> int:
         from interfacelab.models.t1 import apply_t1
 
-        done = apply_t1(self.network, self.t1_length, scratch=self._t1_scratch)
+        done = apply_t1(self.network, self.t1_length)
         self.n_t1 += done
         return done
+
+    def _run_brownian(self, n_steps: int) -> None:
+        """``n_steps`` Brownian steps in compiled calls of :data:`FUSED_VERTEX_STEPS`
+        vertex-steps each (:mod:`interfacelab.models._vertex_steps`); identical bit for bit
+        to one :meth:`_brownian_step` at a time.
+
+        Between calls Python regains control (a stop signal waits at most one call, some
+        10-30 ms).  Where a call stops early, the rest of that step runs here as in
+        :meth:`_brownian_step`: the blow-up check of a wild move, the T1s that need a
+        wider ``cell_vertices``, or the error of an energy above the bound.
+        """
+        import numba
+
+        from interfacelab.models import _vertex_steps as _s
+        from interfacelab.models.t1 import T1_LENGTH_FACTOR
+        from interfacelab.models.vertex import N_CHUNKS
+
+        net, m = self.network, self.model
+        noise = math.sqrt(2.0 * self.kt * self.dt) if self.kt > 0 else 0.0
+        parallel = m.parallel and numba.get_num_threads() > 1
+        chunk = max(1, FUSED_VERTEX_STEPS // self.n_vertices)
+        touched = np.zeros(self.n_vertices, dtype=np.bool_)
+        out = np.zeros(3, dtype=np.int64)
+        left = n_steps
+        while left > 0:
+            _s._brownian_steps(
+                min(left, chunk),
+                net.vertices,
+                net.vertex_vertices,
+                net.vertex_cells,
+                net.cell_vertices,
+                net.cell_counts,
+                self.types,
+                self.box,
+                self.dt,
+                noise,
+                self.seed,
+                self.step,
+                self._states,
+                *self._zig,
+                self._move_stats,
+                self.t1_length,
+                T1_LENGTH_FACTOR * self.t1_length,
+                touched,
+                m.shortest_edges,
+                parallel,
+                N_CHUNKS,
+                m.ka,
+                m.a0,
+                m.p0,
+                m.gamma0,
+                self._e_limit,
+                m.areas,
+                m.perimeters,
+                m._coef,
+                m._e_cell,
+                m._l_vert,
+                m.forces,
+                m._scalars,
+                out,
+            )
+            done, reason, n_t1 = (int(x) for x in out)
+            self.n_t1 += n_t1
+            if done:
+                self.e_quad, self.l_het = float(m._scalars[0]), float(m._scalars[1])
+                self._wild = 0
+                for _ in range(done):  # time summed step by step, as in the Python loop
+                    self.time += self.dt
+                self.step += done
+                left -= done
+            if reason == _s.REASON_DONE:
+                continue
+            # The step that stopped the call: finish it as _brownian_step would.
+            if reason == _s.REASON_MOVE:
+                self._check_move()
+                self._after_move()
+            elif reason == _s.REASON_WIDEN:
+                self.n_t1 += self._apply_t1_rest(touched)
+            self._compute_forces()  # REASON_ENERGY: recomputes the same and raises
+            self.step += 1
+            self.time += self.dt
+            left -= 1
+
+    def _apply_t1_rest(self, touched: np.ndarray) -> int:
+        """The rest of a step's T1s, after the compiled driver stopped to widen."""
+        from interfacelab.models.t1 import apply_t1
+
+        return apply_t1(self.network, self.t1_length, touched=touched)
 
     def _save_topology(self) -> None:
         """Nothing: the topology does not change inside a trajectory."""

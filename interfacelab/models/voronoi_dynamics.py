@@ -221,16 +221,27 @@ class ParticleDynamics(HybridMonteCarlo):
             numba.set_num_threads(1)
         self._in_step = 1
         try:
-            for _ in range(int(n_steps) // stride):
-                step_fn()
-                self.step += stride
-                self.time += stride * self.dt
+            if self.dynamics == "brownian":
+                self._run_brownian(int(n_steps))
+            else:
+                for _ in range(int(n_steps) // stride):
+                    step_fn()
+                    self.step += stride
+                    self.time += stride * self.dt
         except self._topology_errors as exc:
             raise self._topology_failed(exc) from None
         finally:
             self._in_step = 0
             if small:
                 numba.set_num_threads(threads)
+
+    def _run_brownian(self, n_steps: int) -> None:
+        """``n_steps`` Brownian steps, one :meth:`_brownian_step` at a time (a model may
+        run them in one compiled call instead, with the same results)."""
+        for _ in range(n_steps):
+            self._brownian_step()
+            self.step += 1
+            self.time += self.dt
 
     def _brownian_step(self) -> None:
         from interfacelab.models._integrators import _brownian_move
