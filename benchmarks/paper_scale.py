@@ -94,6 +94,8 @@ def run_job(job: dict) -> dict:
     )
     if job.get("hmc_persistence") is not None:  # records made before it existed have none
         simulate["hmc_persistence"] = job["hmc_persistence"]
+    if model == "vertex" and job.get("t1_length") is not None:
+        simulate["t1_length"] = job["t1_length"]
     c0, w0 = time.process_time(), time.perf_counter()
     res = run_chain(
         model,
@@ -172,6 +174,7 @@ def plan(args) -> list[dict]:
                             dt=args.dt,
                             hmc_length=k,
                             hmc_persistence=args.hmc_persistence,
+                            t1_length=args.t1_length if model == "vertex" else None,
                             steps=steps,
                             save_every=save_every,
                             relax_steps=args.relax_steps,
@@ -321,6 +324,12 @@ def main(argv=None) -> None:
     ap.add_argument(
         "--hmc-persistence", type=float, default=0.02,
         help="step of the persistent Metropolis uniform (0: a fresh uniform per trajectory)",
+    )  # fmt: skip
+    ap.add_argument(
+        "--t1-length", type=float, default=0.1,
+        help="vertex model: edges shorter than this are proposed for a reversible T1 between "
+        "HMC trajectories (the size of the proposal region: it sets how fast the topology "
+        "relaxes, not the distribution sampled)",
     )  # fmt: skip
     ap.add_argument("--relax-steps", type=int, default=2000)
     ap.add_argument("--fig5-q-range", nargs=2, type=float, help="fit sharpening window")

@@ -511,7 +511,10 @@ VERTEX = ParameterSet(
         "Line tension gamma0 per heterotypic edge.",
         (
             Parameter(
-                "t1_length", float, 0.01, "Edges shorter than this undergo a T1 transition.",
+                "t1_length", float, 0.01,
+                "Edges shorter than this undergo a T1 transition (with --dynamics hmc: are "
+                "proposed for a reversible T1, which sets how fast the topology relaxes, "
+                "not the distribution sampled).",
                 Positive(below=0.5), "cell",
             ),
         ),

@@ -5,7 +5,8 @@ Random numbers are counter based (:mod:`interfacelab.models._rng`): the refresh 
 ``REFRESH_STREAM + s * n + i``, its Metropolis test from ``ACCEPT_STREAM + s``; the
 trajectories of the step-size tuning use ``TUNE_REFRESH_STREAM + k * n + i`` and
 ``TUNE_ACCEPT_STREAM + k`` for tuning trajectory ``k``; the persistent uniform starts from
-``PERSIST_STREAM``.  These regions lie above every
+``PERSIST_STREAM``; the vertex model's reversible T1 moves after a trajectory draw from
+``T1_STREAM + s`` (``TUNE_T1_STREAM + k`` in tuning).  These regions lie above every
 index the Brownian noise reaches (``step * n + i`` < 2**60 for any run that fits in memory)
 and apart from the Maxwell draw of the initial velocities (stream 2**62).
 """
@@ -25,6 +26,11 @@ ACCEPT_STREAM = 2**62 + 1
 TUNE_ACCEPT_STREAM = 2**62 + 2**60
 #: Stream of the starting value of the persistent Metropolis uniform.
 PERSIST_STREAM = 2**62 + 2**61
+#: Stream of the reversible T1 moves (vertex model) after the run's trajectory starting
+#: at step s: this + s.
+T1_STREAM = 2**60
+#: Stream of the reversible T1 moves after tuning trajectory k: this + k.
+TUNE_T1_STREAM = 2**60 + 2**58
 
 
 @njit(cache=True, parallel=True)

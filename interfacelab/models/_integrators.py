@@ -18,6 +18,9 @@ Stream indices, per seed (disjoint regions of the 2**64 indices):
 ``[0, 2**60)``                 Brownian noise, ``step * ceil(N / NOISE_BLOCK) + block``
                                (:data:`BROWNIAN_STREAM` = 0; below 2**60 for any run
                                whose ``step * N`` is)
+``[2**60, 2**60 + 2**59)``     hybrid Monte Carlo, vertex model: reversible T1 moves after
+                               the run's trajectories (``2**60 + step``) and the tuning
+                               trajectories (from ``2**60 + 2**58``)
 ``[2**60 + 2**59, 2**61)``     hybrid Monte Carlo: momentum refreshes of the step-size
                                tuning (``interfacelab.models._hmc_kernels``)
 ``[2**61, 2**62)``             hybrid Monte Carlo: momentum refreshes of the run

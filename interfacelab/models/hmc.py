@@ -53,11 +53,18 @@ Topology inside a trajectory (docs/voronoi.md, docs/vertex.md):
   function of the positions and the trajectory is exactly reversible: flips need no
   special treatment.  A rejected trajectory restores the triangulation it started from.
 * **Vertex.**  A T1 inside a trajectory would make the map irreversible (the rotated edge
-  does not map back), so the topology is held fixed during each trajectory and the
-  model's T1 rule is applied between trajectories.  HMC then samples exp(-E / kT) exactly
-  *within each topology*; the T1 rule itself (a short edge is replaced by one of
-  1.5 ``t1_length``) is not a reversible Monte Carlo move, in HMC as in Brownian dynamics
-  or MD, so the vertex model's sampled ensemble is exact only between T1s.
+  does not map back), so the topology is held fixed during each trajectory, and between
+  trajectories the topology moves by *reversible* T1s
+  (:func:`~interfacelab.models._t1_kernels._t1_metropolis`): an edge picked uniformly, if
+  shorter than ``t1_length``, is turned by 90 degrees about its midpoint keeping its
+  length, and the move is accepted with probability min(1, exp(-dE / kT)).  The
+  proposal is symmetric (the turned edge is as short, and turning it again gives the old
+  network with two vertex labels exchanged), the map is rigid (Jacobian 1), so each move
+  satisfies detailed balance and the chain samples exp(-E / kT) over networks, topology
+  included.  ``t1_length`` is then only the size of the proposal region: it changes the
+  speed of the topology's relaxation, not the distribution (docs/vertex.md).  The
+  Brownian and MD dynamics keep the T1 rule of the paper (a short edge becomes one of
+  1.5 ``t1_length``), which is not reversible.
 
 Step size: ``dt`` is the leapfrog step.  With ``relax_steps`` > 0 the zero-temperature
 relaxation is followed by ``relax_steps`` tuning steps (``relax_steps // hmc_length``
@@ -155,13 +162,17 @@ class HybridMonteCarlo:
     def _restore_topology(self) -> None:  # pragma: no cover - overridden
         """Put back what :meth:`_save_topology` kept."""
 
-    def _between_trajectories(self) -> None:
-        """Topology changes between trajectories (the vertex model's T1s); none by default."""
+    def _between_trajectories(self, stream: int) -> None:
+        """Topology changes between trajectories (the vertex model's reversible T1 moves,
+        drawing from ``stream``); none by default."""
 
     # ------------------------------------------------------------------ one trajectory
 
-    def _trajectory(self, refresh_stream: int, accept_stream: int, persistent=False) -> bool:
-        """One GHMC trajectory (refresh, K Verlet steps, Metropolis); True if accepted.
+    def _trajectory(
+        self, refresh_stream: int, accept_stream: int, t1_stream: int, persistent=False
+    ) -> bool:
+        """One GHMC trajectory (refresh, K Verlet steps, Metropolis, then the topology
+        moves of :meth:`_between_trajectories` from ``t1_stream``); True if accepted.
 
         ``persistent``: decide with the persistent uniform (``hmc_persistence`` > 0)
         instead of a fresh draw from ``accept_stream``.
@@ -213,7 +224,7 @@ class HybridMonteCarlo:
                     f"hmc: the start of the rejected trajectory at step {self.step} does not "
                     "give back its energy (the topology was not restored)"
                 )
-        self._between_trajectories()
+        self._between_trajectories(t1_stream)
         return bool(accepted)
 
     def _hmc_step(self) -> None:
@@ -222,6 +233,7 @@ class HybridMonteCarlo:
         accepted = self._trajectory(
             _k.REFRESH_STREAM + self.step * n,
             _k.ACCEPT_STREAM + self.step,
+            _k.T1_STREAM + self.step,
             persistent=self.hmc_persistence > 0.0,
         )
         self.n_trajectories += 1
@@ -258,7 +270,11 @@ class HybridMonteCarlo:
         self._phase = "hmc tuning"
         try:
             for k in range(n_traj):
-                self._trajectory(_k.TUNE_REFRESH_STREAM + k * n, _k.TUNE_ACCEPT_STREAM + k)
+                self._trajectory(
+                    _k.TUNE_REFRESH_STREAM + k * n,
+                    _k.TUNE_ACCEPT_STREAM + k,
+                    _k.TUNE_T1_STREAM + k,
+                )
                 p = metropolis_probability(self._last_dh, self.kt)
                 t = k + 1
                 h_bar += ((self.hmc_acceptance - p) - h_bar) / (t + 10.0)

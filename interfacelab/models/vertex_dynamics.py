@@ -9,7 +9,8 @@ Voronoi model: the same counter-based noise, drawn in blocks of vertices per ste
 then applies T1 transitions to edges shorter than ``t1_length``
 (:func:`~interfacelab.models.t1.apply_t1`), then recomputes the forces.  Under
 ``dynamics="hmc"`` (:mod:`interfacelab.models.hmc`) the topology is held fixed during each
-trajectory and the T1s are applied between trajectories.  It does no I/O.
+trajectory and changes between trajectories by reversible T1 moves with a Metropolis test
+(so HMC samples exp(-E / kT) over networks).  It does no I/O.
 """
 
 from __future__ import annotations
@@ -107,6 +108,7 @@ class VertexSimulation(ParticleDynamics):
         )  # fmt: skip
         self._hold_topology = dynamics == "hmc"
         self.n_t1 = int(n_t1)
+        self._t1_state = np.zeros(4, dtype=np.uint64)
         self.model = VertexForces(
             self.n_vertices,
             self.n_cells,
@@ -261,9 +263,51 @@ class VertexSimulation(ParticleDynamics):
     def _restore_topology(self) -> None:
         """Nothing: the topology does not change inside a trajectory."""
 
-    def _between_trajectories(self) -> None:
-        """The T1s of the edges shorter than ``t1_length`` after a trajectory."""
-        if self._apply_t1():
+    def _between_trajectories(self, stream: int) -> None:
+        """Reversible T1 moves after a trajectory (:mod:`interfacelab.models.hmc`): as many
+        attempts as the network has edges, each on an edge picked uniformly, from the
+        random stream ``stream``."""
+        from interfacelab.models._rng import _seed_stream
+        from interfacelab.models._t1_kernels import STATUS_WIDEN, _t1_metropolis
+
+        net = self.network
+        state = self._t1_state
+        _seed_stream(self.seed, np.uint64(stream), state)
+        pending = np.zeros(3)
+        out = np.zeros(3, dtype=np.int64)
+        n_attempts = 3 * self.n_vertices // 2
+        first = done = 0
+        while True:
+            _t1_metropolis(
+                n_attempts,
+                first,
+                net.vertices,
+                net.vertex_vertices,
+                net.vertex_cells,
+                net.cell_vertices,
+                net.cell_counts,
+                self.types,
+                self.box,
+                self.model.ka,
+                self.model.a0,
+                self.model.p0,
+                self.gamma0,
+                self.kt,
+                self.t1_length,
+                state,
+                pending,
+                out,
+            )
+            done += int(out[0])
+            if out[2] != STATUS_WIDEN:
+                break
+            first = int(out[1])
+            n, k = net.cell_vertices.shape
+            wider = np.full((n, k + 2), -1, dtype=np.int64)
+            wider[:, :k] = net.cell_vertices
+            net.cell_vertices = wider
+        self.n_t1 += done
+        if done:
             self._compute_forces()
 
     def relax(self, n_steps: int, dt: float | None = None) -> None:

@@ -135,7 +135,7 @@ def test_vertex_topology_is_fixed_inside_a_trajectory():
     for _ in range(20):
         sim._after_move()
     assert np.array_equal(sim.network.cell_vertices, loops)
-    sim._between_trajectories()
+    sim._between_trajectories(12345)
     assert sim.n_t1 > 0
 
 
