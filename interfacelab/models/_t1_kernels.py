@@ -192,38 +192,10 @@ def _loop_insert_after(cell_vertices, cell_counts, c, after, v):
 @njit(cache=True)
 def _area_after(vertices, cell_vertices, cell_counts, c, box, skip, after, ins, a, pa, b, pb):
     """Signed area of cell ``c`` after a T1: its loop without ``skip`` (-1: none), with
-    ``ins`` right after ``after`` (-1: none), and a, b at the positions ``pa``, ``pb``."""
-    area = 0.0
-    x0 = 0.0
-    y0 = 0.0
-    px = 0.0
-    py = 0.0
-    first = True
-    n = cell_counts[c]
-    for m in range(n):
-        v = cell_vertices[c, m]
-        if v == skip:
-            continue
-        for w in (v, ins):
-            if w == ins and v != after:
-                continue
-            if w == a:
-                wx, wy = pa[0], pa[1]
-            elif w == b:
-                wx, wy = pb[0], pb[1]
-            else:
-                wx, wy = vertices[w, 0], vertices[w, 1]
-            if first:
-                x0 = wx
-                y0 = wy
-                first = False
-                continue
-            qx = _min_image(wx - x0, box)
-            qy = _min_image(wy - y0, box)
-            area += px * qy - qx * py
-            px = qx
-            py = qy
-    return 0.5 * area
+    ``ins`` right after ``after`` (-1: none), and a, b at the positions ``pa``, ``pb``
+    (:func:`_shape_after`)."""
+    return _shape_after(vertices, cell_vertices, cell_counts, c, box, skip, after, ins, a, pa,
+                        b, pb)[0]  # fmt: skip
 
 
 @njit(cache=True)
@@ -429,8 +401,9 @@ def _t1_commit(
 
 @njit(cache=True)
 def _shape_after(vertices, cell_vertices, cell_counts, c, box, skip, after, ins, a, pa, b, pb):
-    """(area, perimeter) of cell ``c`` with the loop edits of :func:`_area_after` (all -1:
-    the cell as it is; ``a = b = -1``: no vertex moved)."""
+    """(area, perimeter) of cell ``c`` after a T1: its loop without ``skip`` (-1: none),
+    with ``ins`` right after ``after`` (-1: none), and a, b at the positions ``pa``, ``pb``
+    (all -1: the cell as it is)."""
     area = 0.0
     per = 0.0
     x0 = 0.0

@@ -105,10 +105,16 @@ def apply_t1(
         n_total += int(n_done)
         if status != STATUS_WIDEN:
             return n_total
-        n, k = network.cell_vertices.shape
-        wider = np.full((n, k + 2), -1, dtype=np.int64)
-        wider[:, :k] = network.cell_vertices
-        network.cell_vertices = wider
+        widen_cell_vertices(network)
+
+
+def widen_cell_vertices(network: VertexNetwork, extra: int = 2) -> None:
+    """Give ``network.cell_vertices`` ``extra`` more columns (padded with -1), for a cell
+    that a T1 makes larger than the array allows."""
+    n, k = network.cell_vertices.shape
+    wider = np.full((n, k + extra), -1, dtype=np.int64)
+    wider[:, :k] = network.cell_vertices
+    network.cell_vertices = wider
 
 
 def cell_areas(network: VertexNetwork) -> np.ndarray:

@@ -269,6 +269,7 @@ class VertexSimulation(ParticleDynamics):
         random stream ``stream``."""
         from interfacelab.models._rng import _seed_stream
         from interfacelab.models._t1_kernels import STATUS_WIDEN, _t1_metropolis
+        from interfacelab.models.t1 import widen_cell_vertices
 
         net = self.network
         state = self._t1_state
@@ -302,10 +303,7 @@ class VertexSimulation(ParticleDynamics):
             if out[2] != STATUS_WIDEN:
                 break
             first = int(out[1])
-            n, k = net.cell_vertices.shape
-            wider = np.full((n, k + 2), -1, dtype=np.int64)
-            wider[:, :k] = net.cell_vertices
-            net.cell_vertices = wider
+            widen_cell_vertices(net)
         self.n_t1 += done
         if done:
             self._compute_forces()
