@@ -420,7 +420,9 @@ def fit_title(fit=None, summary: dict | None = None, *, units=None, kind: str = 
     b = _num(_get(fit, summary, "kt_over_gamma_eff"))
     ci = _get(fit, summary, "kt_over_gamma_eff_ci") or (float("nan"), float("nan"))
     u = unit_text(units)
-    text = rf"{kind} fit: $k_BT/\gamma_\mathrm{{eff}}$ = {_g(b)} [{_g(ci[0])}, {_g(ci[1])}]"
+    text = (
+        rf"{kind} fit: $k_BT/\gamma_\mathrm{{eff}}$ = {_g(b)} [{_g(ci[0])}, {_g(ci[1])}]"
+    )
     return text + (f" {u}" if u else "")
 
 
@@ -501,7 +503,8 @@ def _spectrum_figure(
     if side is not None:
         fig.suptitle(title or fit_title(fit, summary, units=units), fontsize=11)
         handles, labels = ax.get_legend_handles_labels()
-        side.legend(handles, labels, loc="upper left", fontsize=8, frameon=False, borderaxespad=0.0)
+        side.legend(handles, labels, loc="upper left", fontsize=8, frameon=False,
+                    borderaxespad=0.0)
         lines, bad = fit_verdicts(fit, summary, units=units)
         side.text(
             0.0,
@@ -616,18 +619,8 @@ def _rescale(length, kt, gamma0) -> tuple[float, bool]:
 # --------------------------------------------------------------------------- time windows
 
 
-def _windows_figure(
-    q,
-    windows,
-    length,
-    *,
-    kt=None,
-    gamma0=None,
-    time_units="",
-    title=None,
-    units=None,
-    bin_above=BIN_ABOVE,
-):
+def _windows_figure(q, windows, length, *, kt=None, gamma0=None, time_units="", title=None,
+                    units=None, bin_above=BIN_ABOVE):
     from matplotlib import colormaps
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import Normalize
@@ -697,20 +690,8 @@ def plot_windows(
     return _save(fig, path)
 
 
-def _xi_figure(
-    q,
-    windows,
-    fits,
-    power,
-    length,
-    *,
-    kt=None,
-    gamma0=None,
-    time_units="",
-    units=None,
-    q_range=None,
-    bin_above=BIN_ABOVE,
-):
+def _xi_figure(q, windows, fits, power, length, *, kt=None, gamma0=None, time_units="",
+               units=None, q_range=None, bin_above=BIN_ABOVE):
     fig = _figure((10, 4.2))
     ax1, ax2 = fig.subplots(1, 2)
     qv = np.asarray(q, dtype=np.float64)
@@ -741,7 +722,9 @@ def _xi_figure(
     ax1.set_ylabel(_spectrum_label(units, rescale))
     _tidy_log_ticks(ax1)
     tu = unit_text(time_units) if time_units not in ("frame", "frames") else ""
-    ax1.set_title(f"window at t = {windows.time[j]:.4g}" + (f" {tu}" if tu else ""), fontsize=9)
+    ax1.set_title(
+        f"window at t = {windows.time[j]:.4g}" + (f" {tu}" if tu else ""), fontsize=9
+    )
     t = np.asarray(windows.time, dtype=np.float64)
     xi = np.array([fi.xi if fi.success else np.nan for fi in fits])
     lo = np.array([fi.xi_ci[0] if fi.success else np.nan for fi in fits])
@@ -840,9 +823,8 @@ def _sharpening_figure(x, A, A_err, fit=None, short_edges=None, *, units=None, q
     return fig
 
 
-def plot_sharpening(
-    path, x, A, A_err, fit=None, short_edges=None, *, units=None, q_range=None
-) -> Path:
+def plot_sharpening(path, x, A, A_err, fit=None, short_edges=None, *, units=None,
+                    q_range=None) -> Path:
     """The sharpening factor ``A`` against ``gamma0/kT`` [unit⁻¹] with the fit of
     ``1/(B1^2 gamma0/kT + B2)`` (paper Fig. 5 inset; ``B1`` [unit^1/2] so that
     ``B1^2 gamma0/kT`` is dimensionless), the ``q`` window in the legend when given, and the
@@ -854,9 +836,8 @@ def plot_sharpening(
 # --------------------------------------------------------------------------- collapse
 
 
-def _collapse_figure(
-    spectra, fit=None, q_window=None, *, units=None, rescaled=True, bin_above=BIN_ABOVE
-):
+def _collapse_figure(spectra, fit=None, q_window=None, *, units=None, rescaled=True,
+                     bin_above=BIN_ABOVE):
     fig = _figure()
     ax = fig.add_subplot()
     _log_axes(ax)
@@ -878,11 +859,8 @@ def _collapse_figure(
             what = "$A$" if rescaled else r"$k_BT/\gamma_\mathrm{eff}$"
             u = "" if rescaled or not unit_text(units) else f" {unit_text(units)}"
             ax.plot(
-                qq,
-                a / qq**2,
-                "k--",
-                lw=1.2,
-                label=f"joint fit {what} = {_g(a)} [{_g(lo)}, {_g(hi)}]{u}",
+                qq, a / qq**2, "k--", lw=1.2, label=f"joint fit {what} = {_g(a)} "
+                f"[{_g(lo)}, {_g(hi)}]{u}"
             )
         ax.set_xlim(qmin / 1.4, qmax * 1.4)
         if q_window is not None:
@@ -898,9 +876,8 @@ def _collapse_figure(
     return fig
 
 
-def plot_collapse(
-    path, spectra, fit=None, q_window=None, *, units=None, rescaled=True, bin_above: int = BIN_ABOVE
-) -> Path:
+def plot_collapse(path, spectra, fit=None, q_window=None, *, units=None, rescaled=True,
+                  bin_above: int = BIN_ABOVE) -> Path:
     """Rescaled spectra of several files on one plot (the paper's Fig. 3): each
     ``(label, q, y, y_err)`` with ``y = gamma0 L <|h_k|^2> / kT`` [unit²] (``rescaled``) or
     ``L <|h_k|^2>`` [unit³], the CWT line and the joint fit ``A / q^2``; the fit's ``q``

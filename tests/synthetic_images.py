@@ -697,8 +697,8 @@ def render_scratch(
     tex_rng, ill_rng, noise_rng, halo_rng, gap_rng = _rng(seed).spawn(5)
     halo_gain = 90.0 * illumination_field(shape, strength=halo_variation, seed=halo_rng)
     tissue = _phase_tissue(shape, cell_px, substrate, halo_gain, tex_rng)
-    cov = (
-        coverage(h_left, width, supersample=None) + 1.0 - coverage(h_right, width, supersample=None)
+    cov = coverage(h_left, width, supersample=None) + 1.0 - coverage(
+        h_right, width, supersample=None
     )
     cells = np.zeros(shape, dtype=np.uint8)
     rows = gap_rng.integers(0, shape[0], migrating)

@@ -484,7 +484,9 @@ def fit_cwt(
             "correlated); the interval comes from the scatter"
         )
     err = math.sqrt(var)
-    ci = positive_interval(b, err, float(student_t.ppf(0.5 + confidence / 2.0, n_modes - 1)))
+    ci = positive_interval(
+        b, err, float(student_t.ppf(0.5 + confidence / 2.0, n_modes - 1))
+    )
     if not math.isfinite(err):
         notes.append(
             "one mode carries the whole fit (leverage 1): no finite interval from the scatter"

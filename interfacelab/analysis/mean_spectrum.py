@@ -54,6 +54,8 @@ def none_nan(values) -> list:
     return [float(v) if np.isfinite(v) else None for v in np.asarray(values, dtype=np.float64)]
 
 
+
+
 def open_window_for(data: InterfaceData, span_mode: str, where: str):
     """Frames and window for open interfaces (``--span``): see ``choose_open_window``.
 

@@ -820,8 +820,7 @@ def choose_open_window(
         if score[j] > best_score and his[j] - a >= min_gain * common_len:
             best_score, best = float(score[j]), (float(a), float(his[j]))
     if best is None:
-        return OpenWindow(
-            span=common if common_len > 0 else None, keep=present, common_length=common_len
-        )
+        return OpenWindow(span=common if common_len > 0 else None, keep=present,
+                          common_length=common_len)
     keep = present & (lo_f <= best[0]) & (hi_f >= best[1])
     return OpenWindow(span=best, keep=keep, common_length=common_len)

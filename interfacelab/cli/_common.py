@@ -78,7 +78,9 @@ def fit_verdicts(res: dict) -> str:
     counts = res.get("verdict_counts") or {}
     if counts:
         names = {"-": "not judged"}
-        parts.append("modes: " + ", ".join(f"{n} {names.get(v, v)}" for v, n in counts.items()))
+        parts.append(
+            "modes: " + ", ".join(f"{n} {names.get(v, v)}" for v, n in counts.items())
+        )
     eq = res.get("equilibrated")
     parts.append(
         {True: "equilibrated", False: "NOT equilibrated", None: "equilibration not judged"}[eq]

@@ -197,10 +197,7 @@ def xi(
         input,
         q_range=parse_q_range(q_range),
         t_range=parse_range(t_range, "t_range"),
-        kt=kt,
-        gamma0=gamma0,
-        plot=plot,
-        force=force,
+        kt=kt, gamma0=gamma0, plot=plot, force=force
     )
     tu = res["time_units"]
     lines = []

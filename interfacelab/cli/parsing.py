@@ -65,6 +65,7 @@ def parse_range(spec: str | None, option: str) -> tuple[float, float] | None:
     return lo, hi
 
 
+
 def parse_roi(spec: str | None) -> tuple[int, int, int, int] | None:
     """``X0,Y0,X1,Y1`` (pixels, columns then rows, end exclusive) as four ints."""
     if spec is None:

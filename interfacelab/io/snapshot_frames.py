@@ -31,10 +31,8 @@ CHECKPOINT_COUNTERS = ("step", "n_flips", "n_rebuilds", "n_t1", "n_frames")
 
 def per_frame(ds) -> bool:
     """Whether dataset ``ds`` of /snapshots grows with the frames."""
-    return (
-        getattr(ds, "maxshape", None) is not None
-        and len(ds.maxshape) >= 1
-        and (ds.maxshape[0] is None)
+    return getattr(ds, "maxshape", None) is not None and len(ds.maxshape) >= 1 and (
+        ds.maxshape[0] is None
     )
 
 
@@ -84,3 +82,5 @@ def readable_frames(g, f, path: Path) -> tuple[int, list[str]]:
         who = f"PID {pid}" if pid > 0 else "another process"
         warnings.append(f"{path}: being written by {who}: read the {n} frames written so far")
     return int(n), warnings
+
+

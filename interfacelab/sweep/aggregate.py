@@ -21,7 +21,6 @@ from interfacelab.errors import InputError
 
 __all__ = ["SweepGroup", "group_fit_input", "is_sweep_folder", "sweep_groups"]
 
-
 def is_sweep_folder(path) -> bool:
     from interfacelab.io.sweep_manifest import MANIFEST
 

@@ -63,6 +63,7 @@ def test_poor_chi2_is_printed_with_its_p_value(cli, blurred):
     assert js["chi2_p_value"] < 1e-3 and js["chi2_reduced"] > 10
 
 
+
 def test_dominant_mode_is_printed(cli, tmp_path):
     # the first mode measured 5 times more precisely than the others: 96% of the information
     mean = 3.0 / (LENGTH * Q**2)

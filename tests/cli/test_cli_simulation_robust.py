@@ -61,7 +61,9 @@ def assert_consistent(path, frames: int | None = None) -> int:
 
 
 @pytest.mark.parametrize("model", ["voronoi", "vertex"])
-def test_file_size_limit_keeps_every_reported_frame_and_resume_is_bit_identical(model, tmp_path):
+def test_file_size_limit_keeps_every_reported_frame_and_resume_is_bit_identical(
+    model, tmp_path
+):
     steps, every = 6000, 100
     args = ["simulate", model, *ARGS, "--steps", steps, "--save-every", every, "--no-progress"]
     whole = tmp_path / "whole.h5"
@@ -142,11 +144,7 @@ def test_a_disk_that_cannot_hold_the_run_is_announced_and_ends_cleanly(tmp_path,
     out = tmp_path / "v.h5"
     with pytest.raises(DiskFullError, match="frames kept") as e:
         simulate_voronoi_file(
-            out,
-            steps=20000,
-            save_every=100,
-            progress=False,
-            on_warning=warnings.append,
+            out, steps=20000, save_every=100, progress=False, on_warning=warnings.append,
             **VORONOI,
         )
     assert len(warnings) == 1 and "201 frames need about" in warnings[0]
@@ -160,21 +158,8 @@ def test_a_disk_that_cannot_hold_the_run_is_announced_and_ends_cleanly(tmp_path,
 def start_long_run(path, **kw):
     """A Voronoi run far too long to finish by itself, in a subprocess (the caller ends it)."""
     return subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "interfacelab",
-            "simulate",
-            "voronoi",
-            *ARGS,
-            "--steps",
-            "10000000",
-            "--save-every",
-            "100",
-            "-o",
-            str(path),
-            "--no-progress",
-        ],
+        [sys.executable, "-m", "interfacelab", "simulate", "voronoi", *ARGS,
+         "--steps", "10000000", "--save-every", "100", "-o", str(path), "--no-progress"],
         stdout=kw.get("stdout", subprocess.PIPE),
         stderr=kw.get("stderr", subprocess.PIPE),
         text=True,
@@ -266,29 +251,13 @@ def test_a_second_writer_is_refused_and_a_reader_follows_the_run(cli, tmp_path):
     try:
         wait_for_frames(path, 4, proc)  # 3 frames with their checkpoints at least
         err = cli.fails(
-            "simulate",
-            "voronoi",
-            *ARGS,
-            "--steps",
-            "400",
-            "-o",
-            path,
-            "--force",
+            "simulate", "voronoi", *ARGS, "--steps", "400", "-o", path, "--force",
             match="being written by another interfacelab process",
         )
         assert f"PID {proc.pid}" in err
         err = cli.fails(
-            "simulate",
-            "voronoi",
-            *ARGS,
-            "--steps",
-            "20000000",
-            "--save-every",
-            "100",
-            "-o",
-            path,
-            "--resume",
-            match=f"PID {proc.pid}",
+            "simulate", "voronoi", *ARGS, "--steps", "20000000", "--save-every", "100",
+            "-o", path, "--resume", match=f"PID {proc.pid}",
         )
         info = cli("info", path)
         assert f"being written by PID {proc.pid}" in info.stderr
@@ -312,12 +281,9 @@ def test_atomic_outputs_refuse_a_second_writer(tmp_path):
         assert lock_path(out).read_text().strip() == str(os.getpid())
     assert not lock_path(out).exists()
     child = subprocess.Popen(
-        [
-            sys.executable,
-            "-c",
-            "import sys, time; from interfacelab.io.lock import OutputLock;"
-            f"l = OutputLock({str(out)!r}).acquire(); print('held', flush=True); time.sleep(30)",
-        ],
+        [sys.executable, "-c",
+         "import sys, time; from interfacelab.io.lock import OutputLock;"
+         f"l = OutputLock({str(out)!r}).acquire(); print('held', flush=True); time.sleep(30)"],
         stdout=subprocess.PIPE,
         text=True,
     )
@@ -405,28 +371,11 @@ def test_resume_with_fewer_steps_says_why_not(cli, tmp_path):
     out = tmp_path / "v.h5"
     cli("simulate", "voronoi", *ARGS, "--steps", "400", "--save-every", "100", "-o", out)
     cli.fails(
-        "simulate",
-        "voronoi",
-        *ARGS,
-        "--steps",
-        "200",
-        "--save-every",
-        "100",
-        "-o",
-        out,
-        "--resume",
-        match="already at step 400, beyond --steps 200",
+        "simulate", "voronoi", *ARGS, "--steps", "200", "--save-every", "100", "-o", out,
+        "--resume", match="already at step 400, beyond --steps 200",
     )
     res = cli.json(
-        "simulate",
-        "voronoi",
-        *ARGS,
-        "--steps",
-        "400",
-        "--save-every",
-        "100",
-        "-o",
-        out,
+        "simulate", "voronoi", *ARGS, "--steps", "400", "--save-every", "100", "-o", out,
         "--resume",
     )
     assert res["steps_run"] == 0 and "nothing to run" in res["warnings"][0]
@@ -438,30 +387,15 @@ def test_resume_of_a_read_only_file_is_one_clean_line(cli, tmp_path):
     cli("simulate", "voronoi", *ARGS, "--steps", "200", "--save-every", "100", "-o", out)
     out.chmod(0o444)
     cli.fails(
-        "simulate",
-        "voronoi",
-        *ARGS,
-        "--steps",
-        "400",
-        "--save-every",
-        "100",
-        "-o",
-        out,
-        "--resume",
-        match="read-only",
+        "simulate", "voronoi", *ARGS, "--steps", "400", "--save-every", "100", "-o", out,
+        "--resume", match="read-only",
     )
 
 
 def test_an_output_under_a_file_is_one_clean_line(cli, tmp_path):
     (tmp_path / "plain").write_text("x")
     cli.fails(
-        "simulate",
-        "voronoi",
-        *ARGS,
-        "--steps",
-        "20",
-        "-o",
-        tmp_path / "plain" / "v.h5",
+        "simulate", "voronoi", *ARGS, "--steps", "20", "-o", tmp_path / "plain" / "v.h5",
         match="is not a folder",
     )
 
@@ -564,12 +498,13 @@ def test_extract_under_a_file_size_limit_is_one_line_and_leaves_nothing(
     assert out.exists()
 
 
-def test_spectrum_under_a_file_size_limit_is_one_line_and_leaves_nothing(tmp_path, interfaces_file):
+def test_spectrum_under_a_file_size_limit_is_one_line_and_leaves_nothing(
+    tmp_path, interfaces_file
+):
     before = interfaces_file.read_bytes()
     out = tmp_path / "s.h5"
-    code, _, err = run_cli(
-        "spectrum", interfaces_file, "-o", out, "--plot", tmp_path / "s.png", limit=20_000
-    )
+    code, _, err = run_cli("spectrum", interfaces_file, "-o", out, "--plot", tmp_path / "s.png",
+                           limit=20_000)
     assert code == 2 and err.count("\n") == 1 and "file-size limit" in err, (code, err)
     assert list(tmp_path.iterdir()) == []
     assert interfaces_file.read_bytes() == before  # the input is intact

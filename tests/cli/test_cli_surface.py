@@ -20,14 +20,7 @@ def _listed_commands(help_text: str) -> set[str]:
 
 def test_help_lists_exactly_the_built_commands(cli):
     assert _listed_commands(cli("--help").stdout) == {
-        "simulate",
-        "extract",
-        "export",
-        "spectrum",
-        "fit",
-        "info",
-        "pipeline",
-        "sweep",
+        "simulate", "extract", "export", "spectrum", "fit", "info", "pipeline", "sweep",
     }
     assert _listed_commands(cli("simulate", "--help").stdout) == {"bridge", "voronoi", "vertex"}
     assert _listed_commands(cli("fit", "--help").stdout) == {"cwt", "bridge", "xi", "sharpening"}

@@ -27,7 +27,7 @@ def _lambda_min(rng: FitRange) -> float:
 def test_blur_factor_keeps_the_transfer_above_its_limit():
     s = 3.0
     q = 2 * math.pi / (BLUR_FACTOR * s)
-    assert math.exp(-((q * s) ** 2)) == pytest.approx(MIN_TRANSFER, rel=1e-12)
+    assert math.exp(-(q * s) ** 2) == pytest.approx(MIN_TRANSFER, rel=1e-12)
 
 
 def test_cell_units_keep_q2_below_5():
@@ -90,7 +90,9 @@ def test_explicit_options_override_the_default():
     assert by_q.rule == "--q-range 0.01,0.2 given"
     by_q2 = choose_fit_range("px", params, length=1e3, q2_max=0.5)
     assert by_q2.q2_max == 0.5 and by_q2.rule.startswith("--q2-max 0.5 given")
-    assert choose_fit_range("px", params, length=1e3) == default_fit_range("px", params, length=1e3)
+    assert choose_fit_range("px", params, length=1e3) == default_fit_range(
+        "px", params, length=1e3
+    )
 
 
 def _blurred_fits(s, n_seeds, n_frames=50, b_true=3.0, length=1000.0):

@@ -184,9 +184,8 @@ def test_cli_mask_invert_swaps_the_tissue_side(tmp_path):
     fractions = []
     for extra in ([], ["--mask-invert"]):
         out = tmp_path / f"m{len(extra)}.h5"
-        r = runner.invoke(
-            app, ["extract", str(tmp_path / "m.tif"), "--mode", "mask", "-o", str(out), *extra]
-        )
+        r = runner.invoke(app, ["extract", str(tmp_path / "m.tif"), "--mode", "mask", "-o",
+                                str(out), *extra])
         assert r.exit_code == 0, r.stderr
         data, _ = read_interfaces(out)
         fractions.append(float(data.frame_data["class_fraction"][0, 1]))

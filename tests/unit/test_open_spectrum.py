@@ -47,11 +47,8 @@ def test_chord_spectrum_of_open_walks_is_exact_cwt():
     assert abs(ratio.mean() - 1.0) < 0.01  # 32 modes pooled: unbiased to 1%
     # small q: L <|h_k|^2> q^2 = D (CWT) to within the statistics
     lq2 = length * sp.hk2.mean(axis=0)[:4] * sp.q[:4] ** 2
-    np.testing.assert_allclose(
-        lq2,
-        d * (np.pi * np.arange(1, 5) / n) ** 2 / np.sin(np.pi * np.arange(1, 5) / n) ** 2,
-        rtol=0.06,
-    )
+    np.testing.assert_allclose(lq2, d * (np.pi * np.arange(1, 5) / n) ** 2
+                               / np.sin(np.pi * np.arange(1, 5) / n) ** 2, rtol=0.06)
 
 
 def test_least_squares_detrend_is_biased_high():
@@ -100,12 +97,8 @@ def test_window_coverage_says_what_is_cut_and_suggests_t_min():
     spans = np.array([55.0, 90.0, 130.0, 170.0, 197.0])
     extent = np.column_stack([100.0 - spans / 2, 100.0 + spans / 2])
     cov = window_coverage(
-        extent,
-        np.arange(5),
-        55.0,
-        frame_labels=[10, 11, 12, 13, 14],
-        times=np.arange(5.0),
-        units="px",
+        extent, np.arange(5), 55.0, frame_labels=[10, 11, 12, 13, 14],
+        times=np.arange(5.0), units="px",
     )
     np.testing.assert_allclose(cov.kept, 55.0 / spans)
     np.testing.assert_allclose(cov.frame_span, spans)

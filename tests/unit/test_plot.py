@@ -261,7 +261,7 @@ def test_fit_range_from_zero_starts_at_the_left_edge():
     q, hk2, err = _cwt_spectrum(100, 200.0)
     fit = fit_cwt(q, hk2, err, 200.0, q2_max=0.5**2)
     ax = _spectrum_figure(q, hk2, err, 200.0, fit=fit, units="px").axes[0]
-    ((x0, x1, label),) = _spans(ax)
+    (x0, x1, label), = _spans(ax)
     assert x1 == pytest.approx(0.5) and x0 < q[0] and x0 <= ax.get_xlim()[0] * 1.2
     assert label == "fit range, λ ≥ 12.6 px"  # 2 pi / 0.5
 
@@ -270,7 +270,7 @@ def test_no_fit_no_q2_band_in_pixels_but_the_default_in_cells():
     q, hk2, err = _cwt_spectrum(40, 80.0)
     assert _spans(_spectrum_figure(q, hk2, err, 80.0, units="px").axes[0]) == []
     assert _spans(_spectrum_figure(q, hk2, err, 80.0, units="um").axes[0]) == []
-    ((x0, x1, label),) = _spans(_spectrum_figure(q, hk2, err, 80.0, units="cell").axes[0])
+    (x0, x1, label), = _spans(_spectrum_figure(q, hk2, err, 80.0, units="cell").axes[0])
     assert x1 == pytest.approx(math.sqrt(5.0)) and label.startswith("default fit range")
     assert not any("q^2" in t for t in _texts(_spectrum_figure(q, hk2, err, 80.0, units="px")))
     ax = _spectrum_figure(q, hk2, err, 80.0, units="px", q_range=(0.1, 0.5)).axes[0]
@@ -295,7 +295,9 @@ def test_fit_plot_is_titled_as_a_fit_and_carries_its_verdicts():
     }
     fig = _spectrum_figure(q, hk2, err, 1470.0, fit=fit, summary=summary, units="um")
     title = fig.get_suptitle()
-    assert title == (rf"CWT fit: $k_BT/\gamma_\mathrm{{eff}}$ = {b:#.3g} [{lo:#.3g}, {hi:#.3g}] µm")
+    assert title == (
+        rf"CWT fit: $k_BT/\gamma_\mathrm{{eff}}$ = {b:#.3g} [{lo:#.3g}, {hi:#.3g}] µm"
+    )
     box = "\n".join(t for t in _texts(fig) if "modes fitted" in t)
     p = chi2.sf(fit.chi2_reduced * (fit.n_modes - 1), fit.n_modes - 1)
     assert f"{fit.n_modes} modes fitted" in box

@@ -98,10 +98,8 @@ def test_cwt_interval_coverage_many_seeds(capsys):
         res[frames] = _cwt_coverage(range(10_000, 14_000), frames=frames)
     with capsys.disabled():
         for frames, (c, lo, neg) in res.items():
-            print(
-                f"\nframes {frames or '20..200'}: coverage {c:.4f}, lowest lo/B {lo:.3f}, "
-                f"Wald interval below 0 in {neg} of 4000"
-            )
+            print(f"\nframes {frames or '20..200'}: coverage {c:.4f}, lowest lo/B {lo:.3f}, "
+                  f"Wald interval below 0 in {neg} of 4000")
     for c, lo, _ in res.values():
         assert 0.935 <= c <= 0.975 and lo > 0
 

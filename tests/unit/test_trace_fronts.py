@@ -192,10 +192,8 @@ def test_overhang_warning_per_frame_with_numbers(rng):
     frame is warned about with the numbers, and frame_data carries them."""
     yy, xx = np.mgrid[:256, :256]
     flat = xx < 100
-    mushroom = (
-        flat
-        | ((np.abs(yy - 128) < 6) & (xx < 125))
-        | ((yy - 128) ** 2 / 30.0**2 + (xx - 150) ** 2 / 25.0**2 < 1)
+    mushroom = flat | ((np.abs(yy - 128) < 6) & (xx < 125)) | (
+        (yy - 128) ** 2 / 30.0**2 + (xx - 150) ** 2 / 25.0**2 < 1
     )
     frames = Frames([_two_dyes(flat, rng), _two_dyes(mushroom, rng)])
     res = extract_image_frames(frames, SegmentationParams(mode="two-channel"), TraceParams())
