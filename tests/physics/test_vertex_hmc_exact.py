@@ -8,7 +8,7 @@ kT = 0.02, p0 = 3.9, gamma0 = 0.1) from 8 networks equilibrated by HMC: <E>/N of
 against Brownian dynamics at dt = 0.01, 0.005 and 0.0025 extrapolated linearly to 0, seed
 by seed (paired).  Measured when written: HMC 0.05635 +- 0.00014, BD -> 0 0.05658 +-
 0.00018, difference 0.00023 +- 0.00017; BD at dt = 0.01 is 0.05749, 2% (6 sigma) high.
-About 10 minutes on one core.
+About 2 minutes on one core.
 """
 
 from __future__ import annotations
