@@ -253,9 +253,8 @@ def _apply_t1s(
         b = eb[e]
         if touched[a] or touched[b]:
             continue
-        if not _t1_labels(vertex_vertices, vertex_cells, cell_counts, a, b, labels):
-            continue
-        if not _t1_positions(vertices, box, a, b, labels, new_length, pa, pb):
+        if not _t1_geometry(vertices, vertex_vertices, vertex_cells, cell_counts, box, a, b,
+                            new_length, labels, pa, pb):  # fmt: skip
             continue
         if not _t1_keeps_areas(vertices, cell_vertices, cell_counts, box, a, b, labels, pa, pb):
             continue
@@ -344,6 +343,16 @@ def _t1_positions(vertices, box, a, b, labels, new_length, pa, pb):
         if pb[k] >= box:
             pb[k] -= box
     return True
+
+
+@njit(cache=True)
+def _t1_geometry(vertices, vertex_vertices, vertex_cells, cell_counts, box, a, b, new_length,
+                 labels, pa, pb):  # fmt: skip
+    """:func:`_t1_labels` then :func:`_t1_positions`: False when the topology forbids the
+    T1 on (a, b) or its direction is undefined."""
+    if not _t1_labels(vertex_vertices, vertex_cells, cell_counts, a, b, labels):
+        return False
+    return _t1_positions(vertices, box, a, b, labels, new_length, pa, pb)
 
 
 @njit(cache=True)
@@ -442,6 +451,7 @@ def _shape_after(vertices, cell_vertices, cell_counts, c, box, skip, after, ins,
 
 @njit(cache=True)
 def _dist(vertices, v, x, y, box):
+    """Minimum-image distance from vertex v to the point (x, y)."""
     dx = _min_image(vertices[v, 0] - x, box)
     dy = _min_image(vertices[v, 1] - y, box)
     return math.sqrt(dx * dx + dy * dy)
@@ -450,7 +460,9 @@ def _dist(vertices, v, x, y, box):
 @njit(cache=True)
 def _t1_energy_change(vertices, cell_vertices, cell_counts, types, box, ka, a0, p0, gamma0,
                       a, b, labels, pa, pb):  # fmt: skip
-    """E(after) - E(before) of the T1 on (a, b) with new positions pa, pb (paper eq. 1).
+    """E(after) - E(before) of the T1 on (a, b) with new positions pa, pb (paper eq. 1);
+    +inf when one of the four cells would get a signed area <= 0 (the refusal of
+    :func:`_t1_keeps_areas`, from the same shapes).
 
     Only cells A, B, P, Q change shape, and only the five edges at a and b change length
     or the cells they separate: (a, b) separates P|Q before and A|B after, and the four
@@ -468,6 +480,8 @@ def _t1_energy_change(vertices, cell_vertices, cell_counts, types, box, ka, a0, 
         ins = (b, -1, -1, a)[k]
         ar0, pe0 = _shape_after(*args, c, box, -1, -1, -1, -1, pa, -1, pb)
         ar1, pe1 = _shape_after(*args, c, box, skip, after, ins, a, pa, b, pb)
+        if ar1 <= 0.0:
+            return math.inf
         d_quad += ka * ((ar1 - a0) ** 2 - (ar0 - a0) ** 2) + (pe1 - p0) ** 2 - (pe0 - p0) ** 2
     if gamma0 == 0.0:
         return d_quad
@@ -545,17 +559,13 @@ def _t1_metropolis(
         h = min(int(u_pick * 3 * nv), 3 * nv - 1)
         a = h // 3
         b = vertex_vertices[a, h % 3]
-        dx = _min_image(vertices[b, 0] - vertices[a, 0], box)
-        dy = _min_image(vertices[b, 1] - vertices[a, 1], box)
-        ell = math.sqrt(dx * dx + dy * dy)
+        ell = _dist(vertices, b, vertices[a, 0], vertices[a, 1], box)
         if not ell < t1_length or ell <= 1e-12 * box:
             continue
-        if not _t1_labels(vertex_vertices, vertex_cells, cell_counts, a, b, labels):
+        if not _t1_geometry(vertices, vertex_vertices, vertex_cells, cell_counts, box, a, b,
+                            ell, labels, pa, pb):  # fmt: skip
             continue
-        if not _t1_positions(vertices, box, a, b, labels, ell, pa, pb):
-            continue
-        if not _t1_keeps_areas(vertices, cell_vertices, cell_counts, box, a, b, labels, pa, pb):
-            continue
+        # +inf (never accepted) where a cell would be turned inside out
         de = _t1_energy_change(vertices, cell_vertices, cell_counts, types, box, ka, a0, p0,
                                gamma0, a, b, labels, pa, pb)  # fmt: skip
         if not (de <= 0.0 or u_test < math.exp(-de / kt)):

@@ -5,8 +5,8 @@ three kernels: the move (:func:`~interfacelab.models._integrators._brownian_move
 T1 transitions of the edges it made short
 (:func:`~interfacelab.models._t1_kernels._apply_t1s`) and the forces at the new vertices
 (:func:`~interfacelab.models._vertex_kernels._vertex_compute`).  Driven from Python, each
-step pays about 13 us of dispatch for some 45 arguments and the T1 wrapper's checks:
-8 ns per cell-step at N = 1600, a tenth of the step.  :func:`_brownian_steps` runs the
+step pays about 10 us of dispatch for some 45 arguments and the T1 wrapper's checks:
+6-7 ns per cell-step at N = 1600, a tenth of the step.  :func:`_brownian_steps` runs the
 same three kernels, in the same order and on the same arrays, for up to ``n_steps``
 steps, so its results are those of the Python loop bit for bit (tested).  Its T1 scan
 also looks only at the vertices that had an edge shorter than the threshold plus twice

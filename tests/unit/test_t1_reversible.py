@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from interfacelab.models import _t1_kernels as tk
-from interfacelab.models.t1 import check_topology
+from interfacelab.models.t1 import check_topology, widen_cell_vertices
 from interfacelab.models.vertex import VertexForces
 from interfacelab.models.vertex_dynamics import VertexSimulation
 from interfacelab.models.vertex_network import vertex_network_from_points
@@ -59,20 +59,19 @@ def _turn(net, types, a, b):
     """The move on (a, b), keeping the edge's length: (done, dE predicted)."""
     labels = np.empty(10, dtype=np.int64)
     pa, pb = np.empty(2), np.empty(2)
-    if not tk._t1_labels(net.vertex_vertices, net.vertex_cells, net.cell_counts, a, b, labels):
-        return False, None
     d = net.vertices[b] - net.vertices[a]
     d -= net.box * np.round(d / net.box)
     ell = float(np.linalg.norm(d))
-    assert tk._t1_positions(net.vertices, net.box, a, b, labels, ell, pa, pb)
-    args = (net.vertices, net.cell_vertices, net.cell_counts)
-    if not tk._t1_keeps_areas(*args, net.box, a, b, labels, pa, pb):
+    args = (net.vertices, net.vertex_vertices, net.vertex_cells, net.cell_counts, net.box)
+    if not tk._t1_geometry(*args, a, b, ell, labels, pa, pb):
         return False, None
+    args = (net.vertices, net.cell_vertices, net.cell_counts)
     de = tk._t1_energy_change(*args, types, net.box, KA, A0, P0, GAMMA0, a, b, labels, pa, pb)
+    assert math.isfinite(de) == tk._t1_keeps_areas(*args, net.box, a, b, labels, pa, pb)
+    if not math.isfinite(de):
+        return False, None
     if max(net.cell_counts[labels[2]], net.cell_counts[labels[5]]) + 1 > net.cell_vertices.shape[1]:
-        net.cell_vertices = np.concatenate(
-            [net.cell_vertices, np.full((net.n_cells, 2), -1, dtype=np.int64)], axis=1
-        )
+        widen_cell_vertices(net)
     tk._t1_commit(net.vertices, net.vertex_vertices, net.vertex_cells, net.cell_vertices,
                   net.cell_counts, a, b, labels, pa, pb)  # fmt: skip
     return True, de
