@@ -25,6 +25,10 @@ RECEIVED: list[int] = []
 #: a compiler), so :class:`StopSignals` also stops on any recorded here.
 PROCESS_STOPS: list[int] = []
 
+#: Outputs this command has already renamed into place (:func:`note_written`): an
+#: interrupt that comes after them must not say that nothing was written.
+WRITTEN: list[str] = []
+
 _SIGNALS = tuple(
     s for s in (getattr(signal, n, None) for n in ("SIGTERM", "SIGINT", "SIGHUP")) if s
 )
@@ -125,3 +129,31 @@ def quiet_unraisable() -> None:
 
     hook._interfacelab = True
     sys.unraisablehook = hook
+
+
+def note_written(path) -> None:
+    """Record that output ``path`` is complete and in place (see :data:`WRITTEN`)."""
+    WRITTEN.append(str(path))
+
+
+def interrupted_message() -> str:
+    """What an interrupted command says about its outputs: none, or the ones in place."""
+    if not WRITTEN:
+        return "interrupted; no output was written"
+    done = ", ".join(dict.fromkeys(WRITTEN))
+    return f"interrupted; only {done} {'was' if len(set(WRITTEN)) == 1 else 'were'} written"
+
+
+def ignore_stops() -> None:
+    """Ignore stop signals from now on: the command has finished and is reporting.
+
+    Python restores the default action of a signal it handled when it shuts down, so a
+    Ctrl-C in a finished command's last milliseconds would otherwise kill it (exit status
+    -2) after its outputs were complete and its summary printed.  Only the ``interfacelab``
+    process itself does this (:data:`AS_COMMAND`), from its main thread.
+    """
+    if not AS_COMMAND or threading.current_thread() is not threading.main_thread():
+        return
+    for s in _SIGNALS:
+        with contextlib.suppress(ValueError, OSError):
+            signal.signal(s, signal.SIG_IGN)

@@ -10,9 +10,12 @@ from __future__ import annotations
 import sys
 
 from interfacelab import signals
-from interfacelab.signals import quiet_unraisable, stop_on_signals
-
-INTERRUPTED = "interfacelab: error: interrupted; no output was written\n"
+from interfacelab.signals import (
+    ignore_stops,
+    interrupted_message,
+    quiet_unraisable,
+    stop_on_signals,
+)
 
 
 def run() -> None:
@@ -24,9 +27,10 @@ def run() -> None:
         from interfacelab.cli.main import run as main
 
         main()
-    except KeyboardInterrupt:  # before the command's own handlers took over
+    except KeyboardInterrupt:  # before the command's handlers took over, or in its error report
         import os
 
-        sys.stderr.write(INTERRUPTED)
+        ignore_stops()
+        sys.stderr.write(f"interfacelab: error: {interrupted_message()}\n")
         sys.stderr.flush()
         os._exit(130)  # not sys.exit: Python may turn an interrupt caught into death by SIGINT

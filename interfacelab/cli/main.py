@@ -32,10 +32,18 @@ from interfacelab.cli import simulate as _simulate
 from interfacelab.cli import spectrum as _spectrum
 from interfacelab.cli import sweep as _sweep
 from interfacelab.errors import InterfacelabError
-from interfacelab.signals import RECEIVED, quiet_unraisable, stop_on_signals
+from interfacelab.signals import (
+    RECEIVED,
+    WRITTEN,
+    ignore_stops,
+    interrupted_message,
+    quiet_unraisable,
+    stop_on_signals,
+)
 
 
 def _fail(prefix: str, message: str, code: int) -> None:
+    ignore_stops()  # the command is ending: a second Ctrl-C must not cut its report short
     one_line = " ".join(str(message).split())
     sys.stderr.write(f"{prefix}: error: {one_line}\n")
     sys.stderr.flush()
@@ -59,6 +67,7 @@ class _Group(TyperGroup):
         quiet_unraisable()
         argv = list(sys.argv[1:] if args is None else args)
         _common.COMMAND_LINE = shlex.join(["interfacelab", *map(str, argv)])
+        WRITTEN.clear()
         try:
             rv = super().main(
                 args=args,
@@ -78,7 +87,7 @@ class _Group(TyperGroup):
         except InterfacelabError as e:
             _fail(prog, str(e), 2)
         except KeyboardInterrupt:
-            _fail(prog, "interrupted; no output was written", 130)
+            _fail(prog, interrupted_message(), 130)
         except click.ClickException as e:
             _fail(prog, e.format_message(), e.exit_code)
         except PermissionError as e:
@@ -95,12 +104,35 @@ class _Group(TyperGroup):
         except Exception as e:  # noqa: BLE001 - the last line of defence
             _internal(prog, e)
         if rv == 130:  # typer turns KeyboardInterrupt into exit code 130, silently
-            _fail(prog, "interrupted; no output was written", 130)
+            _fail(prog, interrupted_message(), 130)
+        ignore_stops()  # finished: a stop signal now would only kill the exit itself
         sys.exit(rv if isinstance(rv, int) else 0)
 
 
+def _after_a_stop(e: BaseException) -> bool:
+    """Whether error ``e`` is a stop signal in disguise.
+
+    A library may swallow the KeyboardInterrupt a stop signal raised and fail in its own
+    words instead (numba's import turns it into ``ImportError``): the error then carries
+    the interrupt in its chain, or, in the ``interfacelab`` process itself, a stop signal
+    has been recorded.
+    """
+    seen: set[int] = set()
+    while e is not None and id(e) not in seen:
+        if isinstance(e, KeyboardInterrupt):
+            return True
+        seen.add(id(e))
+        e = e.__cause__ or e.__context__
+    return bool(signals.AS_COMMAND and RECEIVED)
+
+
 def _internal(prog: str, e: BaseException) -> None:
-    """A real bug: one line asking for a report (the traceback with INTERFACELAB_DEBUG=1)."""
+    """A real bug: one line asking for a report (the traceback with INTERFACELAB_DEBUG=1).
+
+    An error that a stop signal caused is reported as the interruption it is.
+    """
+    if _after_a_stop(e):
+        _fail(prog, interrupted_message(), 130)
     if os.environ.get("INTERFACELAB_DEBUG"):
         raise e
     _fail(

@@ -15,6 +15,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from interfacelab.errors import InputError
+from interfacelab.signals import note_written
 
 
 def check_output(path: str | os.PathLike, *, force: bool = False, option: str = "output") -> Path:
@@ -79,6 +80,7 @@ def atomic_path(path: str | os.PathLike, *, force: bool = False) -> Iterator[Pat
             if target.exists() and not force:  # appeared while we worked
                 raise InputError(f"{target}: output exists; pass --force to overwrite it")
             os.replace(tmp, target)
+            note_written(target)
         except OSError as e:
             raise_write_error(e, target, written=tmp)
             raise

@@ -49,6 +49,7 @@ import numpy as np
 from interfacelab.errors import DiskFullError, InputError
 from interfacelab.io.atomic import atomic_path, check_output
 from interfacelab.limits import disk_full_message, free_space
+from interfacelab.signals import note_written
 from interfacelab.validation import require_positive
 
 __all__ = ["OVERLAY_SUFFIXES", "OverlayWriter"]
@@ -306,6 +307,7 @@ class OverlayWriter:
                     f"{self._path}: output exists; pass --force to overwrite it", option="overlay"
                 )
             os.replace(tmp, self._path)
+            note_written(self._path)
         finally:
             with contextlib.suppress(FileNotFoundError):
                 tmp.unlink()

@@ -190,3 +190,54 @@ def test_t_min_that_leaves_nothing(cli, good_h5, tmp_path):
 
 def test_fit_bridge_on_a_points_file(cli, good_h5):
     cli.fails("fit", "bridge", good_h5, match="not a Brownian-bridge simulation")
+
+
+def _import_swallowing_an_interrupt(*args, **kwargs):
+    """What numba's import does when Ctrl-C lands inside it: an ImportError instead."""
+    try:
+        raise KeyboardInterrupt
+    except KeyboardInterrupt:
+        raise ImportError("numba._devicearray failed to import") from None
+
+
+def test_an_interrupt_a_library_swallowed_is_an_interrupt(cli, good_h5, tmp_path, monkeypatch):
+    import interfacelab.workflows.spectrum as workflow
+
+    monkeypatch.setattr(workflow, "spectrum_file", _import_swallowing_an_interrupt)
+    before = outputs(tmp_path)
+    err = cli.fails("spectrum", good_h5, "-o", tmp_path / "s.h5", match="interrupted", code=130)
+    assert err == "interfacelab: error: interrupted; no output was written\n"
+    assert outputs(tmp_path) == before
+
+
+def test_a_real_import_error_is_an_internal_error(cli, good_h5, tmp_path, monkeypatch):
+    import interfacelab.workflows.spectrum as workflow
+
+    def broken(*args, **kwargs):
+        raise ImportError("no module named somewhere")
+
+    monkeypatch.setattr(workflow, "spectrum_file", broken)
+    cli.fails(
+        "spectrum", good_h5, "-o", tmp_path / "s.h5", match="internal error: ImportError", code=1
+    )
+
+
+def test_an_interrupt_after_the_output_is_in_place_says_so(cli, good_h5, tmp_path, monkeypatch):
+    import interfacelab.cli.spectrum as command
+
+    def ctrl_c(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(command, "emit", ctrl_c)  # Ctrl-C while the summary is printed
+    out = tmp_path / "s.h5"
+    err = cli.fails("spectrum", good_h5, "-o", out, match="interrupted", code=130)
+    assert err == f"interfacelab: error: interrupted; only {out} was written\n"
+    h5py.File(out, "r").close()  # whole
+    monkeypatch.undo()
+    out2 = tmp_path / "s2.h5"
+    cli("spectrum", good_h5, "-o", out2)  # the next command starts with a clean record
+    import interfacelab.workflows.spectrum as workflow
+
+    with monkeypatch.context() as m:
+        m.setattr(workflow, "spectrum_file", _import_swallowing_an_interrupt)
+        err = cli.fails("spectrum", good_h5, "-o", tmp_path / "s3.h5", match="no output", code=130)

@@ -449,10 +449,14 @@ def test_an_interrupted_spectrum_says_so_and_leaves_nothing(tmp_path, interfaces
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+    assert proc.returncode in (0, 130), (proc.returncode, err)  # never death by the signal
     if proc.returncode == 0:  # it finished first: a whole output
         assert out.exists()
+    elif out.exists():  # stopped while reporting: the output is whole and the line says so
+        assert err.endswith(f"interfacelab: error: interrupted; only {out} was written\n"), err
+        assert sorted(tmp_path.iterdir()) == [out]
+        h5py.File(out, "r").close()
     else:
-        assert proc.returncode == 130, (proc.returncode, err)
         assert err == "interfacelab: error: interrupted; no output was written\n"
         assert list(tmp_path.iterdir()) == []
 
