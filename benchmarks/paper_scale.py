@@ -6,7 +6,11 @@ step tuned during ``--relax-steps``), started twice: from flat strips
 rougher than the expected equilibrium (``--initial-roughness ROUGH``, from above).  Each run
 goes through the chain of ``interfacelab pipeline`` (simulate -> extract -> spectrum, the
 frames before ``--burn`` left out); only the spectrum file is kept, under ``--data``, with
-a JSON record of the run (core-seconds, tuned step, acceptance).  Then, per system:
+a JSON record of the run (core-seconds, tuned step, acceptance).  With
+``--keep-trajectories`` the simulation files stay in ``--work``: the same command with a
+longer ``--time`` (and the same ``--frame-time`` and ``--dt-guess``, which set the frame
+spacing) and a fresh ``--data`` then extends each run from its last frame, bit for bit as
+one long run.  Then, per system:
 
 * ``fit cwt FLAT --bracket ROUGH``: the bracket verdict (do the two starts agree?);
 * ``fit cwt FLAT ROUGH``: A = gamma0 / gamma_eff with its 95% interval and mode verdicts;
@@ -124,8 +128,9 @@ def run_job(job: dict) -> dict:
         short_edge_fraction=res.get("extract", {}).get("short_edge_fraction_mean"),
     )
     record_path.write_text(json.dumps(record, indent=1, default=str))
-    for f in files.values():
-        f.unlink(missing_ok=True)
+    for key, f in files.items():
+        if key != "simulation" or not job.get("keep_trajectory"):
+            f.unlink(missing_ok=True)
     return record
 
 
@@ -179,6 +184,7 @@ def plan(args) -> list[dict]:
                             save_every=save_every,
                             relax_steps=args.relax_steps,
                             burn=args.burn * slow,
+                            keep_trajectory=args.keep_trajectories,
                             name=job_name(args.figure, model, length, kt, gamma0, start),
                             work=str(args.work),
                             data=str(args.data / args.figure),
@@ -344,6 +350,11 @@ def main(argv=None) -> None:
         choices=("flat", "rough"),
         help="which starts to run (both: the bracket verdict needs them)",
     )
+    ap.add_argument(
+        "--keep-trajectories", action="store_true",
+        help="keep each run's simulation file in --work (large), so that the same command "
+        "with a longer --time extends it (the run is resumed from its last frame)",
+    )  # fmt: skip
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--work", type=Path, default=Path("out/paper_scale"))
     ap.add_argument("--data", type=Path, default=ROOT / "docs" / "data" / "paper_scale")
