@@ -158,9 +158,9 @@ def plan(args) -> list[dict]:
                 if model == "cellgpu" and gamma0 > GAMMA0:
                     dt_guess *= 0.5
                 for start, a0 in (("flat", 0.0), ("rough", ROUGH)):
+                    seed += 1  # the same seed whichever starts are run
                     if start not in args.starts:
                         continue
-                    seed += 1
                     k = args.hmc_length
                     steps_guess = args.time * slow / dt_guess
                     interval = args.frame_time * slow / dt_guess
