@@ -106,10 +106,13 @@ def stop_on_signals() -> None:
 
 
 def quiet_unraisable() -> None:
-    """Two kinds of "Exception ignored in ..." reports are not shown (idempotent).
+    """Three kinds of "Exception ignored in ..." reports are not shown (idempotent).
 
     * a KeyboardInterrupt raised by a stop signal inside a finalizer: the signal is
       recorded in :data:`interfacelab.signals.RECEIVED` and the command stops anyway;
+    * any error in a finalizer once a stop signal was received: an interrupt can leave a
+      library's half-built objects behind (llvmlite's, when it lands in a compilation),
+      whose finalizers then fail; the command is stopping and reports it in one line;
     * the errors h5py reports while freeing the objects of a file whose writes failed
       (a full disk, already reported in one line).
 
@@ -121,6 +124,8 @@ def quiet_unraisable() -> None:
 
     def hook(unraisable) -> None:
         if unraisable.exc_type is not None and issubclass(unraisable.exc_type, KeyboardInterrupt):
+            return
+        if RECEIVED:
             return
         where = repr(getattr(unraisable, "object", ""))
         if "h5py" in where and "dealloc" in where:
