@@ -21,27 +21,27 @@ def hook(monkeypatch):
     return shown
 
 
-def _report(exc_type, obj=None):
+def _report(exc_type):
     return types.SimpleNamespace(
-        exc_type=exc_type, exc_value=exc_type(), exc_traceback=None, err_msg=None, object=obj
+        exc_type=exc_type, exc_value=exc_type(), exc_traceback=None, err_msg=None, object=object()
     )
 
 
 def test_a_finalizer_error_is_shown_while_no_stop_came(hook):
-    sys.unraisablehook(_report(ValueError, object()))
+    sys.unraisablehook(_report(ValueError))
     assert hook == [ValueError]
 
 
 def test_an_interrupt_in_a_finalizer_is_not_shown(hook):
-    sys.unraisablehook(_report(KeyboardInterrupt, object()))
+    sys.unraisablehook(_report(KeyboardInterrupt))
     assert hook == []
 
 
 def test_after_a_stop_a_half_built_objects_finalizer_error_is_not_shown(hook):
     # an interrupt inside llvmlite's compilation leaves objects whose __del__ then fails
     signals.RECEIVED.append(int(signal.SIGINT))
-    sys.unraisablehook(_report(AttributeError, object()))
-    sys.unraisablehook(_report(ValueError, object()))
+    sys.unraisablehook(_report(AttributeError))
+    sys.unraisablehook(_report(ValueError))
     assert hook == []
 
 
