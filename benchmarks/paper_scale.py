@@ -37,7 +37,7 @@ import os
 import shutil
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -132,6 +132,64 @@ def run_job(job: dict) -> dict:
         if key != "simulation" or not job.get("keep_trajectory"):
             f.unlink(missing_ok=True)
     return record
+
+
+def _worker_signals() -> None:
+    """A worker leaves stops to the parent, which terminates it: Ctrl-C (sent to the whole
+    process group) is ignored, SIGTERM ends it at once."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def run_all(jobs: list[dict], workers: int) -> bool:
+    """Run the jobs in ``workers`` processes, printing each record as it lands.
+
+    A job that fails, an interrupt or a SIGTERM ends the others at once: the queued jobs
+    are cancelled and the running workers terminated, not waited for (a pool left to
+    itself finishes the running jobs first, which at the paper's scale takes hours, and a
+    parent killed by SIGTERM would leave them running).  The records of the finished jobs
+    are kept, so the same command goes on from where it stopped.  Returns whether every
+    job finished.
+    """
+    import multiprocessing
+    import signal
+
+    def stop(signum, frame):
+        raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    previous = signal.signal(signal.SIGTERM, stop)
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
+    futures = {pool.submit(run_job, job): job for job in jobs}
+    done = False
+    try:
+        for fut in as_completed(futures):
+            name = futures[fut]["name"]
+            try:
+                rec = fut.result()
+            except Exception as e:  # a worker's error, or a worker that died
+                print(f"{name}: failed: {type(e).__name__}: {e}", file=sys.stderr, flush=True)
+                return False
+            print(
+                f"{rec['name']}: t = {rec['t']:.0f}, dt {rec['hmc_dt']:.4g}, acceptance "
+                f"{rec['acceptance']:.3f}, {rec['core_hours']:.3f} core-hours",
+                flush=True,
+            )
+        done = True
+    except KeyboardInterrupt as e:
+        why = str(e) or "SIGINT"
+        print(f"stopped ({why}): the runs not finished are lost", file=sys.stderr)
+        return False
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)  # not while the workers are ended
+        if not done:
+            pool.shutdown(wait=False, cancel_futures=True)
+            for child in multiprocessing.active_children():
+                child.terminate()
+        pool.shutdown(wait=True)
+        signal.signal(signal.SIGTERM, previous)
+    return True
 
 
 def plan(args) -> list[dict]:
@@ -364,13 +422,8 @@ def main(argv=None) -> None:
         jobs = plan(args)
         jobs.sort(key=lambda j: -j["steps"] * j["length"] ** 2)
         print(f"{len(jobs)} runs", flush=True)
-        with ProcessPoolExecutor(max_workers=args.workers) as pool:
-            for rec in pool.map(run_job, jobs):
-                print(
-                    f"{rec['name']}: t = {rec['t']:.0f}, dt {rec['hmc_dt']:.4g}, acceptance "
-                    f"{rec['acceptance']:.3f}, {rec['core_hours']:.3f} core-hours",
-                    flush=True,
-                )
+        if not run_all(jobs, args.workers):
+            sys.exit(1)
     q_range = tuple(args.fig5_q_range) if args.fig5_q_range else None
     print(json.dumps(summarise(args.data, q_range), indent=1, default=str))
 
