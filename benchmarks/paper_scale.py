@@ -183,11 +183,12 @@ def run_all(jobs: list[dict], workers: int) -> bool:
         return False
     finally:
         signal.signal(signal.SIGTERM, signal.SIG_IGN)  # not while the workers are ended
-        if not done:
-            pool.shutdown(wait=False, cancel_futures=True)
-            for child in multiprocessing.active_children():
-                child.terminate()
-        pool.shutdown(wait=True)
+        children = [] if done else multiprocessing.active_children()
+        for child in children:
+            child.terminate()
+        pool.shutdown(wait=True, cancel_futures=True)  # at once, the workers being gone
+        for child in children:
+            child.join()
         signal.signal(signal.SIGTERM, previous)
     return True
 

@@ -1,0 +1,101 @@
+"""benchmarks/paper_scale.py's runner: a failed run or a stop signal ends the other workers
+at once, instead of waiting hours for the runs in flight, and leaves no process behind."""
+
+from __future__ import annotations
+
+import importlib.util
+import multiprocessing
+import os
+import signal
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "paper_scale.py"
+
+#: How long a "long" job sleeps: far longer than the tests wait, so a runner that waited
+#: for it would be caught by the bound below.
+LONG = 120.0
+
+
+@pytest.fixture()
+def ps(monkeypatch):
+    spec = importlib.util.spec_from_file_location("paper_scale", SCRIPT)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    monkeypatch.setattr(mod, "run_job", fake_job)
+    yield mod
+    for child in multiprocessing.active_children():  # never leave one behind
+        child.kill()
+
+
+def fake_job(job: dict) -> dict:
+    if job["name"] == "bad":
+        time.sleep(0.5)
+        raise RuntimeError("the run failed")
+    time.sleep(job["sleep"])
+    return dict(name=job["name"], t=1.0, hmc_dt=0.01, acceptance=0.9, core_hours=0.0)
+
+
+def run_timed(ps, jobs):
+    t0 = time.perf_counter()
+    ok = ps.run_all(jobs, 2)
+    return ok, time.perf_counter() - t0
+
+
+def test_every_job_finishes(ps, capsys):
+    jobs = [dict(name=f"j{i}", sleep=0.1) for i in range(4)]
+    ok, _ = run_timed(ps, jobs)
+    assert ok
+    out = capsys.readouterr().out
+    assert all(f"j{i}: t = 1" in out for i in range(4))
+    assert multiprocessing.active_children() == []
+
+
+def test_a_failed_run_ends_the_others(ps, capsys):
+    jobs = [dict(name="long", sleep=LONG), dict(name="bad"), dict(name="queued", sleep=LONG)]
+    ok, wall = run_timed(ps, jobs)
+    assert not ok
+    assert wall < LONG / 4  # the running job was not waited for
+    assert "bad: failed: RuntimeError: the run failed" in capsys.readouterr().err
+    assert multiprocessing.active_children() == []
+
+
+def test_sigterm_ends_the_workers_and_the_handler_is_restored(ps, capsys):
+    before = signal.getsignal(signal.SIGTERM)
+    jobs = [dict(name="a", sleep=0.1), dict(name="long", sleep=LONG), dict(name="l2", sleep=LONG)]
+    timer = threading.Timer(2.0, os.kill, (os.getpid(), signal.SIGTERM))
+    timer.start()
+    try:
+        ok, wall = run_timed(ps, jobs)
+    finally:
+        timer.cancel()
+    assert not ok
+    assert wall < LONG / 4
+    captured = capsys.readouterr()
+    assert "a: t = 1" in captured.out
+    assert "stopped (SIGTERM)" in captured.err
+    assert multiprocessing.active_children() == []
+    assert signal.getsignal(signal.SIGTERM) is before
+
+
+def test_a_worker_killed_from_outside_ends_the_run(ps, capsys):
+    jobs = [dict(name="long", sleep=LONG), dict(name="l2", sleep=LONG)]
+
+    def kill_a_worker():
+        children = multiprocessing.active_children()
+        if children:
+            os.kill(children[0].pid, signal.SIGTERM)
+
+    timer = threading.Timer(2.0, kill_a_worker)
+    timer.start()
+    try:
+        ok, wall = run_timed(ps, jobs)
+    finally:
+        timer.cancel()
+    assert not ok
+    assert wall < LONG / 4
+    assert "failed: BrokenProcessPool" in capsys.readouterr().err
+    assert multiprocessing.active_children() == []
