@@ -143,8 +143,9 @@ def _worker_signals() -> None:
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
-def run_all(jobs: list[dict], workers: int) -> bool:
-    """Run the jobs in ``workers`` processes, printing each record as it lands.
+def run_all(jobs: list[dict], workers: int, work: Path) -> bool:
+    """Run the jobs in ``workers`` processes (files in ``work``), printing each record as
+    it lands.
 
     A job that fails, an interrupt or a SIGTERM ends the others at once: the queued jobs
     are cancelled and the running workers terminated, not waited for (a pool left to
@@ -169,7 +170,12 @@ def run_all(jobs: list[dict], workers: int) -> bool:
             try:
                 rec = fut.result()
             except Exception as e:  # a worker's error, or a worker that died
-                print(f"{name}: failed: {type(e).__name__}: {e}", file=sys.stderr, flush=True)
+                print(
+                    f"{name}: failed: {type(e).__name__}: {e} (the other runs were stopped; "
+                    f"their files are in {work})",
+                    file=sys.stderr,
+                    flush=True,
+                )
                 return False
             print(
                 f"{rec['name']}: t = {rec['t']:.0f}, dt {rec['hmc_dt']:.4g}, acceptance "
@@ -179,7 +185,11 @@ def run_all(jobs: list[dict], workers: int) -> bool:
         done = True
     except KeyboardInterrupt as e:
         why = str(e) or "SIGINT"
-        print(f"stopped ({why}): the runs not finished are lost", file=sys.stderr)
+        print(
+            f"stopped ({why}): the unfinished runs' files are in {work}; the same command "
+            "resumes them",
+            file=sys.stderr,
+        )
         return False
     finally:
         signal.signal(signal.SIGTERM, signal.SIG_IGN)  # not while the workers are ended
@@ -423,7 +433,7 @@ def main(argv=None) -> None:
         jobs = plan(args)
         jobs.sort(key=lambda j: -j["steps"] * j["length"] ** 2)
         print(f"{len(jobs)} runs", flush=True)
-        if not run_all(jobs, args.workers):
+        if not run_all(jobs, args.workers, args.work):
             sys.exit(1)
     q_range = tuple(args.fig5_q_range) if args.fig5_q_range else None
     print(json.dumps(summarise(args.data, q_range), indent=1, default=str))

@@ -28,7 +28,6 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from interfacelab.errors import DiskFullError, InputError
 from interfacelab.io.atomic import write_json
 from interfacelab.workflows.extract import extract_snapshot_file
 from interfacelab.workflows.fit import fit_cwt_file
@@ -171,10 +170,28 @@ def _simulate_cells(model, path: Path, options: dict, keep_done, force, common, 
     run = SIMULATE[model]
     kw = dict(options, on_warning=on_warning, **common)
     if keep_done and Path(path).exists():
-        try:
+        if _resumable(path):
+            # every error of the resume (an interrupt, other parameters, a full disk, another
+            # writer) ends the task with the file as it was: frames are never thrown away
             return run(path, resume=True, **kw)
-        except DiskFullError:
-            raise
-        except InputError:
-            Path(path).unlink()  # killed before its first checkpoint: start again
+        Path(path).unlink()  # killed before its first checkpoint: start again
     return run(path, force=force and not keep_done, **kw)
+
+
+def _resumable(path: Path) -> bool:
+    """Whether a simulation file may hold frames to resume: a process is writing it, or it
+    has a checkpoint that counts a frame.  Only a file with neither (a run killed before its
+    first checkpoint, or before its HDF5 file was complete) is started again."""
+    import h5py
+
+    from interfacelab.io.lock import writer_pid
+    from interfacelab.io.snapshot_frames import newest_checkpoint_frames
+
+    if writer_pid(path) is not None:
+        return True
+    try:
+        with h5py.File(path, "r") as f:
+            frames = newest_checkpoint_frames(f)
+    except OSError:
+        return False
+    return bool(frames)

@@ -41,7 +41,7 @@ def fake_job(job: dict) -> dict:
 
 def run_timed(ps, jobs):
     t0 = time.perf_counter()
-    ok = ps.run_all(jobs, 2)
+    ok = ps.run_all(jobs, 2, Path("WORK"))
     return ok, time.perf_counter() - t0
 
 
@@ -59,7 +59,8 @@ def test_a_failed_run_ends_the_others(ps, capsys):
     ok, wall = run_timed(ps, jobs)
     assert not ok
     assert wall < LONG / 4  # the running job was not waited for
-    assert "bad: failed: RuntimeError: the run failed" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "bad: failed: RuntimeError: the run failed (the other runs were stopped" in err
     assert multiprocessing.active_children() == []
 
 
@@ -76,7 +77,7 @@ def test_sigterm_ends_the_workers_and_the_handler_is_restored(ps, capsys):
     assert wall < LONG / 4
     captured = capsys.readouterr()
     assert "a: t = 1" in captured.out
-    assert "stopped (SIGTERM)" in captured.err
+    assert "stopped (SIGTERM): the unfinished runs' files are in WORK" in captured.err
     assert multiprocessing.active_children() == []
     assert signal.getsignal(signal.SIGTERM) is before
 
