@@ -39,9 +39,19 @@ def fake_job(job: dict) -> dict:
     return dict(name=job["name"], t=1.0, hmc_dt=0.01, acceptance=0.9, core_hours=0.0)
 
 
-def run_timed(ps, jobs):
+def run_timed(ps, jobs, after=None):
+    """run_all on 2 workers: whether every job finished, and the wall time; ``after`` =
+    (delay, function, *args) is called from a timer while it runs."""
+    timer = None
+    if after is not None:
+        timer = threading.Timer(after[0], after[1], after[2:])
+        timer.start()
     t0 = time.perf_counter()
-    ok = ps.run_all(jobs, 2, Path("WORK"))
+    try:
+        ok = ps.run_all(jobs, 2, Path("WORK"))
+    finally:
+        if timer is not None:
+            timer.cancel()
     return ok, time.perf_counter() - t0
 
 
@@ -67,12 +77,7 @@ def test_a_failed_run_ends_the_others(ps, capsys):
 def test_sigterm_ends_the_workers_and_the_handler_is_restored(ps, capsys):
     before = signal.getsignal(signal.SIGTERM)
     jobs = [dict(name="a", sleep=0.1), dict(name="long", sleep=LONG), dict(name="l2", sleep=LONG)]
-    timer = threading.Timer(2.0, os.kill, (os.getpid(), signal.SIGTERM))
-    timer.start()
-    try:
-        ok, wall = run_timed(ps, jobs)
-    finally:
-        timer.cancel()
+    ok, wall = run_timed(ps, jobs, after=(2.0, os.kill, os.getpid(), signal.SIGTERM))
     assert not ok
     assert wall < LONG / 4
     captured = capsys.readouterr()
@@ -90,12 +95,7 @@ def test_a_worker_killed_from_outside_ends_the_run(ps, capsys):
         if children:
             os.kill(children[0].pid, signal.SIGTERM)
 
-    timer = threading.Timer(2.0, kill_a_worker)
-    timer.start()
-    try:
-        ok, wall = run_timed(ps, jobs)
-    finally:
-        timer.cancel()
+    ok, wall = run_timed(ps, jobs, after=(2.0, kill_a_worker))
     assert not ok
     assert wall < LONG / 4
     assert "failed: BrokenProcessPool" in capsys.readouterr().err
