@@ -181,17 +181,19 @@ def _simulate_cells(model, path: Path, options: dict, keep_done, force, common, 
 def _resumable(path: Path) -> bool:
     """Whether a simulation file may hold frames to resume: a process is writing it, or it
     has a checkpoint that counts a frame.  Only a file with neither (a run killed before its
-    first checkpoint, or before its HDF5 file was complete) is started again."""
-    import h5py
-
+    first checkpoint, or before its HDF5 file was complete) is started again.  The file is
+    opened as every reader opens it (:func:`interfacelab.io.hdf5.open_checked`), so one left
+    marked "open for write" by a killed writer is read, not taken for a broken one."""
+    from interfacelab.errors import InputError
+    from interfacelab.io.hdf5 import open_checked
     from interfacelab.io.lock import writer_pid
     from interfacelab.io.snapshot_frames import newest_checkpoint_frames
 
     if writer_pid(path) is not None:
         return True
     try:
-        with h5py.File(path, "r") as f:
+        with open_checked(path) as f:
             frames = newest_checkpoint_frames(f)
-    except OSError:
+    except InputError:
         return False
     return bool(frames)
