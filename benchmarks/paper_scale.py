@@ -136,7 +136,8 @@ def run_job(job: dict) -> dict:
 
 def _worker_signals() -> None:
     """A worker leaves stops to the parent, which terminates it: Ctrl-C (sent to the whole
-    process group) is ignored, SIGTERM ends it at once."""
+    process group) is ignored and SIGTERM ends it (while a simulation runs, the package's
+    StopSignals make both a clean stop, its file closed)."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -147,59 +148,59 @@ def run_all(jobs: list[dict], workers: int, work: Path) -> bool:
     """Run the jobs in ``workers`` processes (files in ``work``), printing each record as
     it lands.
 
-    A job that fails, an interrupt or a SIGTERM ends the others at once: the queued jobs
+    A job that fails, Ctrl-C, SIGTERM or SIGHUP ends the others at once: the queued jobs
     are cancelled and the running workers terminated, not waited for (a pool left to
     itself finishes the running jobs first, which at the paper's scale takes hours, and a
     parent killed by SIGTERM would leave them running).  The records of the finished jobs
     are kept, so the same command goes on from where it stopped.  Returns whether every
     job finished.
     """
+    import contextlib
     import multiprocessing
     import signal
 
-    def stop(signum, frame):
-        raise KeyboardInterrupt(signal.Signals(signum).name)
+    from interfacelab.signals import StopSignals
 
-    previous = signal.signal(signal.SIGTERM, stop)
-    pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
-    futures = {pool.submit(run_job, job): job for job in jobs}
     done = False
-    try:
-        for fut in as_completed(futures):
-            name = futures[fut]["name"]
-            try:
-                rec = fut.result()
-            except Exception as e:  # a worker's error, or a worker that died
+    with StopSignals() as stops:  # the stop signals raise KeyboardInterrupt here
+        pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
+        futures = {pool.submit(run_job, job): job for job in jobs}
+        try:
+            for fut in as_completed(futures):
+                name = futures[fut]["name"]
+                try:
+                    rec = fut.result()
+                except Exception as e:  # a worker's error, or a worker that died
+                    print(
+                        f"{name}: failed: {type(e).__name__}: {e} (the other runs were "
+                        f"stopped; their files are in {work})",
+                        file=sys.stderr,
+                        flush=True,
+                    )
+                    return False
                 print(
-                    f"{name}: failed: {type(e).__name__}: {e} (the other runs were stopped; "
-                    f"their files are in {work})",
-                    file=sys.stderr,
+                    f"{rec['name']}: t = {rec['t']:.0f}, dt {rec['hmc_dt']:.4g}, acceptance "
+                    f"{rec['acceptance']:.3f}, {rec['core_hours']:.3f} core-hours",
                     flush=True,
                 )
-                return False
+            done = True
+        except KeyboardInterrupt:
+            why = signal.Signals(stops.received).name if stops.received else "SIGINT"
             print(
-                f"{rec['name']}: t = {rec['t']:.0f}, dt {rec['hmc_dt']:.4g}, acceptance "
-                f"{rec['acceptance']:.3f}, {rec['core_hours']:.3f} core-hours",
-                flush=True,
+                f"stopped ({why}): the unfinished runs' files are in {work}; the same "
+                "command resumes them",
+                file=sys.stderr,
             )
-        done = True
-    except KeyboardInterrupt as e:
-        why = str(e) or "SIGINT"
-        print(
-            f"stopped ({why}): the unfinished runs' files are in {work}; the same command "
-            "resumes them",
-            file=sys.stderr,
-        )
-        return False
-    finally:
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)  # not while the workers are ended
-        children = [] if done else multiprocessing.active_children()
-        for child in children:
-            child.terminate()
-        pool.shutdown(wait=True, cancel_futures=True)  # at once, the workers being gone
-        for child in children:
-            child.join()
-        signal.signal(signal.SIGTERM, previous)
+            return False
+        finally:
+            # a second signal waits until the workers are ended, then is dropped
+            with contextlib.suppress(KeyboardInterrupt), stops.deferred():
+                children = [] if done else multiprocessing.active_children()
+                for child in children:
+                    child.terminate()
+                pool.shutdown(wait=True, cancel_futures=True)  # at once: the workers are gone
+                for child in children:
+                    child.join()
     return True
 
 
