@@ -157,8 +157,25 @@ class CWTFit:
             "success": bool(self.success),
             "message": str(self.message),
             "q_min": float(self.q_min),
+            "fitted_q_range": self.fitted_q_range(),
+            "fitted_wavelength_range": (
+                None
+                if self.fitted_q_range() is None
+                else [2.0 * math.pi / q for q in reversed(self.fitted_q_range())]
+            ),
             "dominant_modes": self.dominant_modes(),
         }
+
+    def fitted_q_range(self) -> list[float] | None:
+        """``[q_lo, q_hi]`` of the modes the fit used [1 / length]; None without modes.
+
+        The window (``q_min``, ``q2_max``) bounds these; it can be much wider than what a
+        spectrum holds (a ``--q-range`` from 0.01), so the fitted wavelengths are reported
+        from the modes themselves.
+        """
+        q = np.asarray(self.mode_q, dtype=float)
+        q = q[np.isfinite(q) & (q > 0)]
+        return None if q.size == 0 else [float(q.min()), float(q.max())]
 
 
 @dataclass(frozen=True)

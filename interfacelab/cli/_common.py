@@ -95,8 +95,14 @@ def fit_window(res: dict) -> str:
     if not qr:
         return f"q^2 < {fmt(res.get('q2_max'))}"
     text = f"{fmt(qr[0])} <= q <= {fmt(qr[1])}"
-    if wl:
-        units = f" {res['units']}" if res.get("units") else ""
+    units = f" {res['units']}" if res.get("units") else ""
+    fq, fwl = res.get("fitted_q_range"), res.get("fitted_wavelength_range")
+    if fq and fwl:
+        text += (
+            f", fitted modes q = {fmt(fq[0])} to {fmt(fq[1])}, "
+            f"wavelengths {fmt(fwl[0])} to {fmt(fwl[1])}{units}"
+        )
+    elif wl:
         text += f", wavelengths {fmt(wl[0])} to {fmt(wl[1])}{units}"
     return text
 

@@ -41,7 +41,11 @@ def test_default_fit_prints_window_verdicts_and_stored_warnings(cli, blurred):
     assert "kT/gamma_eff = " in out and "95% CI" in out
     assert "verdicts: chi2_red = " in out and "modes: 1 ok, 1 short, 10 ok" not in out
     assert "modes: 11 ok, 1 short" in out and "NOT equilibrated" in out
-    assert "window: 0.006283 <= q <= 0.07549, wavelengths 83.23 to 1000 px" in out
+    # the window, then the 12 modes inside it: q = 2 pi k / 1000 for k = 1..12
+    assert (
+        "window: 0.006283 <= q <= 0.07549, fitted modes q = 0.006283 to 0.0754, "
+        "wavelengths 83.33 to 1000 px" in out
+    )
     assert "images: wavelengths >= 27.7 s = 83.23 px" in out
     assert f"warning: {SPAN_WARNING}\n" in err
     assert "warning: 1 fitted mode(s) short" in err
@@ -52,6 +56,20 @@ def test_default_fit_prints_window_verdicts_and_stored_warnings(cli, blurred):
     for key in ("q2_max", "q_range", "wavelength_range", "range_rule", "chi2_p_value"):
         assert key in js
     assert js["verdict_counts"] == {"ok": 11, "short": 1}
+
+
+def test_wide_q_range_reports_the_wavelengths_of_the_fitted_modes(cli, blurred):
+    # a --q-range from far below the first mode: the window says 2 pi / 1e-4 = 62832 px, the
+    # modes fitted reach only the span (1000 px), and the output says the latter
+    js = cli.json("fit", "cwt", blurred, "--q-range", "1e-4,0.03")
+    assert js["q_range"] == pytest.approx([1e-4, 0.03])
+    assert js["wavelength_range"][1] == pytest.approx(2 * math.pi / 1e-4)
+    assert js["n_modes"] == 4
+    assert js["fitted_q_range"] == pytest.approx([Q[0], Q[3]])
+    assert js["fitted_wavelength_range"] == pytest.approx([250.0, 1000.0])
+    out = cli("fit", "cwt", blurred, "--q-range", "1e-4,0.03").stdout
+    assert "fitted modes q = 0.006283 to 0.02513, wavelengths 250 to 1000 px" in out
+    assert "62830" not in out
 
 
 def test_poor_chi2_is_printed_with_its_p_value(cli, blurred):
