@@ -267,13 +267,44 @@ def plan(args) -> list[dict]:
 LARGE_SCALE_Q = (0.01, 1.3)
 
 
-def _fit(files, bracket=None, q_range=None) -> dict:
+def _fit(files, bracket=None, q_range=None, t_min=None) -> dict:
     import interfacelab as il
 
     r = il.fit_cwt(
-        [str(f) for f in files], bracket=str(bracket) if bracket else None, q_range=q_range
+        [str(f) for f in files],
+        bracket=str(bracket) if bracket else None,
+        q_range=q_range,
+        t_min=t_min,
     )
     return r.to_dict()
+
+
+def _from_stationary(files, joint: dict) -> dict | None:
+    """The system refitted from where the verdicts call it stationary (``fit cwt``'s own
+    ``--t-min`` suggestion), when a file has a mode whose halves disagree (``drift``): None
+    otherwise (a ``short`` mode needs a longer run, not a later start)."""
+    per_file = joint.get("files") or [joint]
+    bad = [
+        f
+        for f in per_file
+        if any(m["verdict"] == "drift" for m in f.get("mode_verdicts") or [])
+    ]
+    if not bad or any(f.get("stationary_from") is None for f in bad):
+        return None
+    t0 = max(float(f["stationary_from"]) for f in bad)
+    t_min = float(t0) * (1 + 1e-9)  # the first frame at or after it
+    j = _fit(files, t_min=t_min)
+    large = _fit(files, q_range=LARGE_SCALE_Q, t_min=t_min)
+    counts = j.get("verdict_counts")
+    return dict(
+        t_min=t_min,
+        A=j.get("A"),
+        A_ci=j.get("A_ci"),
+        A_large_scale=large.get("A"),
+        A_large_scale_ci=large.get("A_ci"),
+        equilibrated=j.get("equilibrated"),
+        verdict_counts=counts,
+    )
 
 
 def summarise(data: Path, q_range=None) -> dict:
@@ -327,6 +358,10 @@ def summarise(data: Path, q_range=None) -> dict:
                     n_modes=joint.get("n_modes"),
                     mode_verdicts=joint.get("mode_verdicts") or joint.get("verdicts"),
                     equilibrated=joint.get("equilibrated"),
+                    # frames before t_min (the burn) are left out of every fit above
+                    t_min=[starts[s]["burn"] for s in starts],
+                    stationary_from=[f.get("stationary_from") for f in joint.get("files", [])],
+                    from_stationary=_from_stationary(files, joint),
                     warnings=joint.get("warnings"),
                     core_hours=sum(s["core_hours"] for s in starts.values()),
                     hmc_dt=[starts[s]["hmc_dt"] for s in starts],
