@@ -307,6 +307,92 @@ def _from_stationary(files, joint: dict) -> dict | None:
     )
 
 
+#: The paper's sizes, where the extrapolated cost of a run is reported.
+PAPER_LENGTHS = (55, 70, 100)
+#: A mode is ``ok`` when the run after the burn spans this many of its correlation times.
+OK_SPAN = 50.0
+
+
+def _loglog_fit(x, y, at) -> dict:
+    """Least squares of log y = log c + z log x: z and its 95% interval (Student t, n - 2
+    degrees of freedom), and y at each of ``at`` with the 95% interval of the line there."""
+    import numpy as np
+    from scipy.stats import t as student_t
+
+    lx, ly = np.log(np.asarray(x, float)), np.log(np.asarray(y, float))
+    n = lx.size
+    a = np.vstack([np.ones(n), lx]).T
+    coef, *_ = np.linalg.lstsq(a, ly, rcond=None)
+    resid = ly - a @ coef
+    dof = n - 2
+    s2 = float(resid @ resid) / dof
+    cov = s2 * np.linalg.inv(a.T @ a)
+    tc = float(student_t.ppf(0.975, dof))
+    z, dz = float(coef[1]), tc * math.sqrt(cov[1, 1])
+    out = {"z": z, "z_ci": [z - dz, z + dz], "n_points": int(n), "at": {}}
+    for xv in at:
+        g = np.array([1.0, math.log(xv)])
+        m, e = float(g @ coef), tc * math.sqrt(float(g @ cov @ g))
+        out["at"][str(xv)] = [math.exp(m), math.exp(m - e), math.exp(m + e)]
+    return out
+
+
+def relaxation_at_paper_scale(folder: Path) -> dict:
+    """Per model, from the Fig. 3 runs: the k = 1 mode's integrated correlation time
+    tau_int (each start one point) fitted as c L^z, the run time a run needs for that mode
+    to be ``ok`` (OK_SPAN tau_int after the burn) at the paper's L, and what that costs:
+    the tuned HMC step fitted the same way, and the measured core-seconds per cell-step."""
+    import interfacelab as il
+
+    rows: dict = {}
+    for p in sorted(folder.glob("*.json")):
+        r = json.loads(p.read_text())
+        h5 = folder / f"{r['name']}.h5"
+        if not h5.is_file():
+            continue
+        tau = il.read(h5).spectrum.extra["tau_int"]
+        n_cells = r["length"] ** 2
+        rows.setdefault(r["model"], []).append(
+            dict(
+                length=r["length"],
+                start=r["start"],
+                tau_int_k1=float(tau[0]),
+                hmc_dt=r["hmc_dt"],
+                core_s_per_cell_step=r["core_seconds"] / (r["steps"] * n_cells),
+            )
+        )
+    out = {}
+    for model, pts in sorted(rows.items()):
+        if len({q["length"] for q in pts}) < 3:
+            continue
+        lengths = [q["length"] for q in pts]
+        tau = _loglog_fit(lengths, [q["tau_int_k1"] for q in pts], PAPER_LENGTHS)
+        dt = _loglog_fit(lengths, [q["hmc_dt"] for q in pts], PAPER_LENGTHS)
+        cost = sorted(q["core_s_per_cell_step"] for q in pts)[len(pts) // 2]  # the median
+        paper = {}
+        for length in PAPER_LENGTHS:
+            t_need = [OK_SPAN * v for v in tau["at"][str(length)]]
+            dt_l = dt["at"][str(length)][0]
+            steps = [v / dt_l for v in t_need]
+            paper[str(length)] = dict(
+                tau_int_k1=tau["at"][str(length)],
+                t_needed=t_need,
+                hmc_dt=dt_l,
+                steps=steps,
+                core_hours=[v * cost * length**2 / 3600 for v in steps],
+            )
+        out[model] = dict(
+            points=pts,
+            tau_int_k1_exponent=tau["z"],
+            tau_int_k1_exponent_ci=tau["z_ci"],
+            hmc_dt_exponent=dt["z"],
+            core_s_per_cell_step=cost,
+            ok_span=OK_SPAN,
+            paper_scale=paper,
+        )
+    return out
+
+
 def summarise(data: Path, q_range=None) -> dict:
     """Fits of every stored system: bracket verdict, A, each model's collapse (Fig. 3) and
     sharpening fit (Fig. 5, over ``q_range``, default the fit's 2 <= q <= 3.1)."""
@@ -389,6 +475,7 @@ def summarise(data: Path, q_range=None) -> dict:
                         warnings_large_scale=j.get("warnings"),
                     )
             out[fig]["collapse"] = collapse
+            out[fig]["relaxation"] = relaxation_at_paper_scale(folder)
         if fig == "fig5":
             sharpening = {}
             for model in sorted({r["model"] for r in rows}):

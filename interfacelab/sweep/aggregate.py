@@ -21,6 +21,7 @@ from interfacelab.errors import InputError
 
 __all__ = ["SweepGroup", "group_fit_input", "is_sweep_folder", "sweep_groups"]
 
+
 def is_sweep_folder(path) -> bool:
     from interfacelab.io.sweep_manifest import MANIFEST
 
@@ -48,6 +49,8 @@ def sweep_groups(folder) -> list[SweepGroup]:
     folder = Path(folder)
     manifest = read_manifest(folder)
     axes = [k for k, v in manifest["spec"]["grid"].items() if isinstance(v, list)]
+    cases = manifest["spec"].get("cases") or []
+    axes += [k for k in (cases[0] if cases else {}) if k not in axes]
     groups: dict[str, list] = {}
     params_of: dict[str, dict] = {}
     for run in manifest["runs"]:

@@ -26,7 +26,6 @@ from __future__ import annotations
 import contextlib
 import itertools
 import json
-import math
 import os
 import re
 import signal
@@ -116,22 +115,25 @@ def _points_to_check(spec) -> list[dict]:
     """
     from interfacelab.sweep.spec import run_params
 
-    axes = spec.axes
-    if math.prod(len(v) for v in axes.values()) <= FULL_CHECK_POINTS:
+    if spec.n_points <= FULL_CHECK_POINTS:
         return spec.points()
+    axes = {k: v for k, v in spec.grid.items() if isinstance(v, list)}
+    cases = list(spec.cases) or [{}]
     base = {k: (v[0] if isinstance(v, list) else v) for k, v in spec.grid.items()}
+    base.update(cases[0])
     selectors = [k for k in SELECTORS[spec.model] if k in axes]
     found = []
     for combo in itertools.product(*(axes[k] for k in selectors)):
         start = dict(base, **dict(zip(selectors, combo, strict=True)))
         found.append(start)
         found += [dict(start, **{k: v}) for k, vals in axes.items() for v in vals]
+        found += [dict(start, **case) for case in cases]
     big = dict(base)
     for keys, pick in ((LARGEST[spec.model], max), (SMALLEST[spec.model], min)):
         for k in keys:
             if k in axes and all(isinstance(v, (int, float)) for v in axes[k]):
                 big[k] = pick(axes[k])
-    found.append(big)
+    found += [dict(big, **case) for case in cases]  # every case with the largest grid values
     seen, out = set(), []
     for point in found:
         params = run_params(spec.model, point)
@@ -147,10 +149,9 @@ def _check_unused(spec) -> None:
     from interfacelab.sweep.spec import USED_ONLY_WITH
 
     for key, (selector, using, default) in USED_ONLY_WITH[spec.model].items():
-        if key not in spec.grid:
+        if key not in spec.grid and key not in spec.case_keys:
             continue
-        values = spec.grid.get(selector, default)
-        values = values if isinstance(values, list) else [values]
+        values = spec.values(selector, default)
         if not any(v in using for v in values):
             raise InputError(
                 f"{spec.source}: [grid] `{key}` is used by no run: only {selector} "
@@ -192,7 +193,7 @@ def check_runs(spec, out=None) -> None:
                 f"{spec.source}: {_point_text(params, axes)}: {e}", option=e.option
             ) from None
     _check_unused(spec)
-    n_runs = math.prod(len(v) for v in spec.axes.values()) * spec.replicates
+    n_runs = spec.n_points * spec.replicates
     check_memory(n_runs * RUN_BYTES, "the sweep's runs")
 
 

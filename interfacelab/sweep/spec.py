@@ -7,11 +7,16 @@
     seed = 1                   # base seed: every run's seed is derived from it
 
     [grid]                     # simulate options, with underscores; a list is an axis
-    length = [12, 16, 20]
     kt = 0.005
     gamma0 = [0.02, 0.08]
-    steps = 20000
     save_every = 500
+
+    [[cases]]                  # optional: options that change together (no lists);
+    length = 12                # the runs are the grid's points x the cases
+    steps = 20000
+    [[cases]]
+    length = 20
+    steps = 90000
 
     [analysis]                 # optional: what to do with each run's output
     extract = true             # voronoi / vertex: interfaces from the snapshots
@@ -82,7 +87,7 @@ ANALYSIS_KEYS = {
     "window": _NUM,
     "points": int,
 }
-TOP_KEYS = {"model", "replicates", "seed", "grid", "analysis", "name"}
+TOP_KEYS = {"model", "replicates", "seed", "grid", "cases", "analysis", "name"}
 
 #: Options a run uses only for some values of another option: option -> (that option,
 #: the values that use it, its default).  Elsewhere the option is left out of the run.
@@ -159,23 +164,51 @@ class SweepSpec:
     analysis: dict = field(default_factory=dict)
     name: str = "sweep"
     source: str = ""
+    #: ``[[cases]]``: tables of options set together; the runs are the grid x the cases.
+    cases: tuple = ()
 
     @property
     def axes(self) -> dict:
-        """The grid's axes: keys whose value is a list."""
-        return {k: v for k, v in self.grid.items() if isinstance(v, list)}
+        """The axes: the grid's keys whose value is a list, then the cases' keys (each with
+        its values in case order, which may repeat)."""
+        out = {k: v for k, v in self.grid.items() if isinstance(v, list)}
+        for key in self.case_keys:
+            out[key] = [c[key] for c in self.cases]
+        return out
+
+    @property
+    def case_keys(self) -> list[str]:
+        """The options the cases set (every case sets the same ones)."""
+        return list(self.cases[0]) if self.cases else []
+
+    @property
+    def n_points(self) -> int:
+        """Grid points x cases, before options a run does not use are left out."""
+        return n_grid_points(self.grid) * max(1, len(self.cases))
+
+    def values(self, key: str, default=None) -> list:
+        """Every value ``key`` takes in the grid or the cases (``[default]`` where neither
+        sets it)."""
+        if key in self.grid:
+            v = self.grid[key]
+            return list(v) if isinstance(v, list) else [v]
+        if key in self.case_keys:
+            return [c[key] for c in self.cases]
+        return [default]
 
     def points(self) -> list[dict]:
-        """The distinct runs' parameters (:func:`run_params`), in grid order (last axis fastest)."""
+        """The distinct runs' parameters (:func:`run_params`), in grid order (last axis
+        fastest), each grid point with every case in turn."""
         keys = list(self.grid)
         values = [v if isinstance(v, list) else [v] for v in self.grid.values()]
         seen, out = set(), []
         for point in itertools.product(*values):
-            params = run_params(self.model, dict(zip(keys, point, strict=True)))
-            key = _canonical(params)
-            if key not in seen:
-                seen.add(key)
-                out.append(params)
+            for case in self.cases or ({},):
+                params = run_params(self.model, {**dict(zip(keys, point, strict=True)), **case})
+                key = _canonical(params)
+                if key not in seen:
+                    seen.add(key)
+                    out.append(params)
         return out
 
     def runs(self) -> list[RunSpec]:
@@ -188,7 +221,7 @@ class SweepSpec:
         return runs
 
     def to_dict(self) -> dict:
-        return {
+        out = {
             "model": self.model,
             "replicates": self.replicates,
             "seed": self.seed,
@@ -196,6 +229,9 @@ class SweepSpec:
             "analysis": self.analysis,
             "name": self.name,
         }
+        if self.cases:  # a spec without cases reads as before (manifests compare this)
+            out["cases"] = [dict(c) for c in self.cases]
+        return out
 
     def analysis_options(self) -> dict:
         """The analysis table with its defaults filled in."""
@@ -251,15 +287,65 @@ def _suggest(key: str, allowed) -> str:
     return f" (did you mean `{close[0]}`?)" if close else ""
 
 
-def _check_size(where: str, grid: dict, replicates: int) -> None:
+def n_grid_points(grid: dict) -> int:
+    """The product of the lengths of the grid's axes (its list values)."""
+    return math.prod(len(v) for v in grid.values() if isinstance(v, list))
+
+
+def _check_size(where: str, grid: dict, replicates: int, n_cases: int = 0) -> None:
     """Refuse a grid of more than :data:`MAX_RUNS` runs before its values are looked at."""
-    points = math.prod(len(v) for v in grid.values() if isinstance(v, list))
-    runs = points * replicates
+    points = n_grid_points(grid)
+    runs = points * max(1, n_cases) * replicates
     if runs > MAX_RUNS:
+        cases = f" x {n_cases} cases" if n_cases else ""
         raise InputError(
-            f"{where}: {points} grid points x {replicates} replicates = {runs} runs, more than "
-            f"the {MAX_RUNS} a sweep may hold; split it into several sweeps"
+            f"{where}: {points} grid points{cases} x {replicates} replicates = {runs} runs, "
+            f"more than the {MAX_RUNS} a sweep may hold; split it into several sweeps"
         )
+
+
+def _check_cases(where: str, cases, grid: dict, allowed: dict, model: str) -> tuple:
+    """Validate ``[[cases]]``: a non-empty list of tables of grid keys, scalar values, the
+    same keys in every case, none of them in [grid], no case twice."""
+    if not isinstance(cases, list) or not cases or not all(isinstance(c, dict) for c in cases):
+        raise InputError(f"{where}: `cases` must be a non-empty array of tables ([[cases]] blocks)")
+    if len(cases) > MAX_RUNS:
+        raise InputError(
+            f"{where}: {len(cases)} [[cases]], more than the {MAX_RUNS} runs a sweep may hold"
+        )
+    keys = list(cases[0])
+    seen = set()
+    for i, case in enumerate(cases, 1):
+        if not case:
+            raise InputError(f"{where}: [[cases]] {i} is empty")
+        for key, value in case.items():
+            if key not in allowed:
+                raise InputError(
+                    f"{where}: unknown key `{key}` in [[cases]] {i} for model {model}"
+                    f"{_suggest(key, allowed)}; allowed: {', '.join(sorted(allowed))}"
+                )
+            if key in grid:
+                raise InputError(
+                    f"{where}: `{key}` is set both in [grid] and in [[cases]] {i}; give it in "
+                    "one place"
+                )
+            if isinstance(value, list):
+                raise InputError(
+                    f"{where}: [[cases]] {i} `{key}` is a list; a case sets one value per "
+                    "option (put an axis in [grid])"
+                )
+            _check_value(where, f"cases[{i}].{key}", value, allowed[key])
+        if set(case) != set(keys):
+            raise InputError(
+                f"{where}: [[cases]] {i} sets {', '.join(f'`{k}`' for k in sorted(case))}, "
+                f"[[cases]] 1 sets {', '.join(f'`{k}`' for k in sorted(keys))}: every case "
+                "must set the same options"
+            )
+        text = _canonical(case)
+        if text in seen:
+            raise InputError(f"{where}: [[cases]] {i} repeats an earlier case")
+        seen.add(text)
+    return tuple({k: case[k] for k in keys} for case in cases)
 
 
 def parse_spec(data: dict, where: str = "spec") -> SweepSpec:
@@ -293,8 +379,11 @@ def parse_spec(data: dict, where: str = "spec") -> SweepSpec:
     grid = data.get("grid")
     if not isinstance(grid, dict) or not grid:
         raise InputError(f"{where}: the [grid] table is missing or empty")
-    _check_size(where, grid, replicates)
+    raw_cases = data.get("cases")
+    n_cases = len(raw_cases) if isinstance(raw_cases, list) else 0
+    _check_size(where, grid, replicates, n_cases)
     allowed = GRID_KEYS[model]
+    cases = () if raw_cases is None else _check_cases(where, raw_cases, grid, allowed, model)
     for key, value in grid.items():
         if key not in allowed:
             raise InputError(
@@ -308,10 +397,11 @@ def parse_spec(data: dict, where: str = "spec") -> SweepSpec:
             _check_value(where, f"grid.{key}", v, allowed[key])
         if isinstance(value, list) and len(set(map(repr, value))) != len(value):
             raise InputError(f"{where}: [grid] `{key}` repeats a value")
-    missing = [k for k in REQUIRED[model] if k not in grid]
+    missing = [k for k in REQUIRED[model] if k not in grid and not (cases and k in cases[0])]
     if missing:
         raise InputError(
             f"{where}: [grid] needs {', '.join(f'`{k}`' for k in missing)} for model {model}"
+            + (" (or every [[cases]])" if cases else "")
         )
     analysis = data.get("analysis", {})
     if not isinstance(analysis, dict):
@@ -338,6 +428,7 @@ def parse_spec(data: dict, where: str = "spec") -> SweepSpec:
         analysis=dict(analysis),
         name=name,
         source=str(where),
+        cases=cases,
     )
 
 

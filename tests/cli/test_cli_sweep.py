@@ -104,6 +104,36 @@ def test_bridge_sweep_matches_single_commands_and_resumes(cli, tmp_path):
     cli.fails("sweep", other, "-o", out, match="another specification")
 
 
+def test_bridge_sweep_with_cases_runs_each_case_and_labels_its_groups(cli, tmp_path):
+    """[[cases]]: length and samples set together, crossed with the grid's kt; each run
+    equals its single command, the groups of `fit` are labelled by the case's options."""
+    from interfacelab.sweep.aggregate import sweep_groups
+
+    text = (
+        'model = "bridge"\nreplicates = 1\nseed = 5\n[grid]\npotential = "harmonic"\n'
+        "kt = [0.01, 0.02]\ngamma = 0.01\n[[cases]]\nlength = 16\nsamples = 300\n"
+        "[[cases]]\nlength = 32\nsamples = 100\n"
+    )
+    out = tmp_path / "cases"
+    res = cli.json("sweep", _write(tmp_path, "k.toml", text), "-o", out, "--workers", "2")
+    assert res["runs"] == 4 and res["done"] == 4 and res["failed"] == []
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["spec"]["cases"] == [
+        {"length": 16, "samples": 300},
+        {"length": 32, "samples": 100},
+    ]
+    got = [
+        (r["params"]["kt"], r["params"]["length"], r["params"]["samples"]) for r in manifest["runs"]
+    ]
+    assert got == [(0.01, 16, 300), (0.01, 32, 100), (0.02, 16, 300), (0.02, 32, 100)]
+    run = manifest["runs"][1]
+    single = tmp_path / "single.h5"
+    _single_bridge(cli, run, single)
+    assert np.array_equal(_points(out / run["files"]["interfaces"]), _points(single))
+    labels = [g.label for g in sweep_groups(out)]
+    assert "kt = 0.01, length = 32, samples = 100" in labels and len(labels) == 4
+
+
 def test_killed_worker_is_retried_from_its_checkpoint(cli, tmp_path):
     """A worker is SIGKILLed while its Voronoi run is half done; the run is rescheduled,
     resumes from its checkpoint and ends bitwise equal to the single command."""
