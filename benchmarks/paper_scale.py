@@ -23,6 +23,7 @@ and from the spectra, without running anything.
         --time 20000 --burn 2000 --workers 2
     python benchmarks/paper_scale.py fig5 --length 28 --models single cellgpu --time 5000
     python benchmarks/paper_scale.py summary        # the fits only, from the stored spectra
+    python benchmarks/paper_scale.py cases --models single cellgpu   # a sweep's [[cases]]
 
 Not part of CI.  The cost of every run (core-seconds) is in its record; docs/results.md
 gives the measured totals.
@@ -307,41 +308,79 @@ def _from_stationary(files, joint: dict) -> dict | None:
     )
 
 
-#: The paper's sizes, where the extrapolated cost of a run is reported.
-PAPER_LENGTHS = (55, 70, 100)
+#: The paper's sizes (Fig. 3), where the extrapolated cost of a run is reported.
+PAPER_LENGTHS = (55, 60, 65, 70, 80, 90, 100)
 #: A mode is ``ok`` when the run after the burn spans this many of its correlation times.
 OK_SPAN = 50.0
+#: The burn of a paper-scale run, in correlation times of its k = 1 mode (HMC's time to
+#: equilibrium from a flat start was 2-3 of them at L = 14-28, docs/results.md).
+BURN_SPAN = 3.0
+#: Frames a paper-scale run writes (its save_every follows): at L = 100 a frame is 0.16 MB
+#: (Voronoi) to 0.32 MB (vertex), and frames 25 tau_int(k = 1) apart resolve that mode.
+PAPER_FRAMES = 2000
 
 
-def _loglog_fit(x, y, at) -> dict:
-    """Least squares of log y = log c + z log x: z and its 95% interval (Student t, n - 2
-    degrees of freedom), and y at each of ``at`` with the 95% interval of the line there."""
+def _loglog_fit(x, y) -> dict:
+    """Least squares of log y = log c + z log x: coefficients, covariance, dof, and z with
+    its 95% interval (Student t, n - 2 degrees of freedom)."""
     import numpy as np
     from scipy.stats import t as student_t
 
     lx, ly = np.log(np.asarray(x, float)), np.log(np.asarray(y, float))
-    n = lx.size
-    a = np.vstack([np.ones(n), lx]).T
+    a = np.vstack([np.ones(lx.size), lx]).T
     coef, *_ = np.linalg.lstsq(a, ly, rcond=None)
     resid = ly - a @ coef
-    dof = n - 2
-    s2 = float(resid @ resid) / dof
-    cov = s2 * np.linalg.inv(a.T @ a)
-    tc = float(student_t.ppf(0.975, dof))
-    z, dz = float(coef[1]), tc * math.sqrt(cov[1, 1])
-    out = {"z": z, "z_ci": [z - dz, z + dz], "n_points": int(n), "at": {}}
-    for xv in at:
-        g = np.array([1.0, math.log(xv)])
-        m, e = float(g @ coef), tc * math.sqrt(float(g @ cov @ g))
-        out["at"][str(xv)] = [math.exp(m), math.exp(m - e), math.exp(m + e)]
-    return out
+    dof = lx.size - 2
+    cov = float(resid @ resid) / dof * np.linalg.inv(a.T @ a)
+    dz = float(student_t.ppf(0.975, dof)) * math.sqrt(cov[1, 1])
+    return {
+        "log_c": float(coef[0]),
+        "z": float(coef[1]),
+        "z_ci": [float(coef[1]) - dz, float(coef[1]) + dz],
+        "cov": cov.tolist(),
+        "dof": int(dof),
+    }
+
+
+def _loglog_at(fit: dict, x: float) -> list[float]:
+    """The fitted c x^z and the 95% interval of the line at x."""
+    from scipy.stats import t as student_t
+
+    g = (1.0, math.log(x))
+    cov = fit["cov"]
+    var = sum(g[i] * cov[i][j] * g[j] for i in range(2) for j in range(2))
+    m = fit["log_c"] + fit["z"] * g[1]
+    e = float(student_t.ppf(0.975, fit["dof"])) * math.sqrt(var)
+    return [math.exp(m), math.exp(m - e), math.exp(m + e)]
+
+
+def paper_scale_run(model_fit: dict, length: float) -> dict:
+    """What one run at ``length`` needs for its k = 1 mode to be ``ok``: the k = 1 tau_int
+    extrapolated (with its 95% interval), the run time (BURN_SPAN + OK_SPAN of them), the
+    tuned step, steps, save_every for PAPER_FRAMES frames, and core-hours."""
+    tau = _loglog_at(model_fit["tau_int_k1_fit"], length)
+    dt = _loglog_at(model_fit["hmc_dt_fit"], length)[0]
+    t_run = [(BURN_SPAN + OK_SPAN) * v for v in tau]
+    save_every = max(1, math.ceil(t_run[0] / dt / PAPER_FRAMES / 1000)) * 1000  # 1000s
+    steps = math.ceil(t_run[0] / dt / save_every) * save_every
+    per_step = model_fit["core_s_per_cell_step"] * length**2 / 3600
+    return dict(
+        length=length,
+        tau_int_k1=tau,
+        burn=BURN_SPAN * tau[0],
+        t_run=t_run,
+        hmc_dt=dt,
+        steps=steps,
+        save_every=save_every,
+        core_hours=[v / dt * per_step for v in t_run],
+    )
 
 
 def relaxation_at_paper_scale(folder: Path) -> dict:
     """Per model, from the Fig. 3 runs: the k = 1 mode's integrated correlation time
-    tau_int (each start one point) fitted as c L^z, the run time a run needs for that mode
-    to be ``ok`` (OK_SPAN tau_int after the burn) at the paper's L, and what that costs:
-    the tuned HMC step fitted the same way, and the measured core-seconds per cell-step."""
+    tau_int (each start one point) fitted as c L^z, the tuned HMC step fitted the same way,
+    the measured core-seconds per cell-step (the median of the runs), and what a run at
+    the paper's L needs (:func:`paper_scale_run`)."""
     import interfacelab as il
 
     rows: dict = {}
@@ -351,14 +390,14 @@ def relaxation_at_paper_scale(folder: Path) -> dict:
         if not h5.is_file():
             continue
         tau = il.read(h5).spectrum.extra["tau_int"]
-        n_cells = r["length"] ** 2
         rows.setdefault(r["model"], []).append(
             dict(
                 length=r["length"],
                 start=r["start"],
+                t=r["t"],
                 tau_int_k1=float(tau[0]),
                 hmc_dt=r["hmc_dt"],
-                core_s_per_cell_step=r["core_seconds"] / (r["steps"] * n_cells),
+                core_s_per_cell_step=r["core_seconds"] / (r["steps"] * r["length"] ** 2),
             )
         )
     out = {}
@@ -366,31 +405,56 @@ def relaxation_at_paper_scale(folder: Path) -> dict:
         if len({q["length"] for q in pts}) < 3:
             continue
         lengths = [q["length"] for q in pts]
-        tau = _loglog_fit(lengths, [q["tau_int_k1"] for q in pts], PAPER_LENGTHS)
-        dt = _loglog_fit(lengths, [q["hmc_dt"] for q in pts], PAPER_LENGTHS)
-        cost = sorted(q["core_s_per_cell_step"] for q in pts)[len(pts) // 2]  # the median
-        paper = {}
-        for length in PAPER_LENGTHS:
-            t_need = [OK_SPAN * v for v in tau["at"][str(length)]]
-            dt_l = dt["at"][str(length)][0]
-            steps = [v / dt_l for v in t_need]
-            paper[str(length)] = dict(
-                tau_int_k1=tau["at"][str(length)],
-                t_needed=t_need,
-                hmc_dt=dt_l,
-                steps=steps,
-                core_hours=[v * cost * length**2 / 3600 for v in steps],
-            )
-        out[model] = dict(
+        fit = dict(
             points=pts,
-            tau_int_k1_exponent=tau["z"],
-            tau_int_k1_exponent_ci=tau["z_ci"],
-            hmc_dt_exponent=dt["z"],
-            core_s_per_cell_step=cost,
+            tau_int_k1_fit=_loglog_fit(lengths, [q["tau_int_k1"] for q in pts]),
+            hmc_dt_fit=_loglog_fit(lengths, [q["hmc_dt"] for q in pts]),
+            core_s_per_cell_step=sorted(q["core_s_per_cell_step"] for q in pts)[len(pts) // 2],
             ok_span=OK_SPAN,
-            paper_scale=paper,
+            burn_span=BURN_SPAN,
         )
+        fit["paper_scale"] = {str(n): paper_scale_run(fit, n) for n in PAPER_LENGTHS}
+        out[model] = fit
     return out
+
+
+def _round_up(x: float) -> int:
+    """x rounded up to 2 significant digits."""
+    step = 10 ** max(0, math.floor(math.log10(x)) - 1)
+    return int(math.ceil(x / step) * step)
+
+
+def sweep_cases(summary: dict, models, replicates: int = 5, starts: int = 2) -> str:
+    """``[[cases]]`` blocks of a paper-scale sweep (docs/sweep.md) from summary.json: one per
+    model (``tension_convention`` for the Voronoi ones) and L, with the steps and frames a
+    run needs, and the cost, as TOML comments."""
+    rel = summary["fig3"]["relaxation"]
+    lines, total = [], [0.0, 0.0, 0.0]
+    for model in models:
+        fit = rel[model]
+        z, (lo, hi) = fit["tau_int_k1_fit"]["z"], fit["tau_int_k1_fit"]["z_ci"]
+        lines.append(f"# {model}: tau_int(k = 1) ~ L^{z:.2f} [{lo:.2f}, {hi:.2f}]")
+        for n in PAPER_LENGTHS:
+            run = fit["paper_scale"][str(n)]
+            ch = run["core_hours"]
+            total = [a + b * replicates * starts for a, b in zip(total, ch, strict=True)]
+            tau = run["tau_int_k1"]
+            lines += [
+                "[[cases]]",
+                *([f'tension_convention = "{model}"'] if model in ("single", "cellgpu") else []),
+                f"length = {n}",
+                f"steps = {run['steps']}          # t ~ {run['t_run'][0]:.3g} tau at dt "
+                f"{run['hmc_dt']:.4f}: {BURN_SPAN + OK_SPAN:g} tau_int(k = 1) = "
+                f"{tau[0]:.3g} [{tau[1]:.3g}, {tau[2]:.3g}] tau",
+                f"save_every = {run['save_every']}    # {ch[0]:.3g} [{ch[1]:.3g}, {ch[2]:.3g}] "
+                "core-hours per run",
+                f"t_min = {_round_up(run['burn'])}",
+            ]
+    lines.append(
+        f"# {total[0]:.0f} [{total[1]:.0f}, {total[2]:.0f}] core-hours for {replicates} "
+        f"replicates x {starts} starts (95% intervals of the extrapolated tau_int)"
+    )
+    return "\n".join(lines)
 
 
 def summarise(data: Path, q_range=None) -> dict:
@@ -509,7 +573,7 @@ def summarise(data: Path, q_range=None) -> dict:
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("figure", choices=("fig3", "fig5", "summary"))
+    ap.add_argument("figure", choices=("fig3", "fig5", "summary", "cases"))
     ap.add_argument("--models", nargs="+", default=["single", "cellgpu", "vertex"])
     ap.add_argument("--lengths", nargs="+", type=float, default=[20, 28, 40])
     ap.add_argument("--length", type=float, default=28.0, help="fig5: the one L")
@@ -551,13 +615,17 @@ def main(argv=None) -> None:
     ap.add_argument("--work", type=Path, default=Path("out/paper_scale"))
     ap.add_argument("--data", type=Path, default=ROOT / "docs" / "data" / "paper_scale")
     args = ap.parse_args(argv)
-    if args.figure != "summary":
+    if args.figure in ("fig3", "fig5"):
         args.work.mkdir(parents=True, exist_ok=True)
         jobs = plan(args)
         jobs.sort(key=lambda j: -j["steps"] * j["length"] ** 2)
         print(f"{len(jobs)} runs", flush=True)
         if not run_all(jobs, args.workers, args.work):
             sys.exit(1)
+    if args.figure == "cases":  # the [[cases]] of a paper-scale sweep, from summary.json
+        summary = json.loads((args.data / "summary.json").read_text())
+        print(sweep_cases(summary, args.models))
+        return
     q_range = tuple(args.fig5_q_range) if args.fig5_q_range else None
     print(json.dumps(summarise(args.data, q_range), indent=1, default=str))
 

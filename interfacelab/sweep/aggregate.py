@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from interfacelab.errors import InputError
+from interfacelab.sweep.spec import CASE_ANALYSIS_KEYS
 
 __all__ = ["SweepGroup", "group_fit_input", "is_sweep_folder", "sweep_groups"]
 
@@ -50,7 +51,9 @@ def sweep_groups(folder) -> list[SweepGroup]:
     manifest = read_manifest(folder)
     axes = [k for k, v in manifest["spec"]["grid"].items() if isinstance(v, list)]
     cases = manifest["spec"].get("cases") or []
-    axes += [k for k in (cases[0] if cases else {}) if k not in axes]
+    axes += [
+        k for k in (cases[0] if cases else {}) if k not in axes and k not in CASE_ANALYSIS_KEYS
+    ]
     groups: dict[str, list] = {}
     params_of: dict[str, dict] = {}
     for run in manifest["runs"]:

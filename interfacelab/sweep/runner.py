@@ -355,7 +355,7 @@ def plan_sweep(spec, out) -> tuple[list[dict], dict]:
             "folder": str(folder),
             "params": run.params,
             "seed": run.seed,
-            "analysis": spec.analysis_options(),
+            "analysis": spec.analysis_options(run.params),
             "id": run.run_id,
         }
         entry = run.to_dict()

@@ -37,6 +37,7 @@ point leaves out get the defaults of ``interfacelab simulate MODEL`` (:func:`sim
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import json
@@ -88,6 +89,8 @@ ANALYSIS_KEYS = {
     "points": int,
 }
 TOP_KEYS = {"model", "replicates", "seed", "grid", "cases", "analysis", "name"}
+#: [analysis] options a case may set for its runs (the burn grows with the run).
+CASE_ANALYSIS_KEYS = ("t_min",)
 
 #: Options a run uses only for some values of another option: option -> (that option,
 #: the values that use it, its default).  Elsewhere the option is left out of the run.
@@ -178,8 +181,29 @@ class SweepSpec:
 
     @property
     def case_keys(self) -> list[str]:
-        """The options the cases set (every case sets the same ones)."""
-        return list(self.cases[0]) if self.cases else []
+        """The simulate options the cases set (every case sets the same ones)."""
+        keys = list(self.cases[0]) if self.cases else []
+        return [k for k in keys if k not in CASE_ANALYSIS_KEYS]
+
+    @functools.cached_property
+    def _case_analysis(self) -> dict:
+        """Canonical params -> the [analysis] options its case sets (none: empty)."""
+        if not any(k in CASE_ANALYSIS_KEYS for c in self.cases[:1] for k in c):
+            return {}
+        out: dict = {}
+        for p, extra in self._case_runs():
+            out.setdefault(_canonical(p), extra)
+        return out
+
+    def _case_runs(self):
+        """(params, the case's [analysis] options) of every grid point x case, in order."""
+        keys = list(self.grid)
+        values = [v if isinstance(v, list) else [v] for v in self.grid.values()]
+        for point in itertools.product(*values):
+            for case in self.cases or ({},):
+                sim = {k: v for k, v in case.items() if k not in CASE_ANALYSIS_KEYS}
+                extra = {k: v for k, v in case.items() if k in CASE_ANALYSIS_KEYS}
+                yield run_params(self.model, {**dict(zip(keys, point, strict=True)), **sim}), extra
 
     @property
     def n_points(self) -> int:
@@ -199,16 +223,12 @@ class SweepSpec:
     def points(self) -> list[dict]:
         """The distinct runs' parameters (:func:`run_params`), in grid order (last axis
         fastest), each grid point with every case in turn."""
-        keys = list(self.grid)
-        values = [v if isinstance(v, list) else [v] for v in self.grid.values()]
         seen, out = set(), []
-        for point in itertools.product(*values):
-            for case in self.cases or ({},):
-                params = run_params(self.model, {**dict(zip(keys, point, strict=True)), **case})
-                key = _canonical(params)
-                if key not in seen:
-                    seen.add(key)
-                    out.append(params)
+        for params, _ in self._case_runs():
+            key = _canonical(params)
+            if key not in seen:
+                seen.add(key)
+                out.append(params)
         return out
 
     def runs(self) -> list[RunSpec]:
@@ -233,11 +253,14 @@ class SweepSpec:
             out["cases"] = [dict(c) for c in self.cases]
         return out
 
-    def analysis_options(self) -> dict:
-        """The analysis table with its defaults filled in."""
+    def analysis_options(self, params: dict | None = None) -> dict:
+        """The analysis table with its defaults filled in, and, for the run of ``params``,
+        what its case sets (``t_min``)."""
         cell = self.model != "bridge"
         out = {"extract": cell, "spectrum": True, "t_min": None, "window": None, "points": None}
         out.update(self.analysis)
+        if params is not None:
+            out.update(self._case_analysis.get(_canonical(params), {}))
         for key in ("window", "points"):  # 0: the spectrum's default
             if out.get(key) in (0, 0.0):
                 out[key] = None
@@ -304,9 +327,10 @@ def _check_size(where: str, grid: dict, replicates: int, n_cases: int = 0) -> No
         )
 
 
-def _check_cases(where: str, cases, grid: dict, allowed: dict, model: str) -> tuple:
-    """Validate ``[[cases]]``: a non-empty list of tables of grid keys, scalar values, the
-    same keys in every case, none of them in [grid], no case twice."""
+def _check_cases(where: str, cases, grid: dict, allowed: dict, model: str, analysis) -> tuple:
+    """Validate ``[[cases]]``: a non-empty list of tables of grid keys (and
+    :data:`CASE_ANALYSIS_KEYS`), scalar values, the same keys in every case, none of them in
+    [grid] or [analysis], no case twice, no two cases that differ only in analysis."""
     if not isinstance(cases, list) or not cases or not all(isinstance(c, dict) for c in cases):
         raise InputError(f"{where}: `cases` must be a non-empty array of tables ([[cases]] blocks)")
     if len(cases) > MAX_RUNS:
@@ -314,11 +338,25 @@ def _check_cases(where: str, cases, grid: dict, allowed: dict, model: str) -> tu
             f"{where}: {len(cases)} [[cases]], more than the {MAX_RUNS} runs a sweep may hold"
         )
     keys = list(cases[0])
-    seen = set()
+    if keys and all(k in CASE_ANALYSIS_KEYS for k in keys):
+        raise InputError(
+            f"{where}: the [[cases]] set only {', '.join(keys)}; a case must set a simulate "
+            "option (put one value in [analysis])"
+        )
+    seen, runs = set(), {}
     for i, case in enumerate(cases, 1):
         if not case:
             raise InputError(f"{where}: [[cases]] {i} is empty")
         for key, value in case.items():
+            if key in CASE_ANALYSIS_KEYS:
+                if isinstance(analysis, dict) and key in analysis:
+                    raise InputError(
+                        f"{where}: `{key}` is set both in [analysis] and in [[cases]] {i}; "
+                        "give it in one place"
+                    )
+                _check_value(where, f"cases[{i}].{key}", value, ANALYSIS_KEYS[key])
+                _check_analysis_value(where, key, value)
+                continue
             if key not in allowed:
                 raise InputError(
                     f"{where}: unknown key `{key}` in [[cases]] {i} for model {model}"
@@ -345,6 +383,13 @@ def _check_cases(where: str, cases, grid: dict, allowed: dict, model: str) -> tu
         if text in seen:
             raise InputError(f"{where}: [[cases]] {i} repeats an earlier case")
         seen.add(text)
+        sim = _canonical({k: v for k, v in case.items() if k not in CASE_ANALYSIS_KEYS})
+        if sim in runs:
+            raise InputError(
+                f"{where}: [[cases]] {runs[sim]} and {i} differ only in "
+                f"{', '.join(CASE_ANALYSIS_KEYS)}: they are the same runs"
+            )
+        runs[sim] = i
     return tuple({k: case[k] for k in keys} for case in cases)
 
 
@@ -383,7 +428,11 @@ def parse_spec(data: dict, where: str = "spec") -> SweepSpec:
     n_cases = len(raw_cases) if isinstance(raw_cases, list) else 0
     _check_size(where, grid, replicates, n_cases)
     allowed = GRID_KEYS[model]
-    cases = () if raw_cases is None else _check_cases(where, raw_cases, grid, allowed, model)
+    cases = (
+        ()
+        if raw_cases is None
+        else _check_cases(where, raw_cases, grid, allowed, model, data.get("analysis", {}))
+    )
     for key, value in grid.items():
         if key not in allowed:
             raise InputError(
@@ -397,7 +446,8 @@ def parse_spec(data: dict, where: str = "spec") -> SweepSpec:
             _check_value(where, f"grid.{key}", v, allowed[key])
         if isinstance(value, list) and len(set(map(repr, value))) != len(value):
             raise InputError(f"{where}: [grid] `{key}` repeats a value")
-    missing = [k for k in REQUIRED[model] if k not in grid and not (cases and k in cases[0])]
+    set_by_cases = [k for k in (cases[0] if cases else {}) if k not in CASE_ANALYSIS_KEYS]
+    missing = [k for k in REQUIRED[model] if k not in grid and k not in set_by_cases]
     if missing:
         raise InputError(
             f"{where}: [grid] needs {', '.join(f'`{k}`' for k in missing)} for model {model}"

@@ -1,5 +1,6 @@
 """The bundled paper-scale sweep specifications parse, pass every up-front check and plan
-the runs they say (7 sizes x 2 starts x 5 replicates, x 2 conventions for Voronoi)."""
+the runs they say (7 sizes x 2 starts x 5 replicates, x 2 conventions for Voronoi), each
+as long as its size needs."""
 
 from __future__ import annotations
 
@@ -27,3 +28,15 @@ def test_paper_scale_sweeps_are_valid(tmp_path, name, runs):
     assert {r["params"]["initial_roughness"] for r in planned} == {0.0, 2.0}
     assert all(r["params"]["dynamics"] == "hmc" for r in planned)
     assert not (tmp_path / "study").exists()  # checking and planning write nothing
+    # each run as long as its size needs ([[cases]]): steps and burn grow with L
+    by_model = {}
+    for r in planned:
+        key = r["params"].get("tension_convention", "vertex")
+        p = r["params"]
+        by_model.setdefault(key, {})[p["length"]] = (
+            p["steps"], p["save_every"], r["analysis"]["t_min"]
+        )  # fmt: skip
+    for per_length in by_model.values():
+        rows = [per_length[n] for n in sorted(per_length)]
+        assert all(a[0] < b[0] and a[2] < b[2] for a, b in zip(rows, rows[1:]))
+        assert all(1000 <= steps / every <= 2000 for steps, every, _ in rows)

@@ -116,3 +116,44 @@ def test_required_options_may_come_from_the_cases_and_the_size_counts_them():
     big = SPEC.replace("replicates = 2", "replicates = 20000")  # 2 x 3 x 20000 > 1e5
     with pytest.raises(InputError, match=r"2 grid points x 3 cases x 20000 replicates"):
         _spec(big)
+
+
+def test_a_case_may_set_the_burn_of_its_runs(tmp_path):
+    text = SPEC.replace("steps = 20000", "steps = 20000\nt_min = 500")
+    text = text.replace("steps = 90000", "steps = 90000\nt_min = 2000")
+    text = text.replace("steps = 250000", "steps = 250000\nt_min = 6000")
+    spec = _spec(text + "[analysis]\nwindow = 0\n")
+    tasks, manifest = plan_sweep(spec, tmp_path / "study")
+    burn = {t["params"]["length"]: t["analysis"]["t_min"] for t in tasks}
+    assert burn == {12: 500, 20: 2000, 28: 6000}
+    assert all("t_min" not in t["params"] for t in tasks)  # not a simulate option: no seed
+    assert manifest["spec"]["cases"][2] == {"length": 28, "steps": 250000, "t_min": 6000}
+    assert "t_min" not in spec.axes and spec.case_keys == ["length", "steps"]
+    # the runs and seeds are those of the same cases without t_min
+    assert [r.seed for r in spec.runs()] == [r.seed for r in _spec().runs()]
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        (
+            SPEC.replace("steps = 20000", "steps = 20000\nt_min = 5") + "[analysis]\nt_min = 1\n",
+            "`t_min` is set both in \\[analysis\\] and in \\[\\[cases\\]\\] 1",
+        ),  # fmt: skip
+        (SPEC.replace("steps = 20000", "steps = 20000\nt_min = -5"), "t_min` must be finite"),
+        (
+            'model = "voronoi"\n[grid]\nlength = 8\nkt = 0.005\ngamma0 = 0.02\nsteps = 10\n'
+            "save_every = 5\n[[cases]]\nt_min = 1\n[[cases]]\nt_min = 2\n",
+            "set only t_min; a case must set a simulate option",
+        ),
+        (
+            SPEC.replace("steps = 20000", "steps = 20000\nt_min = 1")
+            .replace("steps = 90000", "steps = 90000\nt_min = 1")
+            .replace("length = 28\nsteps = 250000", "length = 12\nsteps = 20000\nt_min = 2"),
+            r"\[\[cases\]\] 1 and 3 differ only in t_min",
+        ),
+    ],
+)
+def test_bad_case_burns(text, match):
+    with pytest.raises(InputError, match=match):
+        _spec(text)
