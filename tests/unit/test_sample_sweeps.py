@@ -38,5 +38,5 @@ def test_paper_scale_sweeps_are_valid(tmp_path, name, runs):
         )  # fmt: skip
     for per_length in by_model.values():
         rows = [per_length[n] for n in sorted(per_length)]
-        assert all(a[0] < b[0] and a[2] < b[2] for a, b in zip(rows, rows[1:]))
+        assert all(a[0] < b[0] and a[2] < b[2] for a, b in zip(rows[:-1], rows[1:], strict=True))
         assert all(1000 <= steps / every <= 2000 for steps, every, _ in rows)
