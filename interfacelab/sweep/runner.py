@@ -118,7 +118,7 @@ def _points_to_check(spec) -> list[dict]:
     if spec.n_points <= FULL_CHECK_POINTS:
         return spec.points()
     axes = {k: v for k, v in spec.grid.items() if isinstance(v, list)}
-    cases = list(spec.cases) or [{}]
+    cases = spec.simulate_cases or [{}]
     base = {k: (v[0] if isinstance(v, list) else v) for k, v in spec.grid.items()}
     base.update(cases[0])
     selectors = [k for k in SELECTORS[spec.model] if k in axes]

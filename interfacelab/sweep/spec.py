@@ -195,6 +195,11 @@ class SweepSpec:
             out.setdefault(_canonical(p), extra)
         return out
 
+    @property
+    def simulate_cases(self) -> list[dict]:
+        """The cases' simulate options (their ``t_min`` left out)."""
+        return [{k: v for k, v in c.items() if k not in CASE_ANALYSIS_KEYS} for c in self.cases]
+
     def _case_runs(self):
         """(params, the case's [analysis] options) of every grid point x case, in order."""
         keys = list(self.grid)
@@ -202,7 +207,7 @@ class SweepSpec:
         for point in itertools.product(*values):
             for case in self.cases or ({},):
                 sim = {k: v for k, v in case.items() if k not in CASE_ANALYSIS_KEYS}
-                extra = {k: v for k, v in case.items() if k in CASE_ANALYSIS_KEYS}
+                extra = {k: v for k, v in case.items() if k in CASE_ANALYSIS_KEYS}  # t_min
                 yield run_params(self.model, {**dict(zip(keys, point, strict=True)), **sim}), extra
 
     @property

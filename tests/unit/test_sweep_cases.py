@@ -157,3 +157,18 @@ def test_a_case_may_set_the_burn_of_its_runs(tmp_path):
 def test_bad_case_burns(text, match):
     with pytest.raises(InputError, match=match):
         _spec(text)
+
+
+def test_a_large_grid_with_cases_is_checked_by_selection(tmp_path):
+    """Beyond 500 points the up-front check takes a selection: every case on the first
+    point and on the largest; a bad value in a case is still found."""
+    gammas = ", ".join(str(0.01 + 0.001 * i) for i in range(300))
+    text = SPEC.replace("gamma0 = [0.02, 0.08]", f"gamma0 = [{gammas}]")
+    text = text.replace("steps = 20000", "steps = 20000\nt_min = 500")
+    text = text.replace("steps = 90000", "steps = 90000\nt_min = 2000")
+    text = text.replace("steps = 250000", "steps = 250000\nt_min = 6000")
+    spec = _spec(text)
+    assert spec.n_points == 900
+    check_sweep(spec, tmp_path / "study")
+    with pytest.raises(InputError, match=r"length = 20.*steps"):
+        check_sweep(_spec(text.replace("steps = 90000", "steps = -1")), tmp_path / "s2")
