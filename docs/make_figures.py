@@ -998,6 +998,13 @@ def _flags(row: dict) -> tuple[bool, bool]:
     return row.get("equilibrated") is True, (row.get("bracket") or {}).get("agree") is True
 
 
+def _equilibrated_from(row: dict) -> float | None:
+    """The t_min from which summary.json's refit (``from_stationary``, made where a start has
+    a ``drift`` mode) calls the system equilibrated; None without one."""
+    fs = row.get("from_stationary") or {}
+    return _num(fs.get("t_min")) if fs.get("equilibrated") is True else None
+
+
 def _roughness(rows) -> float | None:
     for r in rows:
         a0 = (r.get("bracket") or {}).get("initial_roughness")
@@ -1072,7 +1079,14 @@ def draw_fig3_from_data(path: Path, data: Path, fig3: dict) -> dict:
         for i, r in enumerate(sel):
             col = cmap(0.55 + 0.45 * i / max(len(sel) - 1, 1))
             eq, br = _flags(r)
-            status = ("bracketed" if br else "NOT bracketed") + ("" if eq else ", not equil.")
+            t_eq = _equilibrated_from(r)
+            status = ("bracketed" if br else "NOT bracketed") + (
+                ""
+                if eq
+                else f", equil. from $t$ = {t_eq:.2g}"
+                if t_eq is not None
+                else ", not equil."
+            )
             for j, name in enumerate(r["spectra"]):
                 start = _start_of(name)
                 sp = read_rescaled(folder / name, r)
@@ -1117,6 +1131,7 @@ def draw_fig3_from_data(path: Path, data: Path, fig3: dict) -> dict:
                     "bracket_agree": br,
                     "bracket_verdict": (r.get("bracket") or {}).get("verdict"),
                     "equilibrated": eq,
+                    "equilibrated_from": t_eq,
                     "warnings": r.get("warnings") or [],
                 }
             )
@@ -1148,11 +1163,22 @@ def draw_fig3_from_data(path: Path, data: Path, fig3: dict) -> dict:
         ax.set_yscale("log")
         _log_ticks(ax.xaxis, [0.2, 0.3, 0.5, 1, 2, 3])
         ax.set_xlabel("$q$ (1/cell)")
-        not_eq = [f"{s['length']:g}" for s in systems if not s["equilibrated"]]
+        not_eq = [
+            f"{s['length']:g}"
+            for s in systems
+            if not s["equilibrated"] and s["equilibrated_from"] is None
+        ]
+        later = [
+            f"$L$ = {s['length']:g} from $t$ = {s['equilibrated_from']:.2g}"
+            for s in systems
+            if not s["equilibrated"] and s["equilibrated_from"] is not None
+        ]
         not_br = [f"{s['length']:g}" for s in systems if not s["bracket_agree"]]
         flags = []
         if not_eq:
             flags.append(f"NOT equilibrated at $L$ = {', '.join(not_eq)}")
+        if later:
+            flags.append(f"equilibrated at {', '.join(later)} (a drift flag before)")
         if not_br:
             flags.append(f"NOT bracketed at $L$ = {', '.join(not_br)}")
         if c and c.get("warnings"):
