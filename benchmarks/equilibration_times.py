@@ -293,41 +293,53 @@ def relaxation_time(times, replicates, *, t_plateau=None, n_boot: int = 400, see
     }
 
 
-def power_law_fit(lengths, taus, errs, *, confidence: float = 0.95) -> dict:
-    """Weighted fit ``tau = a L^z`` by least squares of ``log tau`` on ``log L``.
+def power_law_fit(lengths, taus, errs=None, *, confidence: float = 0.95) -> dict:
+    """Fit ``tau = a L^z`` by least squares of ``log tau`` on ``log L``.
 
     Parameters
     ----------
-    lengths, taus, errs : (n,) array_like of float64
-        Box sides, times and their standard errors (same units as ``taus``).
+    lengths, taus : (n,) array_like of float64
+        Box sides and times.
+    errs : (n,) array_like of float64, optional
+        Standard errors of ``taus`` (same units): a weighted fit, whose covariance is
+        scaled by ``max(1, chi2 / dof)`` when the scatter exceeds the errors, and a normal
+        quantile.  None: an unweighted fit whose errors come from the scatter alone (the
+        covariance scaled by ``chi2 / dof``, a Student t quantile with ``dof`` degrees of
+        freedom; needs 3 points or more).
     confidence : float
-        Level of the interval of ``z`` (normal quantile; the covariance is scaled by
-        ``max(1, chi2 / dof)`` when the scatter exceeds the errors).
+        Level of the interval of ``z``.
 
     Returns
     -------
     dict
         ``z``, ``z_err``, ``z_ci``, ``log_a``, ``cov`` (2x2, of ``(log_a, z)``), ``chi2``,
-        ``dof``, ``n`` and ``success`` (False with fewer than 2 points).
+        ``dof``, ``n``, ``quantile`` (of ``z_ci``) and ``success`` (False with fewer than 2
+        points, 3 unweighted).
     """
     from scipy.stats import norm
+    from scipy.stats import t as student_t
 
     L = np.asarray(lengths, dtype=np.float64)
     tau = np.asarray(taus, dtype=np.float64)
-    err = np.asarray(errs, dtype=np.float64)
+    weighted = errs is not None
+    err = np.asarray(errs if weighted else tau, dtype=np.float64)
     ok = np.isfinite(L) & np.isfinite(tau) & np.isfinite(err) & (tau > 0) & (err > 0)
-    if ok.sum() < 2:
-        return {"success": False, "n": int(ok.sum()), "message": "fewer than 2 points"}
+    if ok.sum() < (2 if weighted else 3):
+        return {"success": False, "n": int(ok.sum()), "message": "too few points"}
     xl, yl, sl = np.log(L[ok]), np.log(tau[ok]), err[ok] / tau[ok]
     a = np.column_stack([np.ones_like(xl), xl])
-    w = 1.0 / sl**2
+    w = 1.0 / sl**2  # unweighted: all 1
     cov = np.linalg.inv(a.T @ (a * w[:, None]))
     beta = cov @ (a.T @ (w * yl))
     chi2 = float(np.sum(w * (yl - a @ beta) ** 2))
     dof = int(ok.sum() - 2)
-    if dof > 0:
-        cov = cov * max(1.0, chi2 / dof)
-    zq = float(norm.ppf(0.5 + confidence / 2))
+    if not weighted:
+        cov = cov * chi2 / dof
+        zq = float(student_t.ppf(0.5 + confidence / 2, dof))
+    else:
+        if dof > 0:
+            cov = cov * max(1.0, chi2 / dof)
+        zq = float(norm.ppf(0.5 + confidence / 2))
     z, zerr = float(beta[1]), float(math.sqrt(cov[1, 1]))
     return {
         "success": True,
@@ -339,6 +351,7 @@ def power_law_fit(lengths, taus, errs, *, confidence: float = 0.95) -> dict:
         "chi2": chi2,
         "dof": dof,
         "n": int(ok.sum()),
+        "quantile": zq,
     }
 
 

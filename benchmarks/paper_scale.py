@@ -44,6 +44,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from benchmarks.equilibration_times import power_law_fit, power_law_predict  # noqa: E402
+
 KT, GAMMA0 = 0.005, 0.02
 #: Initial roughness of the runs started from above (in units of bare CWT at gamma0).
 ROUGH = 2.0
@@ -284,19 +286,16 @@ def _from_stationary(files, joint: dict) -> dict | None:
     """The system refitted from where the verdicts call it stationary (``fit cwt``'s own
     ``--t-min`` suggestion), when a file has a mode whose halves disagree (``drift``): None
     otherwise (a ``short`` mode needs a longer run, not a later start)."""
-    per_file = joint.get("files") or [joint]
-    bad = [
-        f
-        for f in per_file
+    drifting = [
+        f.get("stationary_from")
+        for f in joint.get("files") or [joint]
         if any(m["verdict"] == "drift" for m in f.get("mode_verdicts") or [])
     ]
-    if not bad or any(f.get("stationary_from") is None for f in bad):
+    if not drifting or None in drifting:
         return None
-    t0 = max(float(f["stationary_from"]) for f in bad)
-    t_min = float(t0) * (1 + 1e-9)  # the first frame at or after it
+    t_min = max(drifting) * (1 + 1e-9)  # the first frame at or after it
     j = _fit(files, t_min=t_min)
     large = _fit(files, q_range=LARGE_SCALE_Q, t_min=t_min)
-    counts = j.get("verdict_counts")
     return dict(
         t_min=t_min,
         A=j.get("A"),
@@ -304,7 +303,7 @@ def _from_stationary(files, joint: dict) -> dict | None:
         A_large_scale=large.get("A"),
         A_large_scale_ci=large.get("A_ci"),
         equilibrated=j.get("equilibrated"),
-        verdict_counts=counts,
+        verdict_counts=j.get("verdict_counts"),
     )
 
 
@@ -320,46 +319,20 @@ BURN_SPAN = 3.0
 PAPER_FRAMES = 2000
 
 
-def _loglog_fit(x, y) -> dict:
-    """Least squares of log y = log c + z log x: coefficients, covariance, dof, and z with
-    its 95% interval (Student t, n - 2 degrees of freedom)."""
-    import numpy as np
-    from scipy.stats import t as student_t
-
-    lx, ly = np.log(np.asarray(x, float)), np.log(np.asarray(y, float))
-    a = np.vstack([np.ones(lx.size), lx]).T
-    coef, *_ = np.linalg.lstsq(a, ly, rcond=None)
-    resid = ly - a @ coef
-    dof = lx.size - 2
-    cov = float(resid @ resid) / dof * np.linalg.inv(a.T @ a)
-    dz = float(student_t.ppf(0.975, dof)) * math.sqrt(cov[1, 1])
-    return {
-        "log_c": float(coef[0]),
-        "z": float(coef[1]),
-        "z_ci": [float(coef[1]) - dz, float(coef[1]) + dz],
-        "cov": cov.tolist(),
-        "dof": int(dof),
-    }
-
-
-def _loglog_at(fit: dict, x: float) -> list[float]:
-    """The fitted c x^z and the 95% interval of the line at x."""
-    from scipy.stats import t as student_t
-
-    g = (1.0, math.log(x))
-    cov = fit["cov"]
-    var = sum(g[i] * cov[i][j] * g[j] for i in range(2) for j in range(2))
-    m = fit["log_c"] + fit["z"] * g[1]
-    e = float(student_t.ppf(0.975, fit["dof"])) * math.sqrt(var)
-    return [math.exp(m), math.exp(m - e), math.exp(m + e)]
+def _power_law_at(fit: dict, length: float) -> list[float]:
+    """A :func:`power_law_fit` (unweighted) at ``length``, with the interval of the line
+    there at the fit's level: ``[value, lo, hi]``."""
+    value, sigma = power_law_predict(fit, length)
+    e = fit["quantile"] * sigma
+    return [value, value * math.exp(-e), value * math.exp(e)]
 
 
 def paper_scale_run(model_fit: dict, length: float) -> dict:
     """What one run at ``length`` needs for its k = 1 mode to be ``ok``: the k = 1 tau_int
     extrapolated (with its 95% interval), the run time (BURN_SPAN + OK_SPAN of them), the
     tuned step, steps, save_every for PAPER_FRAMES frames, and core-hours."""
-    tau = _loglog_at(model_fit["tau_int_k1_fit"], length)
-    dt = _loglog_at(model_fit["hmc_dt_fit"], length)[0]
+    tau = _power_law_at(model_fit["tau_int_k1_fit"], length)
+    dt = _power_law_at(model_fit["hmc_dt_fit"], length)[0]
     t_run = [(BURN_SPAN + OK_SPAN) * v for v in tau]
     save_every = max(1, math.ceil(t_run[0] / dt / PAPER_FRAMES / 1000)) * 1000  # 1000s
     steps = math.ceil(t_run[0] / dt / save_every) * save_every
@@ -407,8 +380,8 @@ def relaxation_at_paper_scale(folder: Path) -> dict:
         lengths = [q["length"] for q in pts]
         fit = dict(
             points=pts,
-            tau_int_k1_fit=_loglog_fit(lengths, [q["tau_int_k1"] for q in pts]),
-            hmc_dt_fit=_loglog_fit(lengths, [q["hmc_dt"] for q in pts]),
+            tau_int_k1_fit=power_law_fit(lengths, [q["tau_int_k1"] for q in pts]),
+            hmc_dt_fit=power_law_fit(lengths, [q["hmc_dt"] for q in pts]),
             core_s_per_cell_step=sorted(q["core_s_per_cell_step"] for q in pts)[len(pts) // 2],
             ok_span=OK_SPAN,
             burn_span=BURN_SPAN,

@@ -142,6 +142,8 @@ class CWTFit:
         def pair(p):
             return None if p is None else [num(p[0]), num(p[1])]
 
+        fitted = self.fitted_q_range()
+
         return {
             "kt_over_gamma_eff": num(self.kt_over_gamma_eff),
             "kt_over_gamma_eff_ci": pair(self.kt_over_gamma_eff_ci),
@@ -157,11 +159,9 @@ class CWTFit:
             "success": bool(self.success),
             "message": str(self.message),
             "q_min": float(self.q_min),
-            "fitted_q_range": self.fitted_q_range(),
+            "fitted_q_range": fitted,
             "fitted_wavelength_range": (
-                None
-                if self.fitted_q_range() is None
-                else [2.0 * math.pi / q for q in reversed(self.fitted_q_range())]
+                None if fitted is None else [2.0 * math.pi / q for q in reversed(fitted)]
             ),
             "dominant_modes": self.dominant_modes(),
         }

@@ -182,23 +182,21 @@ class SweepSpec:
     @property
     def case_keys(self) -> list[str]:
         """The simulate options the cases set (every case sets the same ones)."""
-        keys = list(self.cases[0]) if self.cases else []
-        return [k for k in keys if k not in CASE_ANALYSIS_KEYS]
-
-    @functools.cached_property
-    def _case_analysis(self) -> dict:
-        """Canonical params -> the [analysis] options its case sets (none: empty)."""
-        if not any(k in CASE_ANALYSIS_KEYS for c in self.cases[:1] for k in c):
-            return {}
-        out: dict = {}
-        for p, extra in self._case_runs():
-            out.setdefault(_canonical(p), extra)
-        return out
+        return list(self.simulate_cases[0]) if self.cases else []
 
     @property
     def simulate_cases(self) -> list[dict]:
         """The cases' simulate options (their ``t_min`` left out)."""
-        return [{k: v for k, v in c.items() if k not in CASE_ANALYSIS_KEYS} for c in self.cases]
+        return [_split_case(c)[0] for c in self.cases]
+
+    @functools.cached_property
+    def _case_analysis(self) -> dict:
+        """Canonical params -> the [analysis] options its case sets (none: empty)."""
+        out: dict = {}
+        for p, extra in self._case_runs():
+            if extra:
+                out.setdefault(_canonical(p), extra)
+        return out
 
     def _case_runs(self):
         """(params, the case's [analysis] options) of every grid point x case, in order."""
@@ -206,8 +204,7 @@ class SweepSpec:
         values = [v if isinstance(v, list) else [v] for v in self.grid.values()]
         for point in itertools.product(*values):
             for case in self.cases or ({},):
-                sim = {k: v for k, v in case.items() if k not in CASE_ANALYSIS_KEYS}
-                extra = {k: v for k, v in case.items() if k in CASE_ANALYSIS_KEYS}  # t_min
+                sim, extra = _split_case(case)
                 yield run_params(self.model, {**dict(zip(keys, point, strict=True)), **sim}), extra
 
     @property
@@ -315,6 +312,12 @@ def _suggest(key: str, allowed) -> str:
     return f" (did you mean `{close[0]}`?)" if close else ""
 
 
+def _split_case(case: dict) -> tuple[dict, dict]:
+    """A case's simulate options and its [analysis] options (:data:`CASE_ANALYSIS_KEYS`)."""
+    sim = {k: v for k, v in case.items() if k not in CASE_ANALYSIS_KEYS}
+    return sim, {k: v for k, v in case.items() if k in CASE_ANALYSIS_KEYS}
+
+
 def n_grid_points(grid: dict) -> int:
     """The product of the lengths of the grid's axes (its list values)."""
     return math.prod(len(v) for v in grid.values() if isinstance(v, list))
@@ -388,7 +391,7 @@ def _check_cases(where: str, cases, grid: dict, allowed: dict, model: str, analy
         if text in seen:
             raise InputError(f"{where}: [[cases]] {i} repeats an earlier case")
         seen.add(text)
-        sim = _canonical({k: v for k, v in case.items() if k not in CASE_ANALYSIS_KEYS})
+        sim = _canonical(_split_case(case)[0])
         if sim in runs:
             raise InputError(
                 f"{where}: [[cases]] {runs[sim]} and {i} differ only in "
@@ -451,7 +454,7 @@ def parse_spec(data: dict, where: str = "spec") -> SweepSpec:
             _check_value(where, f"grid.{key}", v, allowed[key])
         if isinstance(value, list) and len(set(map(repr, value))) != len(value):
             raise InputError(f"{where}: [grid] `{key}` repeats a value")
-    set_by_cases = [k for k in (cases[0] if cases else {}) if k not in CASE_ANALYSIS_KEYS]
+    set_by_cases = _split_case(cases[0])[0] if cases else {}
     missing = [k for k in REQUIRED[model] if k not in grid and k not in set_by_cases]
     if missing:
         raise InputError(

@@ -81,3 +81,26 @@ def test_power_law_fit_recovers_exponent(et):
     pred, s = et.power_law_predict(fit, 40.0)
     assert pred == pytest.approx(3.0 * 40.0**2.5, rel=0.2) and 0 < s < 0.2
     assert not et.power_law_fit([10.0], [1.0], [0.1])["success"]
+
+
+def test_unweighted_power_law_fit_takes_its_errors_from_the_scatter(et):
+    """Without errors: ordinary least squares in log-log, the covariance from the residuals
+    and a Student t interval (paper_scale.py's extrapolation of tau_int to the paper's L)."""
+    from scipy.stats import t as student_t
+
+    L = np.array([20.0, 20.0, 28.0, 28.0, 40.0, 40.0])
+    rng = np.random.default_rng(7)
+    tau = 2.0 * L**2.6 * np.exp(rng.normal(0, 0.2, L.size))
+    fit = et.power_law_fit(L, tau)
+    x, y = np.log(L), np.log(tau)
+    z, log_a = np.polyfit(x, y, 1)
+    resid = y - (log_a + z * x)
+    se = np.sqrt(resid @ resid / 4 / np.sum((x - x.mean()) ** 2))
+    q = student_t.ppf(0.975, 4)
+    assert fit["success"] and fit["dof"] == 4 and fit["quantile"] == pytest.approx(q)
+    assert fit["z"] == pytest.approx(z) and fit["log_a"] == pytest.approx(log_a)
+    assert fit["z_ci"] == pytest.approx([z - q * se, z + q * se])
+    # the same scatter with errors said to be 10x larger: the weighted fit keeps them
+    weighted = et.power_law_fit(L, tau, 2.0 * tau)
+    assert weighted["z_err"] > 3 * fit["z_err"]
+    assert not et.power_law_fit([20.0, 28.0], [1.0, 2.0])["success"]  # no scatter to use
