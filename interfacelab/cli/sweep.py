@@ -56,6 +56,15 @@ def sweep(
     progress: Annotated[
         bool | None, typer.Option("--progress/--no-progress", help="Progress on stderr.")
     ] = None,
+    extend: Annotated[
+        bool,
+        typer.Option(
+            "--extend",
+            help="Lengthen the runs of the sweep in -o: SPEC.toml may differ from its spec "
+            "only in `steps`, none shorter; each longer run is resumed from its last frame "
+            "with its seed, and its interfaces and spectrum are made again.",
+        ),
+    ] = False,
     as_json: Annotated[bool, typer.Option("--json", help=JSON_HELP)] = False,
 ) -> None:
     """Run every run of SPEC.toml (one Dask task each) into a folder, with a manifest.
@@ -68,6 +77,9 @@ def sweep(
     cluster listens on 127.0.0.1 and speaks TLS with credentials of its own, so no other
     process can run code through it. A full disk stops the sweep (exit 2), Ctrl-C or
     SIGTERM shut the cluster down (exit 130); the same command then resumes.
+
+    To lengthen the runs when their slowest modes are short, raise `steps` in the spec and
+    run it with --extend on the same folder.
     """
     from interfacelab.errors import InputError
     from interfacelab.sweep.runner import run_sweep
@@ -82,13 +94,21 @@ def sweep(
     s = load_spec(spec)
     try:
         res = run_sweep(
-            s, output, scheduler=scheduler, workers=workers, retries=retries, progress=progress
+            s,
+            output,
+            scheduler=scheduler,
+            workers=workers,
+            retries=retries,
+            progress=progress,
+            extend=extend,
         )
     except KeyboardInterrupt:  # Ctrl-C or SIGTERM: the cluster is shut down by now
         _interrupted(output)
     lines = [
         f"sweep {s.name} ({s.model}): {res['runs']} runs, {res['done']} done now, "
-        f"{res['skipped']} already done, {len(res['failed'])} failed; "
+        f"{res['skipped']} already done, {len(res['failed'])} failed"
+        + (f", {res['extended']} lengthened" if res["extended"] else "")
+        + "; "
         f"{res['wall_seconds']:.1f} s; manifest {res['manifest']}"
     ]
     for f in res["failed"]:

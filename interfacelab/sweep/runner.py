@@ -37,6 +37,7 @@ from interfacelab.errors import DiskFullError, InputError
 from interfacelab.io.atomic import write_json
 from interfacelab.io.sweep_manifest import DONE, MANIFEST, read_manifest
 from interfacelab.parameters import BRIDGE, PARAMETERS
+from interfacelab.sweep.extend import move_extended_runs, plan_extensions
 from interfacelab.sweep.spec import simulate_options
 
 __all__ = [
@@ -335,30 +336,48 @@ def execute_run(task: dict) -> dict:
     return result
 
 
-def plan_sweep(spec, out) -> tuple[list[dict], dict]:
-    """The tasks of a sweep and its manifest (existing entries kept, statuses refreshed)."""
+def plan_sweep(spec, out, extend: bool = False) -> tuple[list[dict], dict]:
+    """The tasks of a sweep and its manifest (existing entries kept, statuses refreshed).
+
+    With ``extend``, the folder's sweep may differ from ``spec`` in its runs' ``steps``:
+    the runs that grew keep their seeds and are listed with ``extended_from``
+    (:mod:`interfacelab.sweep.extend`; :func:`run_sweep` moves their folders)."""
     out = Path(out)
     manifest_path = out / MANIFEST
+    known: dict[str, dict] = {}
     if manifest_path.exists():
         old = read_manifest(out)
         if old.get("spec") != spec.to_dict():
-            raise InputError(
-                f"{out}: holds a sweep of another specification; give a new -o folder (or "
-                "the same spec to resume it)",
-                option="output",
-            )
+            if not extend:
+                raise InputError(
+                    f"{out}: holds a sweep of another specification; give a new -o folder "
+                    "(or the same spec to resume it, or raise only `steps` and add --extend "
+                    "to lengthen its runs)",
+                    option="output",
+                )
+            known = plan_extensions(old, spec, out)
+        for e in old["runs"]:  # runs lengthened before keep their seeds
+            if e.get("extended_from") and e["id"] not in known:
+                known[e["id"]] = {"seed": e["seed"], "extended_from": e["extended_from"]}
+    elif extend:
+        raise InputError(
+            f"-o {out}: no sweep to extend (no {MANIFEST}); leave out --extend to start one",
+            option="output",
+        )
     tasks, entries = [], []
     for run in spec.runs():
         folder = out / "runs" / run.run_id
+        entry = run.to_dict()
+        if run.run_id in known:
+            entry.update(known[run.run_id])
         task = {
             "model": spec.model,
             "folder": str(folder),
             "params": run.params,
-            "seed": run.seed,
+            "seed": entry["seed"],
             "analysis": spec.analysis_options(run.params),
             "id": run.run_id,
         }
-        entry = run.to_dict()
         entry["folder"] = str(folder.relative_to(out))
         if (folder / DONE).is_file():
             entry.update(status="done", **_done_entry(folder, out))
@@ -502,6 +521,7 @@ def run_sweep(
     client=None,
     retries: int = 2,
     progress: bool | None = None,
+    extend: bool = False,
 ) -> dict:
     """Run every pending run of ``spec`` into the folder ``out``.
 
@@ -520,12 +540,17 @@ def run_sweep(
     retries : int
         Times a task that raised is retried (a task whose worker died is rescheduled by
         Dask on its own, and resumes from its checkpoint).
+    extend : bool
+        Lengthen the runs of the sweep in ``out``: ``spec`` may differ from its spec only
+        in ``steps``, none shorter; a longer run is resumed with its seed and its
+        interfaces and spectrum are made again (:mod:`interfacelab.sweep.extend`).
 
     Returns
     -------
     dict
         ``runs``, ``done``, ``skipped``, ``failed`` (with each failed run's parameters and
-        error), ``output``, ``wall_seconds`` (the keys of ``sweep --json``, docs/sweep.md).
+        error), ``extended`` (runs lengthened by this call), ``output``, ``wall_seconds``
+        (the keys of ``sweep --json``, docs/sweep.md).
 
     Raises
     ------
@@ -546,14 +571,15 @@ def run_sweep(
 
     t0 = time.perf_counter()
     out = check_sweep(spec, out, scheduler if client is None else None)
-    tasks, manifest = plan_sweep(spec, out)
+    tasks, manifest = plan_sweep(spec, out, extend=extend)
     skipped = len(manifest["runs"]) - len(tasks)
     failed: list[dict] = []
-    done = 0
+    done = extended = 0
     by_id = {e["id"]: e for e in manifest["runs"]}
     if not tasks:
         out.mkdir(parents=True, exist_ok=True)
         _write_json(out / MANIFEST, manifest)
+        extended = move_extended_runs(manifest, out)
     else:
         with ExitStack() as stack:
             # On the way out, in this order: stop signals held, the runs cancelled, the
@@ -567,6 +593,7 @@ def run_sweep(
             out.mkdir(parents=True, exist_ok=True)
             _write_json(out / MANIFEST, manifest)
             stack.callback(_write_json_quietly, out / MANIFEST, manifest)
+            extended = move_extended_runs(manifest, out)  # the new manifest first
             futures = {}
             stack.callback(lambda: futures and client.cancel(list(futures)))
             stack.callback(hold.hold)
@@ -613,5 +640,6 @@ def run_sweep(
         "done": done,
         "skipped": skipped,
         "failed": failed,
+        "extended": extended,
         "wall_seconds": time.perf_counter() - t0,
     }

@@ -52,6 +52,7 @@ from interfacelab.validation import MAX_SEED
 __all__ = [
     "MAX_RUNS",
     "MODELS",
+    "RUN_LENGTH_KEYS",
     "RunSpec",
     "SweepSpec",
     "load_spec",
@@ -59,6 +60,8 @@ __all__ = [
     "run_params",
     "run_seed",
     "simulate_options",
+    "spec_without_run_length",
+    "without_run_length",
 ]
 
 #: The most runs one sweep may hold (grid points x replicates).
@@ -91,6 +94,9 @@ ANALYSIS_KEYS = {
 TOP_KEYS = {"model", "replicates", "seed", "grid", "cases", "analysis", "name"}
 #: [analysis] options a case may set for its runs (the burn grows with the run).
 CASE_ANALYSIS_KEYS = ("t_min",)
+#: The options ``sweep --extend`` may raise in the spec of an existing sweep folder: a run
+#: whose ``steps`` grew is resumed from its last frame with its seed and lengthened.
+RUN_LENGTH_KEYS = ("steps",)
 
 #: Options a run uses only for some values of another option: option -> (that option,
 #: the values that use it, its default).  Elsewhere the option is left out of the run.
@@ -271,6 +277,24 @@ class SweepSpec:
 
 def _canonical(params: dict) -> str:
     return json.dumps(params, sort_keys=True, separators=(",", ":"))
+
+
+def without_run_length(params: dict) -> str:
+    """The canonical text of a run's parameters less its length (:data:`RUN_LENGTH_KEYS`):
+    two runs with the same text differ only in how long they run."""
+    return _canonical({k: v for k, v in params.items() if k not in RUN_LENGTH_KEYS})
+
+
+def spec_without_run_length(spec: dict) -> dict:
+    """A spec's :meth:`SweepSpec.to_dict` with the run lengths taken out of the grid and
+    the cases: two specs equal here differ only in how long their runs are."""
+    out = dict(spec)
+    out["grid"] = {k: v for k, v in spec.get("grid", {}).items() if k not in RUN_LENGTH_KEYS}
+    if "cases" in spec:
+        out["cases"] = [
+            {k: v for k, v in c.items() if k not in RUN_LENGTH_KEYS} for c in spec["cases"]
+        ]
+    return out
 
 
 def run_seed(base: int, replicate: int, params: dict) -> int:

@@ -324,3 +324,42 @@ def test_failed_runs_are_reported_with_their_parameters(cli, tmp_path):
     # a second invocation retries only the failed run
     again = cli("sweep", spec, "-o", out, "--workers", "2", "--retries", "0", "--json", code=1)
     assert json.loads(again.stdout)["skipped"] == 1
+
+
+def test_extend_lengthens_runs_bit_for_bit_as_the_single_command(cli, tmp_path):
+    """A Voronoi sweep of 2000 steps, then the same spec with 4000 and --extend: each run
+    keeps its seed, is resumed and ends bitwise equal to the single 4000-step command; its
+    spectrum is made again over the longer run; a spec that changes more is refused."""
+    out = tmp_path / "ext"
+    short = _write(tmp_path, "e.toml", AGG.replace("[0.02, 0.08, 0.32]", "0.02"))
+    cli("sweep", short, "-o", out, "--workers", "2", "--no-progress")
+    before = json.loads((out / "manifest.json").read_text())["runs"]
+    longer = _write(tmp_path, "e4.toml", short.read_text().replace("2000", "4000"))
+    # without --extend the folder is refused, and the message says what to do
+    cli.fails("sweep", longer, "-o", out, match="raise only `steps` and add --extend")
+    res = cli.json("sweep", longer, "-o", out, "--workers", "2", "--extend")
+    assert res["done"] == 2 and res["extended"] == 2 and res["failed"] == []
+    after = json.loads((out / "manifest.json").read_text())["runs"]
+    assert [r["seed"] for r in after] == [r["seed"] for r in before]
+    assert [r["extended_from"] for r in after] == [[{"id": r["id"], "steps": 2000}] for r in before]
+    assert all(not (out / r["folder"]).exists() for r in before)
+    for run in after:
+        single = tmp_path / f"single{run['replicate']}.h5"
+        p = run["params"]
+        cli(
+            "simulate", "voronoi", "--length", p["length"], "--kt", p["kt"], "--gamma0",
+            p["gamma0"], "--steps", 4000, "--save-every", 200, "--seed", run["seed"], "-o", single,
+        )  # fmt: skip
+        with h5py.File(out / run["files"]["simulation"], "r") as a, h5py.File(single, "r") as b:
+            assert a["snapshots/positions"].shape == b["snapshots/positions"].shape
+            assert a["snapshots/positions"].shape[0] == 21
+            assert np.array_equal(a["snapshots/positions"][...], b["snapshots/positions"][...])
+        with h5py.File(out / run["files"]["spectrum"], "r") as s, h5py.File(single) as b:
+            assert s["spectrum/time"][-1] == b["snapshots/time"][-1] > 0
+    again = cli.json("sweep", longer, "-o", out, "--workers", "2", "--extend")
+    assert again["done"] == 0 and again["skipped"] == 2 and again["extended"] == 0
+    other = _write(tmp_path, "o.toml", longer.read_text().replace("kt = 0.005", "kt = 0.01"))
+    cli.fails("sweep", other, "-o", out, "--extend", match="differ only in `steps`")
+    cli.fails("sweep", short, "-o", out, "--extend", match="only lengthens runs")
+    cli.fails("sweep", short, "-o", tmp_path / "none", "--extend", match="no sweep to extend")
+    assert not (tmp_path / "none").exists()
