@@ -1005,6 +1005,12 @@ def _equilibrated_from(row: dict) -> float | None:
     return _num(fs.get("t_min")) if fs.get("equilibrated") is True else None
 
 
+def _large_q_max(row: dict) -> float:
+    """The upper end of a system's large-scale window (summary.json), 1.3 where it has none."""
+    window = row.get("q_range_large_scale") or (None, 1.3)
+    return float(window[1])
+
+
 def _roughness(rows) -> float | None:
     for r in rows:
         a0 = (r.get("bracket") or {}).get("initial_roughness")
@@ -1083,7 +1089,7 @@ def draw_fig3_from_data(path: Path, data: Path, fig3: dict) -> dict:
             status = ("bracketed" if br else "NOT bracketed") + (
                 ""
                 if eq
-                else f", equil. from $t$ = {t_eq:.2g}"
+                else f", equil. $t \\geq$ {t_eq:.2g}"
                 if t_eq is not None
                 else ", not equil."
             )
@@ -1106,7 +1112,7 @@ def draw_fig3_from_data(path: Path, data: Path, fig3: dict) -> dict:
                         + (
                             ""
                             if r.get("A_large_scale") is None
-                            else "; large scale "
+                            else f"; $q \\leq$ {_large_q_max(r):g}: "
                             + _ci_text(r["A_large_scale"], r.get("A_large_scale_ci"))
                         )
                         + f"; {status}"
