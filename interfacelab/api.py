@@ -24,6 +24,7 @@ from __future__ import annotations
 import inspect
 import os
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 
 from interfacelab._json import jsonable
@@ -816,7 +817,7 @@ def fit_sharpening(
     *,
     q_range: tuple[float, float] | None = None,
     naive_errors: bool = False,
-    t_min: float | None = None,
+    t_min: float | Sequence[float | None] | None = None,
     plot: str | os.PathLike | None = None,
     force: bool = False,
 ) -> SharpeningFit:
@@ -831,8 +832,10 @@ def fit_sharpening(
         The CWT fit window of every spectrum (1/units; default 2 to 3.1).
     naive_errors : bool
         Use the frames-independent errors.
-    t_min : float, optional
-        Use only spectrum rows at times >= t_min.
+    t_min : float or sequence of float, optional
+        Use only spectrum rows at times >= t_min (in the runs' time unit): one time for
+        every input, or one per input (None: all its rows), for runs of different lengths
+        that each become stationary at their own time.
     plot : path, optional
         Write A against gamma0/kT with the fit as PNG.
     force : bool

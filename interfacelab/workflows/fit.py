@@ -283,20 +283,35 @@ def json_key(value) -> str:
 
 def _expand_fit_inputs(inputs, t_min) -> tuple[list[str], list[FitInput]]:
     """Spectrum files as they are; a sweep folder as one replicate-averaged input per grid
-    point (:mod:`interfacelab.sweep.aggregate`)."""
+    point (:mod:`interfacelab.sweep.aggregate`).  ``t_min``: one time for every input, or
+    a sequence with one per input (:func:`_t_min_per_input`)."""
 
     names, loaded = [], []
-    for p in inputs:
+    for p, t in zip(inputs, _t_min_per_input(t_min, len(inputs)), strict=True):
         if Path(p).is_dir():
             if not is_sweep_folder(p):
                 raise InputError(f"{p}: a folder, but not a sweep folder (no manifest.json)")
             for g in sweep_groups(p):
                 names.append(g.label)
-                loaded.append(group_fit_input(g, t_min=t_min))
+                loaded.append(group_fit_input(g, t_min=t))
         else:
             names.append(str(p))
-            loaded.append(load_spectrum_for_fit(p, t_min=t_min))
+            loaded.append(load_spectrum_for_fit(p, t_min=t))
     return names, loaded
+
+
+def _t_min_per_input(t_min, n: int) -> list:
+    """``t_min`` for each of ``n`` inputs: None or one number for all, or a sequence of n
+    (runs of different lengths, each with its own burn), each None or finite and >= 0."""
+    if t_min is None or np.ndim(t_min) == 0:
+        return [t_min] * n
+    values = list(t_min)
+    if len(values) != n:
+        raise InputError(
+            f"t_min: {len(values)} values for {n} inputs; give one for all or one per input",
+            option="t_min",
+        )
+    return [None if v is None else require_positive("t_min", v, strict=False) for v in values]
 
 
 def _unit_suffix(units: str) -> str:
@@ -579,7 +594,8 @@ def fit_sharpening_file(
     brownianBridgeSharpeningFactorReduced: ``A = 1 / (B1^2 gamma0/kT + B2)``.
 
     For each spectrum file, ``A = gamma0 / gamma_eff`` from the CWT fit in the q window; then
-    the model with 95 % CIs.
+    the model with 95 % CIs.  ``t_min``: the earliest time used, one for every input or one
+    per input (runs of different lengths, each from where it is stationary).
     """
 
     if plot is not None:
