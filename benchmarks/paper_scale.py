@@ -307,6 +307,43 @@ def _from_stationary(files, joint: dict) -> dict | None:
     )
 
 
+def _fit_start(row: dict) -> float | None:
+    """Where a system's sharpening fit starts: where summary's refit calls its starts
+    stationary (``from_stationary``, made when a mode drifted), else the burn (None)."""
+    fs = row.get("from_stationary") or {}
+    return fs.get("t_min")
+
+
+#: Fractions of a Fig. 5 run from which A in the window is refitted, start by start: if the
+#: starts have met, A does not move with the fit's start and the two agree.
+HISTORY_FRACTIONS = (0.1, 0.25, 0.5, 0.75)
+
+
+def _fig5_window_history(folder: Path, row: dict, q_range) -> None:
+    """A in the sharpening window of each start of a Fig. 5 system, fitted from later and
+    later times (row ``window_history``: start -> [[t_min, A, lo, hi], ...])."""
+    import interfacelab as il
+
+    history = {}
+    for name, t_end in zip(row["spectra"], row["t"], strict=True):
+        points = []
+        for frac in HISTORY_FRACTIONS:
+            t_min = frac * t_end
+            try:
+                f = il.fit_cwt(
+                    str(folder / name), q_range=q_range or (2.0, 3.1), t_min=t_min
+                ).to_dict()
+            except il.InterfacelabError:
+                continue
+            points.append([t_min, f["A"], *f["A_ci"]])
+        history[_start_name(name)] = points
+    row["window_history"] = history
+
+
+def _start_name(spectrum: str) -> str:
+    return Path(spectrum).stem.rsplit("_", 1)[1]
+
+
 #: The paper's sizes (Fig. 3), where the extrapolated cost of a run is reported.
 PAPER_LENGTHS = (55, 60, 65, 70, 80, 90, 100)
 #: A mode is ``ok`` when the run after the burn spans this many of its correlation times.
@@ -494,6 +531,9 @@ def summarise(data: Path, q_range=None) -> dict:
                     spectra=[f.name for f in files],
                 )
             )
+        if fig == "fig5":
+            for r in rows:
+                _fig5_window_history(folder, r, q_range)
         out[fig] = {"systems": rows}
         if fig == "fig3":
             collapse = {}
@@ -517,9 +557,14 @@ def summarise(data: Path, q_range=None) -> dict:
             sharpening = {}
             for model in sorted({r["model"] for r in rows}):
                 files = [str(folder / n) for r in rows if r["model"] == model for n in r["spectra"]]
+                # each system from its fit start: the burn, or where its starts are
+                # stationary if a mode drifted (_fit_start)
+                starts = [
+                    _fit_start(r) for r in rows if r["model"] == model for _ in r["spectra"]
+                ]
                 if len({r["gamma0_over_kt"] for r in rows if r["model"] == model}) >= 3:
                     try:
-                        f = il.fit_sharpening(files, q_range=q_range).to_dict()
+                        f = il.fit_sharpening(files, q_range=q_range, t_min=starts).to_dict()
                     except il.InterfacelabError as e:
                         sharpening[model] = {"error": str(e)}
                         continue
@@ -530,12 +575,11 @@ def summarise(data: Path, q_range=None) -> dict:
                     sharpening[model] = {k: f.get(k) for k in keep}
                     # and over the kT = 0.005 systems only (gamma0/kT <= 256): their runs are
                     # 3-10x longer than kT = 0.001's, whose starts have not met
-                    low = [
-                        str(folder / n) for r in rows
-                        if r["model"] == model and r["kt"] == KT for n in r["spectra"]
-                    ]  # fmt: skip
+                    pick = [r for r in rows if r["model"] == model and r["kt"] == KT]
+                    low = [str(folder / n) for r in pick for n in r["spectra"]]
+                    low_starts = [_fit_start(r) for r in pick for _ in r["spectra"]]
                     if len({Path(f).name.split("_g")[1] for f in low}) >= 3:
-                        f = il.fit_sharpening(low, q_range=q_range).to_dict()
+                        f = il.fit_sharpening(low, q_range=q_range, t_min=low_starts).to_dict()
                         sharpening[model]["kt_0.005_only"] = {
                             k: f.get(k) for k in keep if k != "files"
                         }
