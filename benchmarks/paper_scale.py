@@ -559,9 +559,7 @@ def summarise(data: Path, q_range=None) -> dict:
                 files = [str(folder / n) for r in rows if r["model"] == model for n in r["spectra"]]
                 # each system from its fit start: the burn, or where its starts are
                 # stationary if a mode drifted (_fit_start)
-                starts = [
-                    _fit_start(r) for r in rows if r["model"] == model for _ in r["spectra"]
-                ]
+                starts = [_fit_start(r) for r in rows if r["model"] == model for _ in r["spectra"]]
                 if len({r["gamma0_over_kt"] for r in rows if r["model"] == model}) >= 3:
                     try:
                         f = il.fit_sharpening(files, q_range=q_range, t_min=starts).to_dict()
