@@ -129,12 +129,92 @@ def run_job(job: dict) -> dict:
         t=s["steps"] * s.get("hmc_dt", job["dt"]),
         frames=s["frames"],
         short_edge_fraction=res.get("extract", {}).get("short_edge_fraction_mean"),
+        interface_topology=interface_topology(files["interfaces"], t_min=job["burn"]),
     )
     record_path.write_text(json.dumps(record, indent=1, default=str))
     for key, f in files.items():
         if key != "simulation" or not job.get("keep_trajectory"):
             f.unlink(missing_ok=True)
     return record
+
+
+def interface_topology(interfaces, t_min: float = 0.0) -> dict:
+    """How the interfaces' topology moves: the vertices per interface (one per
+    heterotypic edge of the tessellation), frame by frame after ``t_min``.
+
+    A vertex is gained or lost only by a T1 at the interface, so a count that never moves
+    while the height modes decorrelate says the sampler explores one interface topology:
+    its small-scale spectrum then depends on the start (docs/results.md, Fig. 5).
+
+    Returns
+    -------
+    dict
+        ``vertices_first``, ``vertices_last``: the mean count of each interface over the
+        first and last quarter of the frames; ``changes``: frame-to-frame changes of any
+        count; ``lasting_changes``: those of the counts' running median over
+        :data:`LASTING_FRAMES` frames (a vertex that appears for a frame or two and goes
+        is not a new topology); ``lasting_changes_per_1000_tau``; ``flicker``: the
+        fraction of counts off that median; ``time_span`` (tau) and ``frames``.
+    """
+    import h5py
+    import numpy as np
+    from scipy.ndimage import median_filter
+
+    with h5py.File(interfaces, "r") as f:
+        g = f["interfaces"]
+        counts = np.diff(g["offsets"][...])
+        frame, number = g["frame"][...], g["interface"][...]
+        time = g["time"][...]
+    n_frames, n_ifc = len(time), int(number.max()) + 1
+    table = np.full((n_frames, n_ifc), -1)
+    table[frame, number] = counts
+    keep = time >= t_min
+    table, time = table[keep], time[keep]
+    quarter = max(1, len(time) // 4)
+    changes = int((np.diff(table, axis=0) != 0).any(axis=1).sum())
+    lasting = median_filter(table, size=(LASTING_FRAMES, 1), mode="nearest")
+    n_lasting = int((np.diff(lasting, axis=0) != 0).any(axis=1).sum())
+    span = float(time[-1] - time[0]) if len(time) > 1 else 0.0
+    return dict(
+        vertices_first=[float(v) for v in table[:quarter].mean(axis=0)],
+        vertices_last=[float(v) for v in table[-quarter:].mean(axis=0)],
+        changes=changes,
+        lasting_changes=n_lasting,
+        lasting_changes_per_1000_tau=1000.0 * n_lasting / span if span > 0 else None,
+        flicker=float((table != lasting).mean()),
+        time_span=span,
+        frames=int(len(time)),
+    )
+
+
+#: Frames of the running median that tells a lasting change of an interface's vertex
+#: count from a flicker (:func:`interface_topology`).
+LASTING_FRAMES = 5
+
+
+#: The frames of a kept simulation whose interfaces :func:`add_topology` reads.
+TOPOLOGY_FRAMES = slice(None, None, 2)
+
+
+def add_topology(data: Path, work: Path) -> None:
+    """Give the run records in ``data`` that have none an ``interface_topology``, from the
+    simulation files kept in ``work`` (``--keep-trajectories``): their interfaces are
+    extracted again (every second frame, :data:`TOPOLOGY_FRAMES`) into a scratch file."""
+    import tempfile
+
+    from interfacelab.workflows.extract import extract_snapshot_file
+
+    for path in sorted(data.glob("*.json")):
+        record = json.loads(path.read_text())
+        sim = work / f"{record['name']}.h5"
+        if record.get("interface_topology") or not sim.is_file():
+            continue
+        with tempfile.TemporaryDirectory() as tmp:
+            out = Path(tmp) / "interfaces.h5"
+            extract_snapshot_file(sim, out, frames=TOPOLOGY_FRAMES, progress=False)
+            record["interface_topology"] = interface_topology(out, t_min=record["burn"])
+        path.write_text(json.dumps(record, indent=1, default=str))
+        print(f"{record['name']}: {record['interface_topology']}", flush=True)
 
 
 def _worker_signals() -> None:
@@ -588,7 +668,7 @@ def summarise(data: Path, q_range=None) -> dict:
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("figure", choices=("fig3", "fig5", "summary", "cases"))
+    ap.add_argument("figure", choices=("fig3", "fig5", "summary", "cases", "topology"))
     ap.add_argument("--models", nargs="+", default=["single", "cellgpu", "vertex"])
     ap.add_argument("--lengths", nargs="+", type=float, default=[20, 28, 40])
     ap.add_argument("--length", type=float, default=28.0, help="fig5: the one L")
@@ -637,6 +717,9 @@ def main(argv=None) -> None:
         print(f"{len(jobs)} runs", flush=True)
         if not run_all(jobs, args.workers, args.work):
             sys.exit(1)
+    if args.figure == "topology":  # records made before interface_topology, from --work
+        add_topology(args.data / "fig5", args.work)
+        return
     if args.figure == "cases":  # the [[cases]] of a paper-scale sweep, from summary.json
         summary = json.loads((args.data / "summary.json").read_text())
         print(sweep_cases(summary, args.models))
