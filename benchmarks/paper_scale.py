@@ -192,6 +192,22 @@ def interface_topology(interfaces, t_min: float = 0.0) -> dict:
 LASTING_FRAMES = 5
 
 
+#: Lasting changes of the interfaces' vertex counts a run needs for its interface
+#: topology to count as sampled (as a mode needs 50 correlation times to be ``ok``).
+TOPOLOGY_SAMPLED = 50
+
+
+def _topology_of(starts: dict) -> dict:
+    """A system's ``topology`` (each start's interface_topology, where its record has one)
+    and ``topology_sampled``: every start's vertex counts changed lastingly at least
+    :data:`TOPOLOGY_SAMPLED` times (None where a record has none)."""
+    topo = {s: r.get("interface_topology") for s, r in starts.items()}
+    if any(t is None for t in topo.values()):
+        return dict(topology=topo, topology_sampled=None)
+    sampled = all(t["lasting_changes"] >= TOPOLOGY_SAMPLED for t in topo.values())
+    return dict(topology=topo, topology_sampled=sampled)
+
+
 #: The frames of a kept simulation whose interfaces :func:`add_topology` reads.
 TOPOLOGY_FRAMES = slice(None, None, 2)
 
@@ -609,6 +625,7 @@ def summarise(data: Path, q_range=None) -> dict:
                     t=[starts[s]["t"] for s in starts],
                     short_edge_fraction=starts["flat"].get("short_edge_fraction"),
                     spectra=[f.name for f in files],
+                    **_topology_of(starts),
                 )
             )
         if fig == "fig5":

@@ -1391,17 +1391,25 @@ def draw_fig5_from_data(path: Path, data: Path, fig5: dict) -> dict:
         name = MODEL_LABELS.get(model, model)
         if sh and "error" not in sh and sh.get("B1") is not None and xall:
             xx = np.geomspace(min(xall) / 2, max(xall) * 2, 200)
-            b1, b2 = _num(sh["B1"]), _num(sh["B2"])
-            ok = "" if sh.get("success", True) else " (fit did not converge)"
-            ax.plot(
-                xx,
-                1 / (b1**2 * xx + b2),
-                "-",
-                color=col,
-                lw=1.3,
-                label=f"{name}: $B_1$ = {_ci_text(sh['B1'], sh.get('B1_ci'))}, "
-                f"$B_2$ = {_ci_text(sh['B2'], sh.get('B2_ci'))}{ok}",
-            )
+            # the fit over the kT = 0.005 systems solid where summary.json has one (the
+            # kT = 0.001 interfaces keep their start's topology), that over all dotted
+            fits = [(sh, "all systems", ":" if sh.get("kt_0.005_only") else "-", 1.0)]
+            if sh.get("kt_0.005_only"):
+                fits.insert(0, (sh["kt_0.005_only"], "$k_BT$ = 0.005", "-", 1.3))
+            for f, which, style, lw in fits:
+                if f.get("B1") is None:
+                    continue
+                b1, b2 = _num(f["B1"]), _num(f["B2"])
+                ok = "" if f.get("success", True) else " (fit did not converge)"
+                ax.plot(
+                    xx,
+                    1 / (b1**2 * xx + b2),
+                    style,
+                    color=col,
+                    lw=lw,
+                    label=f"{name}, {which}: $B_1$ = {_ci_text(f['B1'], f.get('B1_ci'))}, "
+                    f"$B_2$ = {_ci_text(f['B2'], f.get('B2_ci'))}{ok}",
+                )
         else:
             why = (sh or {}).get("error", "fewer than 3 values of gamma0/kT")
             ax.plot([], [], "-", color=col, label=f"{name}: no fit ({why})")
@@ -1416,6 +1424,9 @@ def draw_fig5_from_data(path: Path, data: Path, fig5: dict) -> dict:
             flags.append(f"{model} NOT equilibrated at $\\gamma_0/k_BT$ = {', '.join(bad_eq)}")
         if bad_br:
             flags.append(f"{model} NOT bracketed at {', '.join(bad_br)}")
+        frozen = [f"{r['gamma0_over_kt']:g}" for r in sel if r.get("topology_sampled") is False]
+        if frozen:
+            flags.append(f"{model}: interface topology NOT sampled at {', '.join(frozen)}")
         numbers[model] = {
             "sharpening": dict(sh) if sh else None,
             "points": points,
