@@ -3,25 +3,19 @@ integrated autocorrelation time and relaxation time are known exactly."""
 
 from __future__ import annotations
 
-import importlib.util
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.signal import lfilter
 
 from interfacelab.analysis.correlation import integrated_time
-
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "equilibration_times.py"
+from tests.scripts import load_script
 
 
 @pytest.fixture(scope="module")
 def et():
-    spec = importlib.util.spec_from_file_location("equilibration_times", SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("benchmarks/equilibration_times.py")
 
 
 def ar1(n_rep: int, n: int, phi: float, seed: int) -> np.ndarray:

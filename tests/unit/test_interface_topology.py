@@ -4,22 +4,16 @@ whether a system's runs sampled the interface topology (summary's topology_sampl
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import h5py
 import numpy as np
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "paper_scale.py"
+from tests.scripts import load_script
 
 
 @pytest.fixture(scope="module")
 def ps():
-    spec = importlib.util.spec_from_file_location("paper_scale_topology", SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("benchmarks/paper_scale.py", "paper_scale_topology")
 
 
 def _interfaces(path, counts, times):
