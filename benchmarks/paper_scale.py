@@ -419,6 +419,7 @@ def _fig5_window_history(folder: Path, row: dict, q_range) -> None:
     """A in the sharpening window of each start of a Fig. 5 system, fitted from later and
     later times (row ``window_history``: start -> [[t_min, A, lo, hi], ...])."""
     import interfacelab as il
+    from interfacelab.workflows.fit import SHARPENING_Q_RANGE
 
     history = {}
     for name, t_end in zip(row["spectra"], row["t"], strict=True):
@@ -427,7 +428,7 @@ def _fig5_window_history(folder: Path, row: dict, q_range) -> None:
             t_min = frac * t_end
             try:
                 f = il.fit_cwt(
-                    str(folder / name), q_range=q_range or (2.0, 3.1), t_min=t_min
+                    str(folder / name), q_range=q_range or SHARPENING_Q_RANGE, t_min=t_min
                 ).to_dict()
             except il.InterfacelabError:
                 continue
