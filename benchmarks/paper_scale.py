@@ -24,6 +24,8 @@ and from the spectra, without running anything.
     python benchmarks/paper_scale.py fig5 --length 28 --models single cellgpu --time 5000
     python benchmarks/paper_scale.py summary        # the fits only, from the stored spectra
     python benchmarks/paper_scale.py cases --models single cellgpu   # a sweep's [[cases]]
+    python benchmarks/paper_scale.py topology --work W   # kept runs: interface vertex counts
+    python benchmarks/paper_scale.py swaps --work W      # kept runs: would type swaps move?
 
 Not part of CI.  The cost of every run (core-seconds) is in its record; docs/results.md
 gives the measured totals.
@@ -126,6 +128,7 @@ def run_job(job: dict) -> dict:
         hmc_dt=s.get("hmc_dt"),
         acceptance=s.get("acceptance"),
         hmc_tuning=s.get("hmc_tuning"),
+        start=s.get("start"),  # islands after relaxation, and re-typings (docs/voronoi.md)
         t=s["steps"] * s.get("hmc_dt", job["dt"]),
         frames=s["frames"],
         short_edge_fraction=res.get("extract", {}).get("short_edge_fraction_mean"),
@@ -231,6 +234,122 @@ def add_topology(data: Path, work: Path) -> None:
             record["interface_topology"] = interface_topology(out, t_min=record["burn"])
         path.write_text(json.dumps(record, indent=1, default=str))
         print(f"{record['name']}: {record['interface_topology']}", flush=True)
+
+
+def swap_line_changes(positions, types, box: float):
+    """What exchanging the types of two neighbouring cells would change, for every
+    heterotypic edge of the Voronoi tessellation of ``positions``.
+
+    Exchanging the positions (and momenta) of two cells of different types is the same
+    as exchanging their types; the tessellation does not change, nor (cells alike but for
+    their type) E_quad, so the energy changes by gamma_eff dL_het only.  A Metropolis swap
+    move that picks one of the n_het heterotypic edges at random accepts with
+    min(1, exp(-gamma_eff dL_het / kT) n_het / (n_het + dn_het)).
+
+    Parameters
+    ----------
+    positions : (N, 2) float ndarray
+        Cell centres (any image; wrapped into [0, box)).
+    types : (N,) int ndarray
+        Cell types 0 and 1.
+    box : float
+        Side of the periodic square box.
+
+    Returns
+    -------
+    dl : (n_het,) ndarray
+        dL_het of each swap (cell units of length).
+    dn : (n_het,) ndarray of int
+        Change of the number of heterotypic edges.
+    l_het : float
+        L_het of the configuration.
+    """
+    import numpy as np
+
+    from interfacelab.models.delaunay import DelaunayState
+    from interfacelab.models.voronoi import VoronoiForces
+
+    pos = np.ascontiguousarray(np.asarray(positions, dtype=np.float64) % box)
+    types = np.asarray(types, dtype=np.int64)
+    n = len(pos)
+    tri = DelaunayState(pos, box)
+    model = VoronoiForces(n, types, box)
+    _, l_het = model.compute(pos, tri.triangles, tri.tri_nbr)
+    cells, _, lengths = model.voronoi_edges()
+    keep = cells[:, 0] != cells[:, 1]  # an edge to a cell's own image never changes
+    cells, lengths = cells[keep], lengths[keep]
+    het = types[cells[:, 0]] != types[cells[:, 1]]
+    sign = np.where(het, -1.0, 1.0)  # a swap turns the others' edges het <-> homotypic
+    dl_cell = np.zeros(n)
+    dn_cell = np.zeros(n, dtype=np.int64)
+    for end in (0, 1):
+        np.add.at(dl_cell, cells[:, end], sign * lengths)
+        np.add.at(dn_cell, cells[:, end], sign.astype(np.int64))
+    pair = np.sort(cells[het], axis=1)
+    key = pair[:, 0] * n + pair[:, 1]
+    unique, inverse = np.unique(key, return_inverse=True)
+    l_pair = np.bincount(inverse, weights=lengths[het], minlength=len(unique))[inverse]
+    m_pair = np.bincount(inverse, minlength=len(unique))[inverse]
+    s, t = cells[het, 0], cells[het, 1]
+    # the edges joining s and t stay heterotypic: take them back out of both sums
+    dl = dl_cell[s] + dl_cell[t] + 2.0 * l_pair
+    dn = dn_cell[s] + dn_cell[t] + 2 * m_pair
+    return dl, dn, float(l_het)
+
+
+def swap_acceptance(dl, dn, gamma_eff: float, kt: float):
+    """log10 of each swap's Metropolis probability (:func:`swap_line_changes`); 0 for a
+    certain one.  log10, because at gamma_eff / kT ~ 1e3 the probabilities underflow."""
+    import numpy as np
+
+    n_het = len(dl)
+    log_p = -gamma_eff * np.asarray(dl) / kt + np.log(n_het / (n_het + np.asarray(dn)))
+    return np.minimum(log_p, 0.0) / np.log(10.0)
+
+
+#: Where in a kept run :func:`add_swaps` looks at the swaps (fractions of its frames).
+SWAP_FRACTIONS = (0.25, 0.5, 0.75, 1.0)
+
+
+def add_swaps(data: Path, work: Path) -> None:
+    """Give the run records in ``data`` whose simulation file is kept in ``work`` a
+    ``swap_moves`` entry: at :data:`SWAP_FRACTIONS` of the run, the heterotypic edges,
+    L_het less the two flat interfaces' 2 L, the smallest dL_het of a type swap, the swaps
+    that lower it, and the log10 Metropolis probability of the likeliest swap."""
+    import h5py
+    import numpy as np
+
+    for path in sorted(data.glob("*.json")):
+        record = json.loads(path.read_text())
+        sim = work / f"{record['name']}.h5"
+        if not sim.is_file():
+            continue
+        with h5py.File(sim, "r") as f:
+            par = f["parameters"].attrs
+            box = float(par["box"])
+            kt = float(par["kt"])
+            g_eff = float(par["gamma0"]) * (2.0 if par["tension_convention"] == "cellgpu" else 1.0)
+            types = f["snapshots/types"][...]
+            frames = f["snapshots/positions"]
+            picks = [max(0, math.ceil(x * len(frames)) - 1) for x in SWAP_FRACTIONS]
+            rows = []
+            for i in picks:
+                dl, dn, l_het = swap_line_changes(frames[i], types, box)
+                log_p = swap_acceptance(dl, dn, g_eff, kt)
+                rows.append(
+                    dict(
+                        time=float(f["snapshots/time"][i]),
+                        heterotypic_edges=int(len(dl)),
+                        excess_length=l_het - 2.0 * box,
+                        min_dl=float(dl.min()),
+                        downhill=int((dl < 0).sum()),
+                        best_log10_probability=float(log_p.max()),
+                        mean_probability=float(np.mean(10.0**log_p)),
+                    )
+                )
+        record["swap_moves"] = rows
+        path.write_text(json.dumps(record, indent=1, default=str))
+        print(f"{record['name']}: {rows}", flush=True)
 
 
 def _worker_signals() -> None:
@@ -686,7 +805,7 @@ def summarise(data: Path, q_range=None) -> dict:
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("figure", choices=("fig3", "fig5", "summary", "cases", "topology"))
+    ap.add_argument("figure", choices=("fig3", "fig5", "summary", "cases", "topology", "swaps"))
     ap.add_argument("--models", nargs="+", default=["single", "cellgpu", "vertex"])
     ap.add_argument("--lengths", nargs="+", type=float, default=[20, 28, 40])
     ap.add_argument("--length", type=float, default=28.0, help="fig5: the one L")
@@ -737,6 +856,9 @@ def main(argv=None) -> None:
             sys.exit(1)
     if args.figure == "topology":  # records made before interface_topology, from --work
         add_topology(args.data / "fig5", args.work)
+        return
+    if args.figure == "swaps":  # would a type-swap move sample the topology? (kept runs)
+        add_swaps(args.data / "fig5", args.work)
         return
     if args.figure == "cases":  # the [[cases]] of a paper-scale sweep, from summary.json
         summary = json.loads((args.data / "summary.json").read_text())

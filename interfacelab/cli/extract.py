@@ -310,7 +310,8 @@ def extract(
             [
                 f"wrote {res['output']}: {res['frames']} frames, {res['interfaces']} interfaces "
                 f"(periodic, L = {res['period']:g}), {res['points']} points in cell; "
-                f"short-edge fraction {fmt(res['short_edge_fraction_mean'], 3)}"
+                f"short-edge fraction {fmt(res['short_edge_fraction_mean'], 3)}",
+                *_island_lines(res),
             ],
         )
         warn(res["warnings"], as_json)
@@ -328,6 +329,17 @@ def extract(
         )
 
 
+def _island_lines(res: dict) -> list[str]:
+    """The line on islands of cell frames (none when no frame holds one)."""
+    if not res.get("frames_with_islands"):
+        return []
+    return [
+        f"islands (cells cut off from their strip: not interfaces, not in the spectrum, "
+        f"their perimeter in L_het): in {res['frames_with_islands']} of {res['frames']} "
+        f"frames, up to {res['islands_max']} per frame"
+    ]
+
+
 def _report_gsd(res: dict, as_json: bool) -> None:
     """The lines ``extract`` prints for a GSD or cellGPU trajectory."""
     a, b = res["types"]
@@ -340,6 +352,7 @@ def _report_gsd(res: dict, as_json: bool) -> None:
         + (f"; cells of type {ia} ({a}) = 0, {ib} ({b}) = 1" if gsd else "")
         + ("; traced on the file's vertex network" if res["network"] else "")
     ]
+    lines += _island_lines(res)
     if res["length_per_cell"] != 1.0:
         lines.append(
             f"lengths in cell units: 1 cell = {fmt(res['length_per_cell'], 6)} "

@@ -457,6 +457,20 @@ class VoronoiSimulation(ParticleDynamics):
         """The energy consistent with the forces of this run's convention."""
         return self.energy_double if self.tension_convention == "cellgpu" else self.energy
 
+    @property
+    def cell_triples(self) -> np.ndarray:
+        """(2N, 3) int64: the Delaunay triangles, each three mutually adjacent cells
+        (:func:`~interfacelab.models.type_clusters.island_cells`)."""
+        return self.delaunay.triangles
+
+    def retype(self, types) -> None:
+        """Give the cells new types (a start re-typed before its run); the forces and
+        energies are recomputed.  ``types``: (N,) of 0 and 1."""
+        types = np.asarray(types, dtype=np.int64)
+        self.types[...] = types
+        self.model.types[...] = types
+        self._compute_forces()
+
     # ------------------------------------------------------------------ stepping
 
     def _compute_forces(self) -> None:

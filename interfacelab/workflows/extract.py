@@ -733,9 +733,17 @@ def _cell_counts(data: InterfaceData, box: float) -> dict:
 
 
 def _cell_diagnostics(diag: dict) -> dict:
-    """The ``--json`` short-edge fraction and failed frames of cell frames."""
+    """The ``--json`` short-edge fraction, islands and failed frames of cell frames.
+
+    ``frames_with_islands`` and ``islands_max``: frames holding islands (closed
+    heterotypic loops around cells cut off from their strip, which are not interfaces and
+    not in the spectrum, though their perimeter is in L_het), and the most in one frame.
+    """
     sef = np.asarray(diag.get("short_edge_fraction", np.nan))
+    islands = np.asarray(diag.get("n_islands", np.zeros(0)), dtype=np.int64)
     return {
         "short_edge_fraction_mean": float(np.nanmean(sef)) if sef.size else None,
+        "frames_with_islands": int((islands > 0).sum()),
+        "islands_max": int(islands.max()) if islands.size else 0,
         "missing_frames": [int(x) for x in np.atleast_1d(diag.get("failed_frames", []))],
     }

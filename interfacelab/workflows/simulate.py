@@ -125,17 +125,91 @@ def start_types(positions: np.ndarray, box: float, params: dict) -> np.ndarray:
     return rough_strip_types(positions, box, waves)
 
 
-def relax_and_tune(sim, relax_steps: int) -> dict | None:
+#: Times a start whose relaxation left islands is re-typed and relaxed again (then it is
+#: run as it is, with a warning).
+MAX_RETYPINGS = 3
+
+
+def heal_islands(sim, relax_steps: int, retype) -> dict:
+    """Re-type a relaxed start that has islands, and relax it again.
+
+    The zero-temperature relaxation from random centres moves cells by up to a cell
+    spacing, and under the line tension it can leave a cell cut off from its strip, inside
+    the other type (15 of the 51 Voronoi starts of the paper-scale runs).  Where the
+    tension is high and the temperature low (gamma0 / kT >~ 500) such an island never
+    dissolves, and its perimeter and the interface it left behind bias the run (docs/
+    voronoi.md, "Starts").  So a start with islands gets its types again from the start's
+    rule (``retype``, the flat or roughened strips) at the *relaxed* centres, and is
+    relaxed again, up to :data:`MAX_RETYPINGS` times.  Starts without islands are left as
+    they are (bit for bit the runs of earlier versions).
+
+    Parameters
+    ----------
+    sim : VoronoiSimulation
+        Relaxed; re-typed in place.
+    relax_steps : int
+        Steps of each further relaxation.
+    retype : callable
+        ``retype(positions) -> types``, (N, 2) -> (N,).
+
+    Returns
+    -------
+    dict
+        ``{"islands": cells in islands after the first relaxation, "retypings": rounds
+        done, "islands_left": cells in islands at the end}``.
+    """
+    from interfacelab.models.type_clusters import island_cells
+
+    found = left = len(island_cells(sim.cell_triples, sim.types))
+    rounds = 0
+    while left and rounds < MAX_RETYPINGS:
+        sim.retype(retype(sim.positions))
+        sim.relax(relax_steps)
+        rounds += 1
+        left = len(island_cells(sim.cell_triples, sim.types))
+    return {"islands": found, "retypings": rounds, "islands_left": left}
+
+
+def island_warnings(start: dict | None) -> list[str]:
+    """The warning of a start that still has islands after its re-typings."""
+    if not start or not start["islands_left"]:
+        return []
+    return [
+        f"the start has {start['islands_left']} cell(s) cut off from their strip after "
+        f"{start['retypings']} re-typing(s); at high gamma0/kT they may stay for the whole "
+        "run (try another --seed or more --relax-steps)"
+    ]
+
+
+def start_attrs(start: dict | None) -> dict:
+    """The /snapshots attributes of a re-typed start (none for a start without islands,
+    so that its file is that of earlier versions)."""
+    if not start or not start["retypings"]:
+        return {}
+    return {"start_retypings": start["retypings"], "start_islands": start["islands"]}
+
+
+def relax_and_tune(sim, relax_steps: int, retype=None) -> tuple[dict | None, dict | None]:
     """The zero-temperature relaxation, then (``dynamics="hmc"``) the step tuning.
 
-    Returns the tuning's record (:meth:`interfacelab.models.hmc.HybridMonteCarlo.tune`)
-    or None.
+    ``retype``: the start's type rule (``positions -> types``); given, a relaxed start
+    with islands is re-typed and relaxed again (:func:`heal_islands`).
+
+    Returns
+    -------
+    tuning : dict or None
+        The tuning's record (:meth:`interfacelab.models.hmc.HybridMonteCarlo.tune`).
+    start : dict or None
+        :func:`heal_islands`' record (None without ``retype`` or relaxation).
     """
+    start = None
     if relax_steps:
         sim.relax(relax_steps)
+        if retype is not None:
+            start = heal_islands(sim, relax_steps, retype)
     if sim.dynamics == "hmc" and relax_steps:
-        return sim.tune(relax_steps)
-    return None
+        return sim.tune(relax_steps), start
+    return None, start
 
 
 def hmc_checkpoint_arrays(dynamics: str) -> dict:
@@ -195,6 +269,7 @@ def simulate_voronoi_file(
     sim_kw = keywords_for(VoronoiSimulation, params)
     resumed_from = None
     tuning = None
+    start = None
     with setup_interrupted(output, resume):
         if resume:
             writer, ck = open_for_resume(output, params)
@@ -226,7 +301,10 @@ def simulate_voronoi_file(
             positions = random_positions(params["n_cells"], box, params["seed"])
             types = start_types(positions, box, params)
             sim = VoronoiSimulation(positions, types, box, **sim_kw)
-            tuning = relax_and_tune(sim, relax_steps)
+            tuning, start = relax_and_tune(
+                sim, relax_steps, retype=lambda pos: start_types(pos, box, params)
+            )
+            types = sim.types
             attrs = {
                 "model": "voronoi",
                 "units": "cell",
@@ -234,6 +312,7 @@ def simulate_voronoi_file(
                 "dynamics": dynamics,
                 "tension_convention": tension_convention,
                 **hmc_attrs(sim),
+                **start_attrs(start),
             }
             n, t = sim.n_cells, sim.delaunay.triangles.shape[0]
             writer = TrajectoryWriter.create(
@@ -263,7 +342,7 @@ def simulate_voronoi_file(
         resumed_from=resumed_from,
         label="simulate voronoi",
         on_warning=on_warning,
-        warnings=dt_warnings("voronoi", params, tension_convention),
+        warnings=dt_warnings("voronoi", params, tension_convention) + island_warnings(start),
         frame=lambda: {"positions": sim.positions},
         checkpoint=lambda: {
             "positions": sim.positions,
@@ -286,6 +365,7 @@ def simulate_voronoi_file(
         tension_convention=tension_convention,
         dynamics=dynamics,
         **hmc_summary(sim, tuning),
+        **({"start": start} if start is not None else {}),
     )
     return res
 
@@ -353,7 +433,7 @@ def simulate_vertex_file(
             positions = random_positions(params["n_cells"], box, params["seed"])
             types = start_types(positions, box, params)
             sim = VertexSimulation(vertex_network_from_points(positions, box), types, **sim_kw)
-            tuning = relax_and_tune(sim, relax_steps)
+            tuning, _ = relax_and_tune(sim, relax_steps)
             n, v = sim.n_cells, sim.n_vertices
             writer = TrajectoryWriter.create(
                 output,

@@ -1,0 +1,86 @@
+"""Starts whose zero-temperature relaxation cuts cells off from their strip (islands) are
+re-typed on the relaxed centres and relaxed again; starts without islands are left as they
+were (interfacelab.models.type_clusters, interfacelab.workflows.simulate.heal_islands)."""
+
+from __future__ import annotations
+
+import h5py
+import numpy as np
+import pytest
+
+from interfacelab.models.type_clusters import island_cells
+from interfacelab.workflows import simulate
+
+# L = 12, seed 6: its relaxation at dt = 0.01 cuts one cell off (found by a scan of seeds)
+RUN = dict(
+    length=12.0, steps=20, save_every=10, kt=0.001, gamma0=0.64, dt=0.01,
+    tension_convention="cellgpu", dynamics="hmc", relax_steps=500, progress=False,
+)  # fmt: skip
+
+
+def test_island_cells_are_those_outside_their_types_largest_cluster():
+    # a strip of six cells 0..5 in a row, as triangles (i, i+1, i+2); cell 4 is of the
+    # other type, as are 0 and 1: cell 4 is cut off from them by cells 2, 3 and 5
+    triples = np.array([[0, 1, 2], [1, 2, 3], [2, 3, 4], [3, 4, 5]])
+    types = np.array([1, 1, 0, 0, 1, 0])
+    assert island_cells(triples, types).tolist() == [4]
+    assert island_cells(triples, np.array([1, 1, 1, 0, 0, 0])).size == 0
+
+
+def test_a_start_with_islands_is_retyped_and_has_none(tmp_path):
+    out = tmp_path / "s.h5"
+    res = simulate.simulate_voronoi_file(out, seed=6, **RUN)
+    assert res["start"] == {"islands": 1, "retypings": 1, "islands_left": 0}
+    assert not res["warnings"]
+    with h5py.File(out, "r") as f:
+        g = f["snapshots"]
+        assert g.attrs["start_retypings"] == 1 and g.attrs["start_islands"] == 1
+        types = g["types"][...]
+        first = g["positions"][0]
+        tri = f["checkpoint/slot0/triangles"][...]
+    # the stored types are those the run used: no cell of the first frame is cut off
+    from interfacelab.models.delaunay import DelaunayState
+
+    assert island_cells(DelaunayState(first, 12.0).triangles, types).size == 0
+    assert island_cells(tri, types).size == 0
+
+
+def test_a_start_without_islands_is_unchanged(tmp_path, monkeypatch):
+    res = simulate.simulate_voronoi_file(tmp_path / "a.h5", seed=7, **RUN)
+    assert res["start"] == {"islands": 0, "retypings": 0, "islands_left": 0}
+    with h5py.File(tmp_path / "a.h5", "r") as f:
+        assert "start_retypings" not in f["snapshots"].attrs
+        kept = f["snapshots/positions"][...]
+    # the same run without the check: bit for bit (what earlier versions wrote)
+    monkeypatch.setattr(
+        simulate, "heal_islands", lambda sim, n, retype: {"islands": 0, "retypings": 0,
+                                                          "islands_left": 0},
+    )  # fmt: skip
+    simulate.simulate_voronoi_file(tmp_path / "b.h5", seed=7, **RUN)
+    with h5py.File(tmp_path / "b.h5", "r") as f:
+        np.testing.assert_array_equal(f["snapshots/positions"][...], kept)
+
+
+def test_islands_left_after_the_retypings_are_a_warning(tmp_path, monkeypatch):
+    monkeypatch.setattr(simulate, "MAX_RETYPINGS", 0)
+    res = simulate.simulate_voronoi_file(tmp_path / "w.h5", seed=6, **RUN)
+    assert res["start"] == {"islands": 1, "retypings": 0, "islands_left": 1}
+    (w,) = res["warnings"]
+    assert "1 cell(s) cut off from their strip" in w and "--seed" in w
+    # extract says how many frames hold islands, and that they are not interfaces
+    from interfacelab.cli.extract import _island_lines
+    from interfacelab.workflows.extract import extract_snapshot_file
+
+    ext = extract_snapshot_file(tmp_path / "w.h5", tmp_path / "i.h5", progress=False)
+    assert ext["frames"] == 3 and ext["frames_with_islands"] == 3 and ext["islands_max"] == 1
+    (line,) = _island_lines(ext)
+    assert "in 3 of 3 frames, up to 1 per frame" in line and "not in the spectrum" in line
+    healed = simulate.simulate_voronoi_file(tmp_path / "h.h5", seed=7, **RUN)
+    assert healed["start"]["islands"] == 0
+    ext = extract_snapshot_file(tmp_path / "h.h5", tmp_path / "j.h5", progress=False)
+    assert ext["frames_with_islands"] == 0 and _island_lines(ext) == []
+
+
+@pytest.mark.parametrize("start", [None, {"islands": 2, "retypings": 1, "islands_left": 0}])
+def test_no_warning_without_islands_left(start):
+    assert simulate.island_warnings(start) == []
