@@ -128,7 +128,7 @@ def run_job(job: dict) -> dict:
         hmc_dt=s.get("hmc_dt"),
         acceptance=s.get("acceptance"),
         hmc_tuning=s.get("hmc_tuning"),
-        start=s.get("start"),  # islands after relaxation, and re-typings (docs/voronoi.md)
+        start_islands=s.get("start"),  # islands after relaxation, re-typings (docs/voronoi.md)
         t=s["steps"] * s.get("hmc_dt", job["dt"]),
         frames=s["frames"],
         short_edge_fraction=res.get("extract", {}).get("short_edge_fraction_mean"),
