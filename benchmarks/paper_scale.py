@@ -432,6 +432,10 @@ def plan(args) -> list[dict]:
     lengths = args.lengths if args.figure == "fig3" else [args.length]
     seed = 1000 if args.figure == "fig3" else 2000
     for model in args.models:
+        if args.figure == "fig5":
+            # each model's seeds from its place in MODELS, whichever --models are run
+            # (single 2001-2012, cellgpu 2013-2024: those of the committed runs)
+            seed = 2000 + 2 * len(pairs) * list(MODELS).index(model)
         for length in lengths:
             for kt, gamma0 in pairs:
                 if keep is not None and round(gamma0 / kt) not in keep:

@@ -57,3 +57,20 @@ def test_swap_acceptance_is_a_log10_metropolis_probability(ps):
     expected = (-1.0 + np.log(4 / 6)) / np.log(10)
     assert log_p[2] == pytest.approx(expected)
     assert log_p[3] == pytest.approx((-100.0 + np.log(4 / 8)) / np.log(10))
+
+
+def test_fig5_seeds_do_not_depend_on_which_models_are_run(ps):
+    """A rerun of one model (``--models cellgpu --ratios 640``) gets the seeds of the
+    committed runs, which were made with ``--models single cellgpu``."""
+    args = ps.argparse.Namespace(
+        figure="fig5", models=["single", "cellgpu"], ratios=None, length=28.0, time=6000.0,
+        frame_time=10.0, dt=0.02, dt_guess=0.035, hmc_length=10, hmc_persistence=0.02,
+        t1_length=0.1, relax_steps=2000, starts=["flat", "rough"], burn=1000.0,
+        work=ps.Path("w"), data=ps.Path("d"), keep_trajectories=False,
+    )  # fmt: skip
+    both = {(j["model"], round(j["gamma0"] / j["kt"]), j["start"]): j for j in ps.plan(args)}
+    assert both[("single", 4, "flat")]["seed"] == 2001
+    assert both[("cellgpu", 640, "flat")]["seed"] == 2021
+    args.models, args.ratios, args.starts = ["cellgpu"], [640.0], ["flat"]
+    (one,) = ps.plan(args)
+    assert one == both[("cellgpu", 640, "flat")]
