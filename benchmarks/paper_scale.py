@@ -750,6 +750,8 @@ def summarise(data: Path, q_range=None) -> dict:
                     short_edge_fraction=starts["flat"].get("short_edge_fraction"),
                     spectra=[f.name for f in files],
                     **_topology_of(starts),
+                    # what each start's relaxation left (records made since the re-typing)
+                    start_islands={s: starts[s].get("start_islands") for s in starts},
                 )
             )
         if fig == "fig5":
