@@ -32,6 +32,29 @@ def _mean_err(values: np.ndarray) -> tuple[float, float]:
     return m, e
 
 
+def island_warnings(data, name: str) -> list[str]:
+    """A warning when frames of cells hold islands (``frame_data["n_islands"]``).
+
+    An island (a closed heterotypic loop around cells cut off from their strip) is not an
+    interface and is not in the spectrum; one that a start made and that never dissolves
+    (at high gamma0/kT) changes the interface near it all the same (docs/voronoi.md,
+    "Starts without islands"), so the spectrum says so, and ``fit cwt`` repeats it.
+    """
+    islands = data.frame_data.get("n_islands")
+    if islands is None:
+        return []
+    islands = np.asarray(islands)
+    held = int((islands > 0).sum())
+    if not held:
+        return []
+    return [
+        f"{name}: {held} of {islands.size} frames hold islands (cells cut off from their "
+        f"strip, up to {int(islands.max())} per frame); they are not interfaces and not in "
+        "the spectrum, but one that lasts from the first frame is a defect of the start "
+        "and changes the interface near it"
+    ]
+
+
 def spectrum_file(
     input,
     output,
@@ -75,6 +98,7 @@ def spectrum_file(
     data, meta = read_interfaces(input)
     data = select_t_min(data, t_min, name)
     data, open_span, span_warnings, left_out = open_window_for(data, span_mode, name)
+    span_warnings += island_warnings(data, name)
     spec, mean, err = spectrum_of(data, n_points=n_points, detrend=detrend, span=open_span)
     span_kept = None
     if not spec.periodic:

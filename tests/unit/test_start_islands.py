@@ -75,6 +75,17 @@ def test_islands_left_after_the_retypings_are_a_warning(tmp_path, monkeypatch):
     assert ext["frames"] == 3 and ext["frames_with_islands"] == 3 and ext["islands_max"] == 1
     (line,) = _island_lines(ext)
     assert "in 3 of 3 frames, up to 1 per frame" in line and "not in the spectrum" in line
+    # and the spectrum warns, in its file too (fit cwt prints the file's warnings again)
+    from interfacelab.io.hdf5 import read_spectrum
+    from interfacelab.workflows.spectrum import spectrum_file
+
+    spec = spectrum_file(tmp_path / "i.h5", tmp_path / "s.h5")
+    (w,) = [w for w in spec["warnings"] if "islands" in w]
+    assert "3 of 3 frames hold islands" in w and "defect of the start" in w
+    assert any(
+        "3 of 3 frames hold islands" in x
+        for x in read_spectrum(tmp_path / "s.h5").attrs["warnings"]
+    )
     healed = simulate.simulate_voronoi_file(tmp_path / "h.h5", seed=7, **RUN)
     assert healed["start"]["islands"] == 0
     ext = extract_snapshot_file(tmp_path / "h.h5", tmp_path / "j.h5", progress=False)
