@@ -41,6 +41,12 @@ def info(
         lines.append(
             f"  snapshots: {s['frames']} frames of {s['n_cells']} cells ({s.get('model')}, "
             f"{s.get('dynamics')}, tension {s.get('tension_convention')}), steps {s['steps']}"
+            + (
+                f"; start re-typed {s['start_retypings']} time(s): its relaxation had left "
+                f"{s.get('start_islands')} cell(s) cut off from their strip"
+                if s.get("start_retypings")
+                else ""
+            )
         )
     if "spectrum" in res:
         s = res["spectrum"]
