@@ -3,10 +3,10 @@
 The two-population strips start with each type in one connected strip.  A
 zero-temperature relaxation from random centres rearranges the tissue violently, and under
 a line tension it can pinch a cell or two off the interface into the other type's strip.
-At high tension and low temperature (gamma0 / kT >~ 500) such an island never dissolves
-within a run: it keeps its heterotypic perimeter (several cell sides of L_het) and the
-interface its changed topology for the whole run, and the small-scale spectrum then depends
-on the start (docs/results.md, Fig. 5).  :func:`island_cells` finds them; the simulate
+Such an island can last a whole run (thousands of tau at kT = 0.005, gamma0/kT = 4-256,
+and at kT = 0.001): it keeps its heterotypic perimeter (several cell sides of L_het) and
+the interface the topology it left, and the small-scale spectrum then depends on the start
+(docs/results.md, "Islands in the starts").  :func:`island_cells` finds them; the simulate
 workflow re-types such a start on its relaxed positions (docs/voronoi.md, "Starts
 without islands").
 

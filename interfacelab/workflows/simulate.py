@@ -135,13 +135,14 @@ def heal_islands(sim, relax_steps: int, retype) -> dict:
 
     The zero-temperature relaxation from random centres moves cells by up to a cell
     spacing, and under the line tension it can leave a cell cut off from its strip, inside
-    the other type (15 of the 51 Voronoi starts of the paper-scale runs).  Where the
-    tension is high and the temperature low (gamma0 / kT >~ 500) such an island never
-    dissolves, and its perimeter and the interface it left behind bias the run (docs/
-    voronoi.md, "Starts").  So a start with islands gets its types again from the start's
-    rule (``retype``, the flat or roughened strips) at the *relaxed* centres, and is
-    relaxed again, up to :data:`MAX_RETYPINGS` times.  Starts without islands are left as
-    they are (bit for bit the runs of earlier versions).
+    the other type (15 of the 51 Voronoi starts of the paper-scale runs).  Such an island
+    can last a whole run (at kT = 0.005 in the single convention, at every gamma0/kT from
+    4 to 256; at kT = 0.001 in both), and its perimeter and the interface it left behind
+    bias the run (docs/voronoi.md, "Starts without islands").  So a start with islands
+    gets its types again from the start's rule (``retype``, the flat or roughened strips)
+    at the *relaxed* centres, and is relaxed again, up to :data:`MAX_RETYPINGS` times.
+    Starts without islands are left as they are (bit for bit the runs of earlier
+    versions).
 
     Parameters
     ----------
