@@ -267,8 +267,9 @@ def check_sweep(spec, out, scheduler: str | None = None) -> Path:
 #: What a run's ``done.json`` keeps of each stage's result (cell models, bridges).
 _SUMMARY_KEYS = {
     False: {
-        "simulate": ("frames", "cell_steps_per_second", "wall_seconds"),
-        "extract": ("frames", "missing_frames"),
+        # start: the Voronoi start's islands and re-typings (docs/voronoi.md)
+        "simulate": ("frames", "cell_steps_per_second", "wall_seconds", "start"),
+        "extract": ("frames", "missing_frames", "frames_with_islands"),
         "spectrum": ("n_interfaces", "equilibrated", "stationary_from"),
     },
     True: {

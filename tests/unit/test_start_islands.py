@@ -95,3 +95,17 @@ def test_islands_left_after_the_retypings_are_a_warning(tmp_path, monkeypatch):
 @pytest.mark.parametrize("start", [None, {"islands": 2, "retypings": 1, "islands_left": 0}])
 def test_no_warning_without_islands_left(start):
     assert simulate.island_warnings(start) == []
+
+
+def test_a_sweep_run_records_its_start(tmp_path):
+    from interfacelab.sweep.runner import execute_run
+
+    params = {k: v for k, v in RUN.items() if k != "progress"}
+    res = execute_run(
+        {"model": "voronoi", "folder": str(tmp_path / "run"), "params": params, "seed": 6,
+         "analysis": {"t_min": 0.0}}
+    )  # fmt: skip
+    assert res["summary"]["simulate"]["start"] == {
+        "islands": 1, "retypings": 1, "islands_left": 0
+    }  # fmt: skip
+    assert res["summary"]["extract"]["frames_with_islands"] == 0
