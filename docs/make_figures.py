@@ -35,6 +35,7 @@ import os
 import shlex
 import subprocess
 import sys
+import textwrap
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -1420,13 +1421,18 @@ def draw_fig5_from_data(path: Path, data: Path, fig5: dict) -> dict:
             for r in sel
             if (r.get("bracket") or {}).get("agree") is not True
         ]
-        if bad_eq:
-            flags.append(f"{model} NOT equilibrated at $\\gamma_0/k_BT$ = {', '.join(bad_eq)}")
-        if bad_br:
-            flags.append(f"{model} NOT bracketed at {', '.join(bad_br)}")
         frozen = [f"{r['gamma0_over_kt']:g}" for r in sel if r.get("topology_sampled") is False]
-        if frozen:
-            flags.append(f"{model}: interface topology NOT sampled at {', '.join(frozen)}")
+        said = [
+            f"{what} at {'all' if len(at) == len(sel) else ', '.join(at)}"
+            for what, at in (
+                ("NOT equilibrated", bad_eq),
+                ("NOT bracketed", bad_br),
+                ("topology NOT sampled", frozen),
+            )
+            if at
+        ]
+        if said:  # a line per model (wrapped), so that the title stays short
+            flags += textwrap.wrap(f"{model}, by gamma0/kT: " + "; ".join(said), width=75)
         numbers[model] = {
             "sharpening": dict(sh) if sh else None,
             "points": points,
