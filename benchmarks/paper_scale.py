@@ -26,6 +26,8 @@ and from the spectra, without running anything.
     python benchmarks/paper_scale.py cases --models single cellgpu   # a sweep's [[cases]]
     python benchmarks/paper_scale.py topology --work W   # kept runs: interface vertex counts
     python benchmarks/paper_scale.py swaps --work W      # kept runs: would type swaps move?
+    python benchmarks/paper_scale.py starts              # islands of the committed starts
+    python benchmarks/paper_scale.py islands --work W    # kept runs: when they held islands
 
 Not part of CI.  The cost of every run (core-seconds) is in its record; docs/results.md
 gives the measured totals.
@@ -71,21 +73,8 @@ def job_name(figure, model, length, kt, gamma0, start) -> str:
     return f"{figure}_{model}_L{length:g}_kt{kt:g}_g{gamma0:g}_{start}"
 
 
-def run_job(job: dict) -> dict:
-    """One run: simulate (HMC) -> extract -> spectrum; keep the spectrum and a record."""
-    os.environ["NUMBA_NUM_THREADS"] = "1"
-    from interfacelab.workflows.chain import run_chain
-
-    work, data = Path(job["work"]), Path(job["data"])
-    name = job["name"]
-    record_path = data / f"{name}.json"
-    if record_path.exists():
-        return json.loads(record_path.read_text())
-    files = {
-        "simulation": work / f"{name}.h5",
-        "interfaces": work / f"{name}_interfaces.h5",
-        "spectrum": work / f"{name}_spectrum.h5",
-    }
+def simulate_options(job: dict) -> dict:
+    """The simulate keywords of a job (or of the record it left)."""
     model, extra = MODELS[job["model"]]
     simulate = dict(
         length=job["length"],
@@ -105,6 +94,30 @@ def run_job(job: dict) -> dict:
         simulate["hmc_persistence"] = job["hmc_persistence"]
     if model == "vertex" and job.get("t1_length") is not None:
         simulate["t1_length"] = job["t1_length"]
+    return simulate
+
+
+def run_job(job: dict) -> dict:
+    """One run: simulate (HMC) -> extract -> spectrum; keep the spectrum and a record."""
+    os.environ["NUMBA_NUM_THREADS"] = "1"
+    from interfacelab.workflows.chain import run_chain
+
+    work, data = Path(job["work"]), Path(job["data"])
+    name = job["name"]
+    record_path = data / f"{name}.json"
+    if record_path.exists():
+        return json.loads(record_path.read_text())
+    files = {
+        "simulation": work / f"{name}.h5",
+        "interfaces": work / f"{name}_interfaces.h5",
+        "spectrum": work / f"{name}_spectrum.h5",
+    }
+    model = MODELS[job["model"]][0]
+    simulate = simulate_options(job)
+    if job.get("old_start"):  # the start protocol of runs made before 2026-12-25
+        import interfacelab.workflows.simulate as workflow
+
+        workflow.MAX_RETYPINGS = 0
     c0, w0 = time.process_time(), time.perf_counter()
     res = run_chain(
         model,
@@ -319,6 +332,8 @@ def add_swaps(data: Path, work: Path) -> None:
     import h5py
     import numpy as np
 
+    from interfacelab.models.voronoi import VoronoiForces
+
     for path in sorted(data.glob("*.json")):
         record = json.loads(path.read_text())
         sim = work / f"{record['name']}.h5"
@@ -328,8 +343,12 @@ def add_swaps(data: Path, work: Path) -> None:
             par = f["parameters"].attrs
             box = float(par["box"])
             kt = float(par["kt"])
-            g_eff = float(par["gamma0"]) * (2.0 if par["tension_convention"] == "cellgpu" else 1.0)
             types = f["snapshots/types"][...]
+            # the tension per unit length that the run's forces (and its HMC energy) use
+            g_eff = VoronoiForces(
+                len(types), types, box, gamma0=float(par["gamma0"]),
+                tension_convention=str(par["tension_convention"]),
+            ).gamma_force  # fmt: skip
             frames = f["snapshots/positions"]
             picks = [max(0, math.ceil(x * len(frames)) - 1) for x in SWAP_FRACTIONS]
             rows = []
@@ -350,6 +369,78 @@ def add_swaps(data: Path, work: Path) -> None:
         record["swap_moves"] = rows
         path.write_text(json.dumps(record, indent=1, default=str))
         print(f"{record['name']}: {rows}", flush=True)
+
+
+def start_islands(record: dict) -> list[int]:
+    """The island cells (:func:`~interfacelab.models.type_clusters.island_cells`) that the
+    first zero-temperature relaxation of a record's start leaves: for the Voronoi model,
+    the start as every run had it before re-typing (docs/voronoi.md, "Starts without
+    islands")."""
+    from interfacelab.models.type_clusters import island_cells
+    from interfacelab.parameters import VERTEX, VORONOI
+    from interfacelab.workflows.simulate import check_cell_run, vertex_start, voronoi_start
+
+    vertex = MODELS[record["model"]][0] == "vertex"
+    params = check_cell_run(VERTEX if vertex else VORONOI, simulate_options(record))
+    sim = (vertex_start if vertex else voronoi_start)(params)
+    sim.relax(params["relax_steps"])
+    return island_cells(sim.cell_triples, sim.types).tolist()
+
+
+def count_start_islands(data: Path) -> None:
+    """Print the islands of every distinct start among the records of ``data`` (its fig*
+    folders), and per model kind how many starts had any."""
+    seen: dict[str, set] = {"voronoi": set(), "vertex": set()}
+    with_islands = {"voronoi": 0, "vertex": 0}
+    for path in sorted(data.glob("fig*/*.json")):
+        record = json.loads(path.read_text())
+        if "seed" not in record:  # a summary
+            continue
+        kind = MODELS[record["model"]][0]
+        keys = ("model", "length", "kt", "gamma0", "seed", "dt", "relax_steps")
+        key = tuple(record[k] for k in keys) + (record["initial_roughness"],)
+        if key in seen[kind]:
+            continue
+        seen[kind].add(key)
+        cells = start_islands(record)
+        with_islands[kind] += bool(cells)
+        print(f"{record['name']} (seed {record['seed']}): island cells {cells}", flush=True)
+    for kind, keys in seen.items():
+        print(f"{kind}: {with_islands[kind]} of {len(keys)} starts had islands after relaxing")
+
+
+#: Frames of a kept run that :func:`island_history` looks at (spread evenly, last included).
+ISLAND_SAMPLES = 100
+
+
+def island_history(simulation: Path) -> dict:
+    """When a kept run (Voronoi) held islands: the island cells of :data:`ISLAND_SAMPLES`
+    frames spread over it, and the times of the first and last frame with any."""
+    import h5py
+    import numpy as np
+
+    from interfacelab.models.delaunay import DelaunayState
+    from interfacelab.models.type_clusters import island_cells
+
+    with h5py.File(simulation, "r") as f:
+        box = float(f["parameters"].attrs["box"])
+        types = f["snapshots/types"][...]
+        positions, time = f["snapshots/positions"], f["snapshots/time"][...]
+        picks = np.unique(np.linspace(0, len(time) - 1, ISLAND_SAMPLES).round().astype(int))
+        counts = [
+            len(island_cells(DelaunayState(positions[i] % box, box).triangles, types))
+            for i in picks
+        ]
+    held = [float(time[i]) for i, c in zip(picks, counts, strict=True) if c]
+    return dict(
+        frames_sampled=int(len(picks)),
+        frames_with_islands=len(held),
+        most_island_cells=int(max(counts)),
+        first=held[0] if held else None,
+        last=held[-1] if held else None,
+        sample_spacing=float(time[-1] - time[0]) / max(1, len(picks) - 1),
+        run_end=float(time[-1]),
+    )
 
 
 def _worker_signals() -> None:
@@ -477,6 +568,7 @@ def plan(args) -> list[dict]:
                             relax_steps=args.relax_steps,
                             burn=args.burn * slow,
                             keep_trajectory=args.keep_trajectories,
+                            old_start=args.old_starts,
                             name=job_name(args.figure, model, length, kt, gamma0, start),
                             work=str(args.work),
                             data=str(args.data / args.figure),
@@ -811,7 +903,10 @@ def summarise(data: Path, q_range=None) -> dict:
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("figure", choices=("fig3", "fig5", "summary", "cases", "topology", "swaps"))
+    ap.add_argument(
+        "figure",
+        choices=("fig3", "fig5", "summary", "cases", "topology", "swaps", "starts", "islands"),
+    )
     ap.add_argument("--models", nargs="+", default=["single", "cellgpu", "vertex"])
     ap.add_argument("--lengths", nargs="+", type=float, default=[20, 28, 40])
     ap.add_argument("--length", type=float, default=28.0, help="fig5: the one L")
@@ -849,6 +944,11 @@ def main(argv=None) -> None:
         help="keep each run's simulation file in --work (large), so that the same command "
         "with a longer --time extends it (the run is resumed from its last frame)",
     )  # fmt: skip
+    ap.add_argument(
+        "--old-starts", action="store_true",
+        help="start as before 2026-12-25: a start whose relaxation left islands is not "
+        "re-typed (to reproduce the runs made then, bit for bit)",
+    )  # fmt: skip
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--work", type=Path, default=Path("out/paper_scale"))
     ap.add_argument("--data", type=Path, default=ROOT / "docs" / "data" / "paper_scale")
@@ -865,6 +965,13 @@ def main(argv=None) -> None:
         return
     if args.figure == "swaps":  # would a type-swap move sample the topology? (kept runs)
         add_swaps(args.data / "fig5", args.work)
+        return
+    if args.figure == "starts":  # the islands each committed start's relaxation left
+        count_start_islands(args.data)
+        return
+    if args.figure == "islands":  # when the kept runs in --work held islands
+        for sim in sorted(args.work.glob("fig*.h5")):
+            print(f"{sim.stem}: {island_history(sim)}", flush=True)
         return
     if args.figure == "cases":  # the [[cases]] of a paper-scale sweep, from summary.json
         summary = json.loads((args.data / "summary.json").read_text())

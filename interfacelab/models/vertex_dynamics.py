@@ -124,6 +124,12 @@ class VertexSimulation(ParticleDynamics):
         self._compute_forces()
 
     @property
+    def cell_triples(self) -> np.ndarray:
+        """(V, 3) int64: the three cells around each vertex, mutually adjacent
+        (:func:`~interfacelab.models.type_clusters.island_cells`)."""
+        return self.network.vertex_cells
+
+    @property
     def vertices(self) -> np.ndarray:
         return self.network.vertices
 

@@ -125,6 +125,25 @@ def start_types(positions: np.ndarray, box: float, params: dict) -> np.ndarray:
     return rough_strip_types(positions, box, waves)
 
 
+def voronoi_start(params: dict) -> VoronoiSimulation:
+    """A new run's simulation before its relaxation: the seeded random centres typed by the
+    start's rule (:func:`start_types`).  ``params``: checked (:func:`check_cell_run`)."""
+    box = params["box"]
+    positions = random_positions(params["n_cells"], box, params["seed"])
+    types = start_types(positions, box, params)
+    return VoronoiSimulation(positions, types, box, **keywords_for(VoronoiSimulation, params))
+
+
+def vertex_start(params: dict) -> VertexSimulation:
+    """As :func:`voronoi_start` for the vertex model: the network is the Voronoi
+    tessellation of the same seeded centres, its cells typed by the start's rule."""
+    box = params["box"]
+    positions = random_positions(params["n_cells"], box, params["seed"])
+    types = start_types(positions, box, params)
+    network = vertex_network_from_points(positions, box)
+    return VertexSimulation(network, types, **keywords_for(VertexSimulation, params))
+
+
 #: Times a start whose relaxation left islands is re-typed and relaxed again (then it is
 #: run as it is, with a warning).
 MAX_RETYPINGS = 3
@@ -171,7 +190,7 @@ def heal_islands(sim, relax_steps: int, retype) -> dict:
     return {"islands": found, "retypings": rounds, "islands_left": left}
 
 
-def island_warnings(start: dict | None) -> list[str]:
+def start_warnings(start: dict | None) -> list[str]:
     """The warning of a start that still has islands after its re-typings."""
     if not start or not start["islands_left"]:
         return []
@@ -299,9 +318,7 @@ def simulate_voronoi_file(
             resumed_from = ck.step
         else:
             check_output(output, force=force)
-            positions = random_positions(params["n_cells"], box, params["seed"])
-            types = start_types(positions, box, params)
-            sim = VoronoiSimulation(positions, types, box, **sim_kw)
+            sim = voronoi_start(params)
             tuning, start = relax_and_tune(
                 sim, relax_steps, retype=lambda pos: start_types(pos, box, params)
             )
@@ -343,7 +360,7 @@ def simulate_voronoi_file(
         resumed_from=resumed_from,
         label="simulate voronoi",
         on_warning=on_warning,
-        warnings=dt_warnings("voronoi", params, tension_convention) + island_warnings(start),
+        warnings=dt_warnings("voronoi", params, tension_convention) + start_warnings(start),
         frame=lambda: {"positions": sim.positions},
         checkpoint=lambda: {
             "positions": sim.positions,
@@ -431,14 +448,12 @@ def simulate_vertex_file(
             resumed_from = ck.step
         else:
             check_output(output, force=force)
-            positions = random_positions(params["n_cells"], box, params["seed"])
-            types = start_types(positions, box, params)
-            sim = VertexSimulation(vertex_network_from_points(positions, box), types, **sim_kw)
+            sim = vertex_start(params)
             tuning, _ = relax_and_tune(sim, relax_steps)
             n, v = sim.n_cells, sim.n_vertices
             writer = TrajectoryWriter.create(
                 output,
-                types=types,
+                types=sim.types,
                 box=box,
                 frame_arrays={
                     "vertices": ((v, 2), np.float64),

@@ -3,7 +3,6 @@ at once, instead of waiting hours for the runs in flight, and leaves no process 
 
 from __future__ import annotations
 
-import importlib.util
 import multiprocessing
 import os
 import signal
@@ -13,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "paper_scale.py"
+from tests.scripts import load_script
 
 #: How long a "long" job sleeps: far longer than the tests wait, so a runner that waited
 #: for it would be caught by the bound below.
@@ -22,9 +21,7 @@ LONG = 120.0
 
 @pytest.fixture()
 def ps(monkeypatch):
-    spec = importlib.util.spec_from_file_location("paper_scale", SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = load_script("benchmarks/paper_scale.py", "paper_scale")
     monkeypatch.setattr(mod, "run_job", fake_job)
     yield mod
     for child in multiprocessing.active_children():  # never leave one behind

@@ -94,7 +94,7 @@ def test_islands_left_after_the_retypings_are_a_warning(tmp_path, monkeypatch):
 
 @pytest.mark.parametrize("start", [None, {"islands": 2, "retypings": 1, "islands_left": 0}])
 def test_no_warning_without_islands_left(start):
-    assert simulate.island_warnings(start) == []
+    assert simulate.start_warnings(start) == []
 
 
 def test_a_sweep_run_records_its_start(tmp_path):
@@ -109,3 +109,43 @@ def test_a_sweep_run_records_its_start(tmp_path):
         "islands": 1, "retypings": 1, "islands_left": 0
     }  # fmt: skip
     assert res["summary"]["extract"]["frames_with_islands"] == 0
+
+
+def _record(**kw) -> dict:
+    """A paper_scale.py job/record for the L = 12, seed 6 start."""
+    record = dict(
+        model="cellgpu", length=12.0, kt=0.001, gamma0=0.64, dt=0.01, hmc_length=10,
+        steps=20, save_every=10, relax_steps=500, initial_roughness=0.0, seed=6,
+    )  # fmt: skip
+    return {**record, **kw}
+
+
+def test_paper_scale_counts_a_starts_islands_and_their_history(tmp_path, monkeypatch):
+    from tests.scripts import load_script
+
+    ps = load_script("benchmarks/paper_scale.py", "paper_scale_islands")
+    assert ps.start_islands(_record()) == [94]  # the first relaxation, before any re-typing
+    assert ps.start_islands(_record(seed=7)) == []
+    monkeypatch.setattr(simulate, "MAX_RETYPINGS", 0)  # the start as before the re-typing
+    simulate.simulate_voronoi_file(tmp_path / "old.h5", seed=6, **RUN)
+    h = ps.island_history(tmp_path / "old.h5")
+    assert h["frames_sampled"] == 3 and h["frames_with_islands"] == 3
+    assert h["most_island_cells"] == 1 and h["first"] == 0.0 and h["last"] == h["run_end"]
+    monkeypatch.setattr(simulate, "MAX_RETYPINGS", 3)
+    simulate.simulate_voronoi_file(tmp_path / "new.h5", seed=6, **RUN)
+    h = ps.island_history(tmp_path / "new.h5")
+    assert h["frames_with_islands"] == 0 and h["first"] is None
+
+
+def test_old_starts_reproduce_the_runs_made_before_the_retyping(tmp_path, monkeypatch):
+    from tests.scripts import load_script
+
+    ps = load_script("benchmarks/paper_scale.py", "paper_scale_old")
+    monkeypatch.setattr(simulate, "MAX_RETYPINGS", 0)
+    simulate.simulate_voronoi_file(tmp_path / "ref.h5", seed=6, **RUN)
+    monkeypatch.setattr(simulate, "MAX_RETYPINGS", 3)
+    job = _record(start="flat", burn=0.0, name="old", work=str(tmp_path), data=str(tmp_path / "d"))
+    rec = ps.run_job({**job, "old_start": True, "keep_trajectory": True})
+    assert rec["start_islands"] == {"islands": 1, "retypings": 0, "islands_left": 1}
+    with h5py.File(tmp_path / "ref.h5", "r") as a, h5py.File(tmp_path / "old.h5", "r") as b:
+        np.testing.assert_array_equal(a["snapshots/positions"][...], b["snapshots/positions"][...])

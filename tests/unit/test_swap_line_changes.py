@@ -66,7 +66,7 @@ def test_fig5_seeds_do_not_depend_on_which_models_are_run(ps):
         figure="fig5", models=["single", "cellgpu"], ratios=None, length=28.0, time=6000.0,
         frame_time=10.0, dt=0.02, dt_guess=0.035, hmc_length=10, hmc_persistence=0.02,
         t1_length=0.1, relax_steps=2000, starts=["flat", "rough"], burn=1000.0,
-        work=ps.Path("w"), data=ps.Path("d"), keep_trajectories=False,
+        work=ps.Path("w"), data=ps.Path("d"), keep_trajectories=False, old_starts=False,
     )  # fmt: skip
     both = {(j["model"], round(j["gamma0"] / j["kt"]), j["start"]): j for j in ps.plan(args)}
     assert both[("single", 4, "flat")]["seed"] == 2001
