@@ -97,6 +97,16 @@ def simulate_options(job: dict) -> dict:
     return simulate
 
 
+def use_start_protocol(job: dict) -> None:
+    """With ``old_start`` (``--old-starts``), this process's runs start as before
+    2026-12-25: a start whose relaxation left islands is not re-typed.  Each run is a
+    worker process of its own, so the switch stays in it."""
+    if job.get("old_start"):
+        import interfacelab.workflows.simulate as workflow
+
+        workflow.MAX_RETYPINGS = 0
+
+
 def run_job(job: dict) -> dict:
     """One run: simulate (HMC) -> extract -> spectrum; keep the spectrum and a record."""
     os.environ["NUMBA_NUM_THREADS"] = "1"
@@ -114,10 +124,7 @@ def run_job(job: dict) -> dict:
     }
     model = MODELS[job["model"]][0]
     simulate = simulate_options(job)
-    if job.get("old_start"):  # the start protocol of runs made before 2026-12-25
-        import interfacelab.workflows.simulate as workflow
-
-        workflow.MAX_RETYPINGS = 0
+    use_start_protocol(job)
     c0, w0 = time.process_time(), time.perf_counter()
     res = run_chain(
         model,

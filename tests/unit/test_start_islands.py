@@ -137,15 +137,23 @@ def test_paper_scale_counts_a_starts_islands_and_their_history(tmp_path, monkeyp
     assert h["frames_with_islands"] == 0 and h["first"] is None
 
 
-def test_old_starts_reproduce_the_runs_made_before_the_retyping(tmp_path, monkeypatch):
+def test_old_starts_switch_the_retyping_off(monkeypatch):
+    """``--old-starts`` (the runs made before the re-typing): each job says so, and the
+    worker that runs it does not re-type (run_job itself is not called here: it pins the
+    process's NUMBA_NUM_THREADS)."""
     from tests.scripts import load_script
 
     ps = load_script("benchmarks/paper_scale.py", "paper_scale_old")
-    monkeypatch.setattr(simulate, "MAX_RETYPINGS", 0)
-    simulate.simulate_voronoi_file(tmp_path / "ref.h5", seed=6, **RUN)
     monkeypatch.setattr(simulate, "MAX_RETYPINGS", 3)
-    job = _record(start="flat", burn=0.0, name="old", work=str(tmp_path), data=str(tmp_path / "d"))
-    rec = ps.run_job({**job, "old_start": True, "keep_trajectory": True})
-    assert rec["start_islands"] == {"islands": 1, "retypings": 0, "islands_left": 1}
-    with h5py.File(tmp_path / "ref.h5", "r") as a, h5py.File(tmp_path / "old.h5", "r") as b:
-        np.testing.assert_array_equal(a["snapshots/positions"][...], b["snapshots/positions"][...])
+    ps.use_start_protocol({"old_start": False})
+    assert simulate.MAX_RETYPINGS == 3
+    ps.use_start_protocol({"old_start": True})
+    assert simulate.MAX_RETYPINGS == 0
+    args = ps.argparse.Namespace(
+        figure="fig5", models=["cellgpu"], ratios=[640.0], length=28.0, time=100.0,
+        frame_time=10.0, dt=0.02, dt_guess=0.035, hmc_length=10, hmc_persistence=0.02,
+        t1_length=0.1, relax_steps=2000, starts=["flat"], burn=10.0, work=ps.Path("w"),
+        data=ps.Path("d"), keep_trajectories=False, old_starts=True,
+    )  # fmt: skip
+    (job,) = ps.plan(args)
+    assert job["old_start"] is True
